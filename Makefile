@@ -1,0 +1,50 @@
+# The single entry point: `make demo`, `make test`, `make bench` build .venv on first use.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+# hpp-centroidal-dynamics (a test peer) loads its shared libraries from cmeel.prefix/lib.
+CMEEL_LIB = $(shell $(PY) -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/cmeel.prefix/lib
+RUN = LD_LIBRARY_PATH="$(CMEEL_LIB)$${LD_LIBRARY_PATH:+:$$LD_LIBRARY_PATH}" MUJOCO_GL=egl
+
+.PHONY: venv system-deps demo test lint bench clean
+
+venv: $(STAMP)
+
+$(STAMP): pyproject.toml
+	@$(MAKE) --no-print-directory system-deps
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --upgrade pip
+	# The CPU build of torch from local disk first, so nothing asks for a CUDA build.
+	$(PY) -m pip install torch==2.13.0
+	$(PY) -m pip install -e '.[all]'
+	$(PY) -m pip install --no-deps pypoman==2.0.0
+	touch $(STAMP)
+
+# Mesa's EGL for headless MuJoCo rendering.
+system-deps:
+	@if ldconfig -p | grep -q 'libEGL.so.1' && ls /usr/lib/*/dri/swrast_dri.so >/dev/null 2>&1; then \
+		echo "system packages: libegl1 and libgl1-mesa-dri present"; \
+	elif [ "$$(id -u)" = 0 ]; then \
+		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libegl1 libgl1-mesa-dri; \
+	else \
+		echo "Headless rendering needs Mesa's EGL; run: sudo apt-get install -y libegl1 libgl1-mesa-dri"; \
+	fi
+
+demo: $(STAMP)
+	$(RUN) $(VENV)/bin/mc-gym demo
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+	$(VENV)/bin/mypy mc_gym
+
+test: lint
+	$(RUN) $(PY) -m pytest -q
+
+bench: $(STAMP)
+	$(RUN) $(PY) -m benchmarks
+
+clean:
+	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

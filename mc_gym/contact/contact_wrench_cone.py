@@ -1,0 +1,110 @@
+"""Multi-contact wrench cone (chapter §2.2.2, eq. 16, 20-22, Prop. 5).
+
+The resultant contact wrench taken at a point O,
+
+.. math::
+
+    w_O = \\sum_{i} \\begin{bmatrix} f_i \\\\ \\overrightarrow{O C_i} \\times f_i \\end{bmatrix}
+    = \\sum_{i, j} \\lambda_{ij} \\begin{bmatrix} u_{ij} \\\\
+      \\overrightarrow{O C_i} \\times u_{ij} \\end{bmatrix}, \\quad \\lambda_{ij} \\geq 0
+    \\qquad \\text{(eq. 21)}
+
+sums vertex forces in their friction cones (rays :math:`u_{ij}`, eq. 20). Facet
+enumeration of these generators gives the matrix :math:`A_O` of Prop. 5 with
+:math:`A_O w_O \\leq 0` (eq. 22).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from mc_gym.contact.contact_patch import ContactPatch
+from mc_gym.contact.polyhedra import cone_face_from_span
+from mc_gym.exceptions import InvalidPatchError
+
+__all__ = ["contact_wrench_cone", "wrench_span"]
+
+
+def _check_patches(patches: Sequence[ContactPatch]) -> list[ContactPatch]:
+    patches = list(patches)
+    if not patches:
+        raise InvalidPatchError("patches must hold at least one ContactPatch, got none")
+    for index, patch in enumerate(patches):
+        if not isinstance(patch, ContactPatch):
+            raise InvalidPatchError(
+                f"patches[{index}] must be a ContactPatch, got {type(patch).__name__}"
+            )
+    return patches
+
+
+def _check_point(point: ArrayLike, name: str = "point") -> np.ndarray:
+    p = np.asarray(point, dtype=float)
+    if p.shape != (3,) or not np.all(np.isfinite(p)):
+        raise InvalidPatchError(f"{name} must be a finite (3,) vector, got {p}")
+    return p
+
+
+def wrench_span(
+    patches: Sequence[ContactPatch], point: ArrayLike, edges: int = 4, inner: bool = True
+) -> np.ndarray:
+    """Generators of the multi-contact wrench cone at ``point`` (eq. 21).
+
+    Args:
+        patches: contact patches; forces act at their vertices.
+        point: reference point O of the wrench [m].
+        edges: sides of each linearized friction cone.
+        inner: inner (True) or outer friction pyramid.
+
+    Returns:
+        (6, R) columns :math:`[u_{ij}; \\overrightarrow{OC_i} \\times u_{ij}]`, rays of every
+        vertex of every patch (R = sum of vertices times rays per vertex).
+    """
+    patches = _check_patches(patches)
+    origin = _check_point(point)
+    blocks = []
+    for patch in patches:
+        rays = patch.force_span(edges, inner)
+        for vertex in patch.vertices:
+            torques = np.cross(vertex - origin, rays.T).T
+            blocks.append(np.vstack([rays, torques]))
+    return np.hstack(blocks)
+
+
+def contact_wrench_cone(
+    patches: Sequence[ContactPatch], point: ArrayLike, edges: int = 4, inner: bool = True
+) -> np.ndarray:
+    """H-representation of the multi-contact wrench cone at ``point`` (Prop. 5, eq. 22).
+
+    Args:
+        patches: contact patches.
+        point: reference point O [m].
+        edges: sides of each linearized friction cone.
+        inner: inner (True) or outer friction pyramid.
+
+    Returns:
+        (L, 6) matrix :math:`A_O` with unit rows such that the resultant wrench
+        :math:`w_O = [f; \\tau_O]` is feasible if and only if :math:`A_O w_O \\leq 0`.
+    """
+    patches = _check_patches(patches)
+    origin = _check_point(point)
+    # Enumerate where the problem is well conditioned: at the centroid C of the
+    # vertices, torques scaled by the stance's size L. Then move to O exactly:
+    # w_C = M w_O with tau_C = tau_O - CO x f, so A_O = A_C M.
+    vertices = np.vstack([patch.vertices for patch in patches])
+    centroid = vertices.mean(axis=0)
+    size = max(float(np.linalg.norm(vertices - centroid, axis=1).max()), 1e-3)
+    scaled = wrench_span(patches, centroid, edges, inner)
+    scaled[3:] /= size
+    A_C = cone_face_from_span(scaled)
+    A_C[:, 3:] /= size
+    M = np.eye(6)
+    M[3:, :3] = -_skew(centroid - origin)
+    A_O = A_C @ M
+    return A_O / np.linalg.norm(A_O, axis=1, keepdims=True)
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])

@@ -1,0 +1,95 @@
+"""The main job on the default scenario.
+
+Until the planner and controller exist, the demo computes the contact-stability
+regions of a built-in multi-contact stance (feet on uneven ground, a hand on a
+wall) and draws them from above.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from mc_gym.contact import (
+    ContactPatch,
+    StaticEquilibriumRegion,
+    contact_wrench_cone,
+    zmp_support_area,
+)
+
+__all__ = ["demo_stance", "run_contact_demo"]
+
+COM_HEIGHT = 0.75  # [m] above the left foot, for the ZMP support areas
+
+
+def demo_stance() -> list[ContactPatch]:
+    """Left foot flat, right foot on a tilted block, left hand on a wall (x = 0.55 m)."""
+    foot = {"half_length": 0.11, "half_width": 0.05, "mu": 0.7}
+    left_foot = ContactPatch.rectangle([0.0, 0.12, 0.0], np.eye(3), **foot)
+    block = Rotation.from_euler("zx", [0.35, -0.25]).as_matrix()
+    right_foot = ContactPatch.rectangle([0.18, -0.14, 0.12], block, **foot)
+    # Palm on the wall: length axis up, width axis along the wall, normal towards -x.
+    wall = np.column_stack([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
+    left_hand = ContactPatch.rectangle([0.55, 0.35, 1.0], wall, 0.06, 0.04, 0.8)
+    return [left_foot, right_foot, left_hand]
+
+
+def run_contact_demo(out_dir: str | Path = "out") -> dict[str, object]:
+    """Compute the stance's regions and write ``contact_regions.png`` in ``out_dir``.
+
+    Returns:
+        Summary figures: polygon vertices and area, MCWC facet count, ZMP areas.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from mc_gym.contact.plotting import plot_patches, plot_polygon
+    from mc_gym.exceptions import UnboundedRegionError
+
+    patches = demo_stance()
+    feet = patches[:2]
+    region = StaticEquilibriumRegion(patches)
+    feet_region = StaticEquilibriumRegion(feet)
+    com = np.array([*feet_region.vertices.mean(axis=0), COM_HEIGHT])
+    cwc = contact_wrench_cone(patches, com)
+    # With the wall to push on, the LIPM ZMP area of the whole stance is unbounded
+    # (any horizontal push away from the wall is feasible): draw the feet's areas.
+    zmp_heights = (0.0, 0.3)
+    zmp_areas = {h: zmp_support_area(feet, com, h) for h in zmp_heights}
+
+    try:
+        zmp_support_area(patches, com, 0.0)
+        whole_stance_zmp = "bounded"
+    except UnboundedRegionError:
+        whole_stance_zmp = "unbounded"
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(7, 7))
+    plot_patches(patches, ax)
+    plot_polygon(feet_region.vertices, ax, "static equilibrium, feet only", color="tab:gray", linestyle="--")
+    plot_polygon(region.vertices, ax, "static equilibrium, feet + hand", color="tab:blue")
+    for (h, area), color in zip(zmp_areas.items(), ("tab:orange", "tab:green"), strict=True):
+        plot_polygon(area, ax, f"ZMP support area of the feet, z = {h:.1f} m", color=color)
+    ax.plot(*com[:2], "k+", markersize=12, label=f"COM (z = {COM_HEIGHT} m)")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title("Contact-stability regions seen from above")
+    ax.legend(loc="best", fontsize=8)
+    ax.grid(alpha=0.3)
+    path = out / "contact_regions.png"
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return {
+        "figure": str(path),
+        "static_equilibrium_area": region.area,
+        "feet_only_area": feet_region.area,
+        "static_equilibrium_vertices": len(region.vertices),
+        "cwc_facets": len(cwc),
+        "zmp_area_vertices": {h: len(a) for h, a in zmp_areas.items()},
+        "whole_stance_zmp_area": whole_stance_zmp,
+    }

@@ -1,0 +1,44 @@
+"""Errors raised by mc_gym.
+
+Every library error derives from :class:`McGymError`. Bad input raises a specific
+subclass whose message names the offending field and value; an infeasible but
+well-formed request is a result with ``success=False``, never an exception.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "InvalidActionError",
+    "InvalidPatchError",
+    "McGymError",
+    "PolyhedronError",
+    "SolverError",
+    "UnboundedRegionError",
+]
+
+
+class McGymError(Exception):
+    """Base class of every error raised by mc_gym."""
+
+
+class InvalidPatchError(McGymError, ValueError):
+    """A contact patch or friction cone was given a malformed field (NaN, μ ≤ 0, ...)."""
+
+
+class UnboundedRegionError(McGymError):
+    """A stability region asked for as a polygon is unbounded.
+
+    No bound is invented: the caller must add contacts or constraints that bound it.
+    """
+
+
+class PolyhedronError(McGymError):
+    """Double description (pycddlib) failed to give a consistent representation."""
+
+
+class InvalidActionError(McGymError, ValueError):
+    """An action outside the environment's action space."""
+
+
+class SolverError(McGymError):
+    """A numerical solver stopped without a usable answer (neither optimal nor a certificate)."""

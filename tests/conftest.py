@@ -1,0 +1,109 @@
+"""Shared fixtures and independent reference computations for the tests."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+from scipy.spatial.transform import Rotation
+
+from mc_gym.contact import ContactPatch
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+
+def vertex_force_lp(
+    patches: list[ContactPatch],
+    wrench: np.ndarray,
+    point: np.ndarray,
+    edges: int = 4,
+    inner: bool = True,
+    slack: float = 0.0,
+) -> bool:
+    """Prop. 2 as an LP over vertex forces in face form: is ``wrench`` at ``point`` feasible?
+
+    Independent of the library's rays and double description: the unknowns are the
+    3D vertex forces, constrained by ``patch.force_face`` (H-form cones) and summing
+    to the wrench. ``slack`` relaxes the sum by that much (infinity norm).
+    """
+    blocks, faces = [], []
+    for patch in patches:
+        for vertex in patch.vertices:
+            blocks.append(np.vstack([np.eye(3), skew(vertex - point)]))
+            faces.append(patch.force_face(edges, inner))
+    n = 3 * len(blocks)
+    A_eq = np.hstack(blocks)
+    A_ub = np.zeros((sum(len(f) for f in faces), n))
+    row = 0
+    for k, face in enumerate(faces):
+        A_ub[row : row + len(face), 3 * k : 3 * k + 3] = face
+        row += len(face)
+    bounds = [(None, None)] * n
+    if slack > 0.0:
+        A_ub = np.vstack([A_ub, A_eq, -A_eq])
+        b_ub = np.concatenate([np.zeros(row), wrench + slack, -wrench + slack])
+        result = linprog(np.zeros(n), A_ub=A_ub, b_ub=b_ub, bounds=bounds, method="highs")
+    else:
+        result = linprog(
+            np.zeros(n),
+            A_ub=A_ub,
+            b_ub=np.zeros(row),
+            A_eq=A_eq,
+            b_eq=wrench,
+            bounds=bounds,
+            method="highs",
+        )
+    return bool(result.status == 0)
+
+
+def equilibrium_wrench(com_xy: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """Contact wrench at ``point`` holding a unit weight whose COM is at ``com_xy`` (eq. 15)."""
+    f = np.array([0.0, 0.0, 1.0])
+    c = np.array([com_xy[0], com_xy[1], 0.0])
+    return np.concatenate([f, np.cross(c - point, f)])
+
+
+def random_rotation(rng: np.random.Generator, max_tilt: float) -> np.ndarray:
+    """A rotation with random yaw and a normal tilted up to ``max_tilt`` [rad] from +z."""
+    yaw = Rotation.from_euler("z", rng.uniform(-np.pi, np.pi))
+    axis = rng.normal(size=3)
+    axis[2] = 0.0
+    axis /= np.linalg.norm(axis)
+    tilt = Rotation.from_rotvec(rng.uniform(0.0, max_tilt) * axis)
+    return (tilt * yaw).as_matrix()
+
+
+def random_stance(rng: np.random.Generator, n_patches: int, max_tilt: float = 0.4):
+    """Feet-sized rectangles scattered around the origin, tilted, random friction."""
+    patches = []
+    for _ in range(n_patches):
+        center = np.array([rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4), rng.uniform(0, 0.3)])
+        patches.append(
+            ContactPatch.rectangle(
+                center,
+                random_rotation(rng, max_tilt),
+                rng.uniform(0.03, 0.12),
+                rng.uniform(0.02, 0.06),
+                rng.uniform(0.3, 1.0),
+            )
+        )
+    return patches
+
+
+@pytest.fixture
+def feet() -> list[ContactPatch]:
+    """Two flat G1-sized feet side by side."""
+    return [
+        ContactPatch.rectangle([0.0, 0.1, 0.0], np.eye(3), 0.11, 0.05, 0.7),
+        ContactPatch.rectangle([0.05, -0.1, 0.0], np.eye(3), 0.11, 0.05, 0.7),
+    ]
+
+
+@pytest.fixture
+def multi_contact() -> list[ContactPatch]:
+    """Feet on uneven ground and a hand on a wall: the demo's stance."""
+    from mc_gym.demo import demo_stance
+
+    return demo_stance()
