@@ -1,9 +1,9 @@
-"""Double description through pycddlib: facet enumeration of cones (eq. 22), polygons.
+"""Facet enumeration of cones (eq. 22) and polygons from half-planes.
 
-cddlib works in floating point here, so inputs are scaled (unit generators,
-near-duplicates merged) and every output is checked against its input before it
-is returned: a cone face matrix must hold all generators and every facet must
-touch them. A failed check raises :class:`~mc_gym.exceptions.PolyhedronError`
+cddlib (double description) and Qhull work in floating point here, so inputs are
+scaled (unit generators, near-duplicates merged) and every output is checked
+against its input before it is returned: a cone face matrix must hold all
+generators. A failed check raises :class:`~mc_gym.exceptions.PolyhedronError`
 rather than handing a wrong cone to a planner.
 """
 
@@ -82,9 +82,12 @@ def cone_face_from_span(span: np.ndarray) -> np.ndarray:
 
         \\{ S \\lambda : \\lambda \\geq 0 \\} = \\{ x : A x \\leq 0 \\}
 
-    cdd runs on unit generators; when it reports a numerical inconsistency or
-    returns a face matrix that fails the checks, it runs again with another row
-    order. Only true facets are kept (see :func:`_facets_only`).
+    A pointed full-dimensional cone (every unilateral stance) is cut by a hyperplane
+    and its facets are those of the resulting polytope, by Qhull: cddlib's float
+    double description (the wheel has no exact arithmetic) silently returned 228 of
+    the 518 facets of a random 4-patch stance. Other cones (a bilateral grasp spans
+    whole lines) go through cddlib, one row order after another until one passes the
+    checks, keeping only true facets (see :func:`_facets_only`).
 
     Args:
         span: (d, R) generators.
@@ -94,13 +97,17 @@ def cone_face_from_span(span: np.ndarray) -> np.ndarray:
         gives each of its equalities as two opposite rows, and the whole space none.
 
     Raises:
-        PolyhedronError: when no row order gives a face matrix that describes the input.
+        PolyhedronError: when no method gives a face matrix that describes the input.
     """
     span = np.asarray(span, dtype=float)
     gens = _unique_unit_columns(span)
     if gens.shape[1] == 0:
         raise PolyhedronError("cone_face_from_span needs at least one non-zero generator")
     rank = int(np.linalg.matrix_rank(gens, tol=1e-9))
+    if rank == gens.shape[0]:
+        interior = _dual_interior_direction(gens)
+        if interior is not None:
+            return _qhull_cone_facets(gens, interior)
     problem = "no row order succeeded"
     for row_order in _ROW_ORDERS:
         try:
@@ -114,22 +121,14 @@ def cone_face_from_span(span: np.ndarray) -> np.ndarray:
             problem = f"a facet excludes a generator by {values.max():.3g}"
             continue
         return A
-    if rank == gens.shape[0]:
-        A = _qhull_cone_facets(gens)
-        if A is not None:
-            return _facets_only(A, gens, rank)
     raise PolyhedronError(f"facet enumeration failed on {gens.shape[1]} generators: {problem}")
 
 
-def _qhull_cone_facets(gens: np.ndarray) -> np.ndarray | None:
-    """Facets of a pointed full-dimensional cone by Qhull, for inputs cdd cannot take.
-
-    The generators are cut by a hyperplane :math:`a^\\top x = 1` with :math:`a` strictly
-    inside the dual cone; a facet :math:`n^\\top y + o \\leq 0` of their convex hull, in
-    coordinates :math:`x = a / |a|^2 + B y` of that hyperplane, is the cone facet
-    :math:`(B n + o \\, a)^\\top x \\leq 0`. Qhull merges nearly coplanar facets, which
-    is what nearly degenerate stances need. Returns None for a cone that is not pointed.
-    """
+def _dual_interior_direction(gens: np.ndarray) -> np.ndarray | None:
+    """A direction a with :math:`a^\\top g > 0` for every generator, or None (not pointed)."""
+    mean = gens.mean(axis=1)
+    if np.min(mean @ gens) > 1e-6:
+        return mean / np.linalg.norm(mean)
     dim, count = gens.shape
     # max t  s.t.  a . g_i >= t,  -1 <= a <= 1
     cost = np.zeros(dim + 1)
@@ -141,15 +140,46 @@ def _qhull_cone_facets(gens: np.ndarray) -> np.ndarray | None:
         bounds=[(-1.0, 1.0)] * dim + [(None, None)],
         method="highs",
     )
-    if result.status != 0 or result.x[-1] <= 1e-9:
+    if result.status != 0 or result.x[-1] <= 1e-6:
         return None
-    a = result.x[:-1]
+    return result.x[:-1] / np.linalg.norm(result.x[:-1])
+
+
+def _qhull_cone_facets(gens: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """Facets of a pointed full-dimensional cone by Qhull on a joggled section.
+
+    The generators are cut by the hyperplane :math:`a^\\top x = 1`; a facet
+    :math:`n^\\top y + o \\leq 0` of their convex hull, in coordinates
+    :math:`x = a + B y` of that hyperplane (unit a, orthonormal B), is the cone
+    facet :math:`(B n + o \\, a)^\\top x \\leq 0`. Qhull joggles the points (``QJ``)
+    so that every facet comes out simplicial and none is lost to round-off; the
+    simplices of one true facet hold the same generators, and each facet is then
+    refitted exactly through them (the null space of its tight generators).
+    """
+    dim = gens.shape[0]
     basis = np.linalg.svd(a[None, :])[2][1:].T  # orthonormal basis of a's complement
     points = (gens / (a @ gens)).T @ basis
-    hull = ConvexHull(points)
-    normals, offsets = hull.equations[:, :-1], hull.equations[:, -1]
-    A = normals @ basis.T + offsets[:, None] * a[None, :]
-    return A / np.linalg.norm(A, axis=1, keepdims=True)
+    hull = ConvexHull(points, qhull_options="QJ")
+    A = hull.equations[:, :-1] @ basis.T + hull.equations[:, -1:] * a[None, :]
+    A /= np.linalg.norm(A, axis=1, keepdims=True)
+    tight = np.abs(A @ gens) <= _TIGHT_TOL
+    masks, group = np.unique(tight, axis=0, return_inverse=True)
+    facets = []
+    for index, mask in enumerate(masks):
+        rows = A[group.ravel() == index]
+        _, singular, vt = np.linalg.svd(gens[:, mask].T)
+        if len(singular) < dim - 1 or singular[dim - 2] <= 1e-9:
+            continue  # supports a lower face only: a redundant row
+        normal = vt[dim - 1] * np.sign(vt[dim - 1] @ rows[0])
+        if (len(singular) < dim or singular[dim - 1] <= _TIGHT_TOL) and np.max(normal @ gens) <= _TOL:
+            facets.append(normal)
+        else:  # thin facets too close to separate: Qhull's own rows
+            facets.extend(np.unique(np.round(rows, 12), axis=0))
+    A = np.array(facets).reshape(-1, dim)
+    excess = (A @ gens).max(initial=0.0)
+    if excess > _TOL:
+        raise PolyhedronError(f"Qhull gave a facet that excludes a generator by {excess:.3g}")
+    return A
 
 
 def polygon_from_halfplanes(A: np.ndarray, b: np.ndarray) -> np.ndarray:
