@@ -12,8 +12,10 @@ def _demo(args: argparse.Namespace) -> int:
     from mc_gym.demo import run_contact_demo
 
     summary = run_contact_demo(args.out)
-    print(f"static-equilibrium polygon: {summary['static_equilibrium_vertices']} vertices, "
-          f"{summary['static_equilibrium_area']:.4f} m² (feet only {summary['feet_only_area']:.4f} m²)")
+    print(
+        f"static-equilibrium polygon: {summary['static_equilibrium_vertices']} vertices, "
+        f"{summary['static_equilibrium_area']:.4f} m² (feet only {summary['feet_only_area']:.4f} m²)"
+    )
     print(f"multi-contact wrench cone at the COM: {summary['cwc_facets']} facets")
     print(f"ZMP support area of the whole stance: {summary['whole_stance_zmp_area']}")
     print(f"wrote {summary['figure']}")

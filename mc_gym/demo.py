@@ -26,10 +26,9 @@ COM_HEIGHT = 0.75  # [m] above the left foot, for the ZMP support areas
 
 def demo_stance() -> list[ContactPatch]:
     """Left foot flat, right foot on a tilted block, left hand on a wall (x = 0.55 m)."""
-    foot = {"half_length": 0.11, "half_width": 0.05, "mu": 0.7}
-    left_foot = ContactPatch.rectangle([0.0, 0.12, 0.0], np.eye(3), **foot)
+    left_foot = ContactPatch.rectangle([0.0, 0.12, 0.0], np.eye(3), 0.11, 0.05, 0.7)
     block = Rotation.from_euler("zx", [0.35, -0.25]).as_matrix()
-    right_foot = ContactPatch.rectangle([0.18, -0.14, 0.12], block, **foot)
+    right_foot = ContactPatch.rectangle([0.18, -0.14, 0.12], block, 0.11, 0.05, 0.7)
     # Palm on the wall: length axis up, width axis along the wall, normal towards -x.
     wall = np.column_stack([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
     left_hand = ContactPatch.rectangle([0.55, 0.35, 1.0], wall, 0.06, 0.04, 0.8)
@@ -71,7 +70,9 @@ def run_contact_demo(out_dir: str | Path = "out") -> dict[str, object]:
     out.mkdir(parents=True, exist_ok=True)
     fig, ax = plt.subplots(figsize=(7, 7))
     plot_patches(patches, ax)
-    plot_polygon(feet_region.vertices, ax, "static equilibrium, feet only", color="tab:gray", linestyle="--")
+    plot_polygon(
+        feet_region.vertices, ax, "static equilibrium, feet only", color="tab:gray", linestyle="--"
+    )
     plot_polygon(region.vertices, ax, "static equilibrium, feet + hand", color="tab:blue")
     for (h, area), color in zip(zmp_areas.items(), ("tab:orange", "tab:green"), strict=True):
         plot_polygon(area, ax, f"ZMP support area of the feet, z = {h:.1f} m", color=color)

@@ -43,7 +43,9 @@ def test_transformed_patch_moves_rigidly() -> None:
     R = np.array([[0, 0, 1], [0, 1, 0], [-1, 0, 0]], dtype=float)
     moved = patch.transformed(R, [1, 0, 0])
     assert np.allclose(moved.normal, R @ patch.normal)
-    assert np.allclose(np.sort(moved.vertices, axis=0), np.sort(patch.vertices @ R.T + [1, 0, 0], axis=0))
+    assert np.allclose(
+        np.sort(moved.vertices, axis=0), np.sort(patch.vertices @ R.T + [1, 0, 0], axis=0)
+    )
 
 
 @pytest.mark.parametrize(
@@ -103,7 +105,9 @@ def test_bad_patches(vertices, normal, mu, message: str) -> None:
 
 def test_bad_rectangle_sizes() -> None:
     """Rectangle half sizes must be positive; the rotation must be proper."""
-    with pytest.raises(InvalidPatchError, match=r"^half_width must be positive and finite, got -0.1$"):
+    with pytest.raises(
+        InvalidPatchError, match=r"^half_width must be positive and finite, got -0.1$"
+    ):
         ContactPatch.rectangle([0, 0, 0], np.eye(3), 0.1, -0.1, 0.5)
     with pytest.raises(InvalidPatchError, match="det = -1"):
         ContactPatch.rectangle([0, 0, 0], np.diag([1.0, 1.0, -1.0]), 0.1, 0.1, 0.5)

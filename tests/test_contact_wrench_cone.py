@@ -83,10 +83,10 @@ def test_cone_moves_with_its_reference_point() -> None:
     """A_P [f; tau_P] = A_O [f; tau_O] for tau_P = tau_O + PO x f: the same cone."""
     rng = np.random.default_rng(0)
     patches = random_stance(rng, 3)
-    O, P = np.zeros(3), np.array([0.3, -0.1, 0.9])
-    A_O, A_P = contact_wrench_cone(patches, O), contact_wrench_cone(patches, P)
-    for w in _probe_wrenches(wrench_span(patches, O), rng, 50):
-        w_P = np.concatenate([w[:3], w[3:] + np.cross(O - P, w[:3])])
+    origin, P = np.zeros(3), np.array([0.3, -0.1, 0.9])
+    A_O, A_P = contact_wrench_cone(patches, origin), contact_wrench_cone(patches, P)
+    for w in _probe_wrenches(wrench_span(patches, origin), rng, 50):
+        w_P = np.concatenate([w[:3], w[3:] + np.cross(origin - P, w[:3])])
         m_O, m_P = np.max(A_O @ w), np.max(A_P @ w_P)
         if min(abs(m_O), abs(m_P)) > 1e-6 * np.linalg.norm(w):
             assert (m_O < 0) == (m_P < 0)

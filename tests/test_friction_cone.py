@@ -88,8 +88,13 @@ def test_cones_rotate_with_their_frame(normal, mu: float, seed: int) -> None:
     t = tangent_basis(normal)[:, 0]
     span = friction_cone_span(normal, mu, 6, tangent=t)
     rotated = friction_cone_span(R @ np.asarray(normal), mu, 6, tangent=R @ t)
-    assert np.allclose(R @ (span / np.linalg.norm(span, axis=0)), rotated / np.linalg.norm(rotated, axis=0))
-    assert np.allclose(friction_cone_face(normal, mu, 6, tangent=t) @ R.T, friction_cone_face(R @ np.asarray(normal), mu, 6, tangent=R @ t))
+    assert np.allclose(
+        R @ (span / np.linalg.norm(span, axis=0)), rotated / np.linalg.norm(rotated, axis=0)
+    )
+    assert np.allclose(
+        friction_cone_face(normal, mu, 6, tangent=t) @ R.T,
+        friction_cone_face(R @ np.asarray(normal), mu, 6, tangent=R @ t),
+    )
 
 
 def test_circular_membership_boundary() -> None:

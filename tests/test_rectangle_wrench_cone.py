@@ -13,8 +13,8 @@ from mc_gym.contact import (
     rectangle_wrench_cone,
     yaw_torque_bounds,
 )
-from mc_gym.contact.polyhedra import cone_face_from_span
 from mc_gym.contact.contact_wrench_cone import wrench_span
+from mc_gym.contact.polyhedra import cone_face_from_span
 from tests.conftest import vertex_force_lp
 
 

@@ -163,8 +163,12 @@ def test_matches_hpp_centroidal_dynamics() -> None:
     normals = np.vstack([np.tile(p.normal, (len(p.vertices), 1)) for p in patches])
     mu = min(p.mu for p in patches)
     uniform = [ContactPatch(p.vertices, p.normal, mu) for p in patches]
-    equilibrium = hcd.Equilibrium("test", 30.0, edges, hcd.SolverLP.SOLVER_LP_CLP, True, 1000, False)
-    equilibrium.setNewContacts(positions, normals, mu, hcd.EquilibriumAlgorithm.EQUILIBRIUM_ALGORITHM_LP)
+    equilibrium = hcd.Equilibrium(
+        "test", 30.0, edges, hcd.SolverLP.SOLVER_LP_CLP, True, 1000, False
+    )
+    equilibrium.setNewContacts(
+        positions, normals, mu, hcd.EquilibriumAlgorithm.EQUILIBRIUM_ALGORITHM_LP
+    )
     region = StaticEquilibriumRegion(uniform, edges=edges)
     low, high = region.vertices.min(axis=0) - 0.1, region.vertices.max(axis=0) + 0.1
     checked = 0

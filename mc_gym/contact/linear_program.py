@@ -42,6 +42,8 @@ class EqualityLP:
         self._highs = _Highs()
         self._highs.setOptionValue("output_flag", False)
         self._highs.setOptionValue("presolve", "off")
+        # Re-solves change only the objective: the last basis stays primal feasible.
+        self._highs.setOptionValue("simplex_strategy", 4)  # primal simplex
         lp = highspy.HighsLp()
         lp.num_col_, lp.num_row_ = A.shape[1], A.shape[0]
         lp.col_cost_ = np.zeros(A.shape[1])
@@ -57,12 +59,6 @@ class EqualityLP:
         self._highs.passModel(lp)
         self._highs.changeObjectiveSense(highspy.ObjSense.kMaximize)
         self._columns = np.arange(A.shape[1], dtype=np.int32)
-        self._rows = np.arange(A.shape[0], dtype=np.int32)
-
-    def set_rhs(self, b: np.ndarray) -> None:
-        """Replace the right-hand side b."""
-        rhs = np.asarray(b, dtype=float)
-        self._highs.changeRowsBounds(len(rhs), self._rows, rhs, rhs)
 
     def maximize(self, cost: np.ndarray) -> LPResult:
         """Solve with objective ``cost`` (R,), warm-started from the last basis."""
@@ -71,7 +67,7 @@ class EqualityLP:
         status = self._highs.getModelStatus()
         if status == highspy.HighsModelStatus.kOptimal:
             x = np.asarray(self._highs.getSolution().col_value)
-            return LPResult("optimal", x, float(self._highs.getInfo().objective_function_value))
+            return LPResult("optimal", x, float(np.dot(cost, x)))
         empty = np.zeros(0)
         if status == highspy.HighsModelStatus.kInfeasible:
             return LPResult("infeasible", empty, -np.inf)

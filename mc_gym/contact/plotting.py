@@ -24,9 +24,7 @@ def _axes(ax: Axes | None) -> Axes:
     return plt.gca()
 
 
-def plot_patches(
-    patches: Sequence[ContactPatch], ax: Axes | None = None, **style: Any
-) -> Axes:
+def plot_patches(patches: Sequence[ContactPatch], ax: Axes | None = None, **style: Any) -> Axes:
     """Draw patches seen from above (x, y), with their normals' horizontal parts.
 
     Args:
@@ -46,7 +44,10 @@ def plot_patches(
         c, n = patch.center, patch.normal
         if np.linalg.norm(n[:2]) > 1e-3:
             ax.annotate(
-                "", xy=c[:2] + 0.1 * n[:2], xytext=c[:2], arrowprops={"arrowstyle": "->"}
+                "",
+                xy=(c[0] + 0.1 * n[0], c[1] + 0.1 * n[1]),
+                xytext=(c[0], c[1]),
+                arrowprops={"arrowstyle": "->"},
             )
     ax.set_aspect("equal")
     ax.autoscale_view()

@@ -50,7 +50,7 @@ def _enumerate_facets(gens: np.ndarray, row_order: cdd.RowOrderType) -> np.ndarr
     apex = np.zeros((1, dim + 1))
     apex[0, 0] = 1.0
     vrep = np.vstack([apex, np.column_stack([np.zeros(gens.shape[1]), gens.T])])
-    matrix = cdd.matrix_from_array(vrep, rep_type=cdd.RepType.GENERATOR)
+    matrix = cdd.matrix_from_array(vrep.tolist(), rep_type=cdd.RepType.GENERATOR)
     polyhedron = cdd.polyhedron_from_matrix(matrix, row_order=row_order)
     hrep = _h_rows(cdd.copy_inequalities(polyhedron), dim)
     A = hrep[:, :-1]
@@ -171,7 +171,9 @@ def _qhull_cone_facets(gens: np.ndarray, a: np.ndarray) -> np.ndarray:
         if len(singular) < dim - 1 or singular[dim - 2] <= 1e-9:
             continue  # supports a lower face only: a redundant row
         normal = vt[dim - 1] * np.sign(vt[dim - 1] @ rows[0])
-        if (len(singular) < dim or singular[dim - 1] <= _TIGHT_TOL) and np.max(normal @ gens) <= _TOL:
+        if (len(singular) < dim or singular[dim - 1] <= _TIGHT_TOL) and np.max(
+            normal @ gens
+        ) <= _TOL:
             facets.append(normal)
         else:  # thin facets too close to separate: Qhull's own rows
             facets.extend(np.unique(np.round(rows, 12), axis=0))
@@ -204,7 +206,9 @@ def polygon_from_halfplanes(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     if np.any(b[~keep] < -_TOL):
         return np.zeros((0, 2))
     A, b = A[keep] / scale[keep, None], b[keep] / scale[keep]
-    matrix = cdd.matrix_from_array(np.column_stack([b, -A]), rep_type=cdd.RepType.INEQUALITY)
+    matrix = cdd.matrix_from_array(
+        np.column_stack([b, -A]).tolist(), rep_type=cdd.RepType.INEQUALITY
+    )
     gens = np.array(cdd.copy_generators(cdd.polyhedron_from_matrix(matrix)).array, dtype=float)
     if gens.size == 0:
         return np.zeros((0, 2))

@@ -220,11 +220,11 @@ class StaticEquilibriumRegion:
         x, y = self.vertices.T
         return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
-    def contains(self, com: ArrayLike) -> bool:
+    def contains(self, com: np.ndarray | Sequence[float]) -> bool:
         """Whether the COM (x, y[, z]) lies in the region, within ``tol``."""
         if len(self.vertices) < 3:
             return self._contains_degenerate(_check_com(com))
-        x, y = float(com[0]), float(com[1])  # type: ignore[index]
+        x, y = com[0], com[1]
         return all(nx * x + ny * y <= o for nx, ny, o in self._edges)
 
     def _contains_degenerate(self, c: np.ndarray) -> bool:

@@ -1,0 +1,1 @@
+"""Speed benchmarks of mc_gym, each figure a ratio against a peer run in the same process."""

@@ -1,0 +1,23 @@
+"""Run every benchmark and print the README's table: ``python -m benchmarks``."""
+
+from __future__ import annotations
+
+import platform
+import sys
+
+from benchmarks.contact_benchmarks import polygon_rows, query_rows, wrench_cone_rows
+from benchmarks.timing import print_table
+
+
+def main() -> int:
+    """Print machine information and the benchmark table."""
+    print(
+        f"python {sys.version.split()[0]} on {platform.machine()}, {platform.processor() or platform.platform()}"
+    )
+    rows = [*polygon_rows(), *query_rows(), *wrench_cone_rows()]
+    print_table(rows)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,60 @@
+"""Timing helpers: medians of repeated calls in one process."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
+
+def median_time(
+    function: Callable[[], Any], repeat: int = 30, number: int = 1, warmup: float = 0.3
+) -> float:
+    """Median wall time [s] of ``number`` calls, over ``repeat`` runs.
+
+    Calls run for ``warmup`` seconds first, so that caches and the CPU clock settle.
+    """
+    start = time.perf_counter()
+    while time.perf_counter() - start < warmup:
+        function()
+    samples = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        for _ in range(number):
+            function()
+        samples.append((time.perf_counter() - start) / number)
+    samples.sort()
+    return samples[len(samples) // 2]
+
+
+class Row(NamedTuple):
+    """One benchmark figure: ours against a peer (or a floor) as a ratio."""
+
+    name: str
+    ours: float
+    peer: float | None
+    peer_name: str
+    goal: str
+    note: str = ""
+
+    @property
+    def ratio(self) -> float | None:
+        return None if self.peer is None else self.ours / self.peer
+
+
+def _format_time(seconds: float) -> str:
+    if seconds < 1e-3:
+        return f"{seconds * 1e6:.1f} µs"
+    return f"{seconds * 1e3:.2f} ms"
+
+
+def print_table(rows: list[Row]) -> None:
+    """Print the rows as the Markdown table the README shows."""
+    print("| benchmark | mc_gym | peer | ratio | goal | note |")
+    print("|---|---|---|---|---|---|")
+    for row in rows:
+        peer = f"{_format_time(row.peer)} ({row.peer_name})" if row.peer is not None else "—"
+        ratio = f"{row.ratio:.2f}×" if row.ratio is not None else "—"
+        print(
+            f"| {row.name} | {_format_time(row.ours)} | {peer} | {ratio} | {row.goal} | {row.note} |"
+        )
