@@ -7,12 +7,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mc_gym.contact.friction_cone import (
-    _check_mu,
-    _unit_normal,
-    friction_cone_face,
-    friction_cone_span,
-)
+from mc_gym.contact.friction_cone import friction_cone_face, friction_cone_span
+from mc_gym.contact.validation import positive, unit_normal
 from mc_gym.exceptions import InvalidPatchError
 
 __all__ = ["ContactPatch"]
@@ -62,8 +58,8 @@ class ContactPatch:
             raise InvalidPatchError(
                 f"ContactPatch.vertices must be finite, got {vertices[bad[0]]} at row {bad[0]}"
             )
-        normal = _unit_normal(self.normal, "ContactPatch.normal")
-        mu = _check_mu(self.mu, "ContactPatch.mu")
+        normal = unit_normal(self.normal, "ContactPatch.normal")
+        mu = positive(self.mu, "ContactPatch.mu")
         center = vertices.mean(axis=0)
         offsets = (vertices - center) @ normal
         worst = int(np.argmax(np.abs(offsets)))
@@ -115,9 +111,10 @@ class ContactPatch:
             raise InvalidPatchError(f"rotation must be a (3, 3) rotation matrix, got {R}")
         if np.linalg.det(R) < 0.0:
             raise InvalidPatchError("rotation must be a direct frame (det = +1), got det = -1")
-        for name, value in (("half_length", half_length), ("half_width", half_width)):
-            if not np.isfinite(value) or value <= 0.0:
-                raise InvalidPatchError(f"{name} must be positive and finite, got {value}")
+        half_length, half_width = (
+            positive(half_length, "half_length"),
+            positive(half_width, "half_width"),
+        )
         corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float)
         local = corners * [half_length, half_width]
         vertices = c + local @ R[:, :2].T

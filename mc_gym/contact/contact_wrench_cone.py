@@ -23,28 +23,10 @@ from numpy.typing import ArrayLike
 
 from mc_gym.contact.contact_patch import ContactPatch
 from mc_gym.contact.polyhedra import cone_face_from_span
-from mc_gym.exceptions import InvalidPatchError
+from mc_gym.contact.validation import patch_list
+from mc_gym.contact.validation import point as check_point
 
 __all__ = ["contact_wrench_cone", "wrench_span"]
-
-
-def _check_patches(patches: Sequence[ContactPatch]) -> list[ContactPatch]:
-    patches = list(patches)
-    if not patches:
-        raise InvalidPatchError("patches must hold at least one ContactPatch, got none")
-    for index, patch in enumerate(patches):
-        if not isinstance(patch, ContactPatch):
-            raise InvalidPatchError(
-                f"patches[{index}] must be a ContactPatch, got {type(patch).__name__}"
-            )
-    return patches
-
-
-def _check_point(point: ArrayLike, name: str = "point") -> np.ndarray:
-    p = np.asarray(point, dtype=float)
-    if p.shape != (3,) or not np.all(np.isfinite(p)):
-        raise InvalidPatchError(f"{name} must be a finite (3,) vector, got {p}")
-    return p
 
 
 def wrench_span(
@@ -62,8 +44,8 @@ def wrench_span(
         (6, R) columns :math:`[u_{ij}; \\overrightarrow{OC_i} \\times u_{ij}]`, rays of every
         vertex of every patch (R = sum of vertices times rays per vertex).
     """
-    patches = _check_patches(patches)
-    origin = _check_point(point)
+    patches = patch_list(patches)
+    origin = check_point(point)
     blocks = []
     for patch in patches:
         rays = patch.force_span(edges, inner)
@@ -88,8 +70,8 @@ def contact_wrench_cone(
         (L, 6) matrix :math:`A_O` with unit rows such that the resultant wrench
         :math:`w_O = [f; \\tau_O]` is feasible if and only if :math:`A_O w_O \\leq 0`.
     """
-    patches = _check_patches(patches)
-    origin = _check_point(point)
+    patches = patch_list(patches)
+    origin = check_point(point)
     # Enumerate where the problem is well conditioned: at the centroid C of the
     # vertices, torques scaled by the stance's size L. Then move to O exactly:
     # w_C = M w_O with tau_C = tau_O - CO x f, so A_O = A_C M.

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from mc_gym.contact.validation import edge_count, positive, unit_normal
 from mc_gym.exceptions import InvalidPatchError
 
 __all__ = [
@@ -31,31 +32,6 @@ __all__ = [
     "in_friction_cone",
     "tangent_basis",
 ]
-
-
-def _unit_normal(normal: ArrayLike, field: str = "normal") -> np.ndarray:
-    n = np.asarray(normal, dtype=float)
-    if n.shape != (3,):
-        raise InvalidPatchError(f"{field} must have shape (3,), got {n.shape}")
-    if not np.all(np.isfinite(n)):
-        raise InvalidPatchError(f"{field} must be finite, got {n}")
-    norm = float(np.linalg.norm(n))
-    if norm < 1e-9:
-        raise InvalidPatchError(f"{field} must be a non-zero vector, got {n}")
-    return n / norm
-
-
-def _check_mu(mu: float, field: str = "mu") -> float:
-    mu = float(mu)
-    if not np.isfinite(mu) or mu <= 0.0:
-        raise InvalidPatchError(f"{field} must be positive and finite, got {mu}")
-    return mu
-
-
-def _check_edges(edges: int) -> int:
-    if int(edges) != edges or edges < 3:
-        raise InvalidPatchError(f"edges must be an integer >= 3, got {edges}")
-    return int(edges)
 
 
 def tangent_basis(normal: ArrayLike, tangent: ArrayLike | None = None) -> np.ndarray:
@@ -70,7 +46,7 @@ def tangent_basis(normal: ArrayLike, tangent: ArrayLike | None = None) -> np.nda
     Returns:
         (3, 3) rotation matrix with columns t, b, n.
     """
-    n = _unit_normal(normal)
+    n = unit_normal(normal)
     if tangent is None:
         axis = np.zeros(3)
         axis[int(np.argmin(np.abs(n)))] = 1.0
@@ -97,8 +73,8 @@ def in_friction_cone(force: ArrayLike, normal: ArrayLike, mu: float, tol: float 
         True when :math:`f \\cdot n > 0` and :math:`\\|f_t\\| \\leq \\mu f \\cdot n + tol`.
     """
     f = np.asarray(force, dtype=float)
-    n = _unit_normal(normal)
-    mu = _check_mu(mu)
+    n = unit_normal(normal)
+    mu = positive(mu, "mu")
     pressure = float(f @ n)
     shear = float(np.linalg.norm(f - pressure * n))
     return pressure > 0.0 and shear <= mu * pressure + tol
@@ -133,7 +109,7 @@ def friction_cone_span(
     Returns:
         (3, edges) array whose columns generate the cone.
     """
-    mu, edges = _check_mu(mu), _check_edges(edges)
+    mu, edges = positive(mu, "mu"), edge_count(edges)
     t, b, n = tangent_basis(normal, tangent).T
     theta = np.pi / edges + 2.0 * np.pi * np.arange(edges) / edges
     r = _polygon_radius(mu, edges, inner)
@@ -169,7 +145,7 @@ def friction_cone_face(
         (edges, 3) matrix F with ``F @ f <= 0`` exactly on the cone of
         :func:`friction_cone_span` with the same arguments.
     """
-    mu, edges = _check_mu(mu), _check_edges(edges)
+    mu, edges = positive(mu, "mu"), edge_count(edges)
     t, b, n = tangent_basis(normal, tangent).T
     phi = 2.0 * np.pi * (np.arange(edges) + 1) / edges
     apothem = _polygon_radius(mu, edges, inner) * np.cos(np.pi / edges)

@@ -40,7 +40,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mc_gym.contact.friction_cone import _check_mu
+from mc_gym.contact.validation import positive
 from mc_gym.exceptions import InvalidPatchError
 
 __all__ = [
@@ -49,13 +49,6 @@ __all__ = [
     "rectangle_wrench_cone",
     "yaw_torque_bounds",
 ]
-
-
-def _check_half_sizes(half_length: float, half_width: float) -> tuple[float, float]:
-    for name, value in (("half_length", half_length), ("half_width", half_width)):
-        if not np.isfinite(value) or value <= 0.0:
-            raise InvalidPatchError(f"{name} must be positive and finite, got {value}")
-    return float(half_length), float(half_width)
 
 
 def _check_wrench(wrench: ArrayLike) -> np.ndarray:
@@ -79,8 +72,8 @@ def rectangle_wrench_cone(half_length: float, half_width: float, mu: float) -> n
         two of eq. 7, two of eq. 8 and eight for the two absolute values of each
         yaw bound of eq. 9.
     """
-    X, Y = _check_half_sizes(half_length, half_width)
-    mu = _check_mu(mu)
+    X, Y = positive(half_length, "half_length"), positive(half_width, "half_width")
+    mu = positive(mu, "mu")
     rows = [
         [+1, 0, -mu, 0, 0, 0],  # eq. 6
         [-1, 0, -mu, 0, 0, 0],
@@ -112,8 +105,8 @@ def yaw_torque_bounds(
         wrench: :math:`[f; \\tau_O]` in the patch frame (only f and the tilting torques
             are used).
     """
-    X, Y = _check_half_sizes(half_length, half_width)
-    mu = _check_mu(mu)
+    X, Y = positive(half_length, "half_length"), positive(half_width, "half_width")
+    mu = positive(mu, "mu")
     fx, fy, fz, tx, ty, _ = _check_wrench(wrench)
     tau_min = -mu * (X + Y) * fz + abs(Y * fx - mu * tx) + abs(X * fy - mu * ty)
     tau_max = +mu * (X + Y) * fz - abs(Y * fx + mu * tx) - abs(X * fy + mu * ty)
@@ -157,8 +150,8 @@ def cop_stability(
         The COP decomposition; ``stable`` is False when :math:`f_z \\leq 0` (no COP),
         except for the zero wrench.
     """
-    X, Y = _check_half_sizes(half_length, half_width)
-    mu = _check_mu(mu)
+    X, Y = positive(half_length, "half_length"), positive(half_width, "half_width")
+    mu = positive(mu, "mu")
     w = _check_wrench(wrench)
     fx, fy, fz, tx, ty, tz = w
     if fz <= tol:

@@ -33,8 +33,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mc_gym.contact.contact_patch import ContactPatch
-from mc_gym.contact.contact_wrench_cone import _check_patches, wrench_span
+from mc_gym.contact.contact_wrench_cone import wrench_span
 from mc_gym.contact.linear_program import EqualityLP
+from mc_gym.contact.validation import patch_list
 from mc_gym.exceptions import InvalidPatchError, SolverError, UnboundedRegionError
 
 __all__ = ["StaticEquilibriumRegion", "in_static_equilibrium", "static_equilibrium_polygon"]
@@ -58,7 +59,7 @@ class _Projection:
     """The LP family of the module docstring for one set of patches."""
 
     def __init__(self, patches: Sequence[ContactPatch], edges: int, inner: bool) -> None:
-        patches = _check_patches(patches)
+        patches = patch_list(patches)
         self.origin = _reference_point(patches)
         span = wrench_span(patches, self.origin, edges, inner)
         self.span = span
@@ -164,7 +165,7 @@ def in_static_equilibrium(
         inner: inner (True) or outer friction pyramid.
     """
     c = _check_com(com)
-    patches = _check_patches(patches)
+    patches = patch_list(patches)
     origin = _reference_point(patches)
     span = wrench_span(patches, origin, edges, inner)
     rhs = np.array([0.0, 0.0, 1.0, c[1] - origin[1], origin[0] - c[0], 0.0])

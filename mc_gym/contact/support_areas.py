@@ -22,8 +22,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mc_gym.contact.contact_patch import ContactPatch
-from mc_gym.contact.contact_wrench_cone import _check_point, contact_wrench_cone
+from mc_gym.contact.contact_wrench_cone import contact_wrench_cone
 from mc_gym.contact.polyhedra import polygon_from_halfplanes
+from mc_gym.contact.validation import point as check_point
 from mc_gym.exceptions import InvalidPatchError
 
 __all__ = ["GRAVITY", "com_acceleration_cone", "zmp_support_area"]
@@ -51,7 +52,7 @@ def com_acceleration_cone(
         (A, b) with unit rows: :math:`\\ddot p_G` [m/s²] is feasible if and only if
         ``A @ com_acc <= b``; the cone's apex is gravity, ``b = A @ GRAVITY``.
     """
-    A = _force_faces(patches, _check_point(com, "com"))
+    A = _force_faces(patches, check_point(com, "com"))
     return A, A @ GRAVITY
 
 
@@ -71,7 +72,7 @@ def zmp_support_area(patches: Sequence[ContactPatch], com: ArrayLike, height: fl
         InvalidPatchError: when the COM is not above the plane.
         UnboundedRegionError: when the area is unbounded.
     """
-    c = _check_point(com, "com")
+    c = check_point(com, "com")
     if not np.isfinite(height) or c[2] <= height:
         raise InvalidPatchError(
             f"height must be finite and below the COM (com z = {c[2]:.4f} m), got {height}"
