@@ -11,6 +11,7 @@ from mc_gym.contact import (
     ContactPatch,
     StaticEquilibriumRegion,
     contact_wrench_cone,
+    in_static_equilibrium,
     static_equilibrium_polygon,
     wrench_span,
 )
@@ -94,6 +95,9 @@ def query_rows() -> list[Row]:
         )
         equilibrium.setNewContacts(positions, normals, MU, algorithm)
         assert equilibrium.computeEquilibriumRobustness(com)[1] >= 0 and region.contains(com)
+        peer = median_time(
+            lambda eq=equilibrium: eq.computeEquilibriumRobustness(com), repeat=30, number=200
+        )
         rows.append(
             Row(
                 "static-equilibrium query after precomputation",
@@ -108,6 +112,16 @@ def query_rows() -> list[Row]:
                 f"precomputation {median_time(lambda: StaticEquilibriumRegion(patches), 10) * 1e3:.2f} ms",
             )
         )
+        if label == "hpp LP":
+            rows.append(
+                Row(
+                    "in_static_equilibrium, one LP, no precomputation",
+                    median_time(lambda: in_static_equilibrium(patches, com), repeat=30, number=20),
+                    peer,
+                    label,
+                    "reported",
+                )
+            )
     return rows
 
 

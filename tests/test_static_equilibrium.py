@@ -118,12 +118,11 @@ def test_polygon_moves_rigidly_with_the_stance(multi_contact) -> None:
     _same_polygon(static_equilibrium_polygon(moved), expected, 1e-6)
 
 
-def test_region_degenerates_to_a_segment() -> None:
-    """Two point-like square contacts on a line, frictionless-like: the region is their hull."""
-    thin = [
-        ContactPatch([[0, 0, 0], [1, 0, 0], [1, 1e-3, 0]], [0, 0, 1], 0.5),
-    ]
+def test_thin_region_keeps_its_width() -> None:
+    """A sliver of a patch (1 mm wide) gives a sliver of a region, not a segment."""
+    thin = [ContactPatch([[0, 0, 0], [1, 0, 0], [1, 1e-3, 0]], [0, 0, 1], 0.5)]
     region = StaticEquilibriumRegion(thin)
+    assert len(region.vertices) == 3
     assert region.contains([0.5, 2e-4])
     assert not region.contains([0.5, 0.01])
 

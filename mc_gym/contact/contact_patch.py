@@ -46,6 +46,7 @@ class ContactPatch:
     bilateral: bool = False
     rotation: np.ndarray = field(init=False, repr=False)
     center: np.ndarray = field(init=False, repr=False)
+    _spans: dict[tuple[int, bool], np.ndarray] = field(init=False, repr=False, default_factory=dict)
 
     def __post_init__(self) -> None:
         vertices = np.array(self.vertices, dtype=float)
@@ -90,7 +91,7 @@ class ContactPatch:
         mu: float,
         bilateral: bool = False,
     ) -> ContactPatch:
-        """Rectangle of size :math:`2X \\times 2Y` (Fig. 5).
+        r"""Rectangle of size :math:`2X \times 2Y` (Fig. 5).
 
         Args:
             center: world position of the center O [m].
@@ -127,9 +128,14 @@ class ContactPatch:
             (3, R) rays: the friction cone of eq. 20 in the patch frame, or the six
             signed axes for a bilateral patch (any force).
         """
-        if self.bilateral:
-            return np.hstack([np.eye(3), -np.eye(3)])
-        return friction_cone_span(self.normal, self.mu, edges, inner, self.rotation[:, 0])
+        key = (edges, inner)
+        if key not in self._spans:  # patches are immutable: compute once
+            if self.bilateral:
+                span = np.hstack([np.eye(3), -np.eye(3)])
+            else:
+                span = friction_cone_span(self.normal, self.mu, edges, inner, self.rotation[:, 0])
+            self._spans[key] = _readonly(span)
+        return self._spans[key]
 
     def force_face(self, edges: int = 4, inner: bool = True) -> np.ndarray:
         """H-representation F (``F @ f <= 0``) of the force set at one vertex.
@@ -146,7 +152,7 @@ class ContactPatch:
         return (self.vertices - self.center) @ self.rotation[:, :2]
 
     def transformed(self, rotation: ArrayLike, translation: ArrayLike) -> ContactPatch:
-        """This patch moved by the rigid transform :math:`p \\mapsto R p + t`."""
+        r"""This patch moved by the rigid transform :math:`p \mapsto R p + t`."""
         R = np.asarray(rotation, dtype=float)
         t = np.asarray(translation, dtype=float)
         return ContactPatch(self.vertices @ R.T + t, R @ self.normal, self.mu, self.bilateral)

@@ -1,17 +1,17 @@
-"""Multi-contact wrench cone (chapter §2.2.2, eq. 16, 20-22, Prop. 5).
+r"""Multi-contact wrench cone (chapter §2.2.2, eq. 16, 20-22, Prop. 5).
 
 The resultant contact wrench taken at a point O,
 
 .. math::
 
-    w_O = \\sum_{i} \\begin{bmatrix} f_i \\\\ \\overrightarrow{O C_i} \\times f_i \\end{bmatrix}
-    = \\sum_{i, j} \\lambda_{ij} \\begin{bmatrix} u_{ij} \\\\
-      \\overrightarrow{O C_i} \\times u_{ij} \\end{bmatrix}, \\quad \\lambda_{ij} \\geq 0
-    \\qquad \\text{(eq. 21)}
+    w_O = \sum_{i} \begin{bmatrix} f_i \\ \overrightarrow{O C_i} \times f_i \end{bmatrix}
+    = \sum_{i, j} \lambda_{ij} \begin{bmatrix} u_{ij} \\
+      \overrightarrow{O C_i} \times u_{ij} \end{bmatrix}, \quad \lambda_{ij} \geq 0
+    \qquad \text{(eq. 21)}
 
 sums vertex forces in their friction cones (rays :math:`u_{ij}`, eq. 20). Facet
 enumeration of these generators gives the matrix :math:`A_O` of Prop. 5 with
-:math:`A_O w_O \\leq 0` (eq. 22).
+:math:`A_O w_O \leq 0` (eq. 22).
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ __all__ = ["contact_wrench_cone", "wrench_span"]
 def wrench_span(
     patches: Sequence[ContactPatch], point: ArrayLike, edges: int = 4, inner: bool = True
 ) -> np.ndarray:
-    """Generators of the multi-contact wrench cone at ``point`` (eq. 21).
+    r"""Generators of the multi-contact wrench cone at ``point`` (eq. 21).
 
     Args:
         patches: contact patches; forces act at their vertices.
@@ -41,7 +41,7 @@ def wrench_span(
         inner: inner (True) or outer friction pyramid.
 
     Returns:
-        (6, R) columns :math:`[u_{ij}; \\overrightarrow{OC_i} \\times u_{ij}]`, rays of every
+        (6, R) columns :math:`[u_{ij}; \overrightarrow{OC_i} \times u_{ij}]`, rays of every
         vertex of every patch (R = sum of vertices times rays per vertex).
     """
     patches = patch_list(patches)
@@ -49,16 +49,18 @@ def wrench_span(
     blocks = []
     for patch in patches:
         rays = patch.force_span(edges, inner)
-        for vertex in patch.vertices:
-            torques = np.cross(vertex - origin, rays.T).T
-            blocks.append(np.vstack([rays, torques]))
+        arms = patch.vertices - origin
+        # (OC_i x u_j) for every vertex i and ray j, as [arm]_x @ rays
+        torques = np.einsum("nab,bk->nak", _skew_stack(arms), rays)
+        forces = np.broadcast_to(rays, torques.shape)
+        blocks.append(np.concatenate([forces, torques], axis=1).transpose(1, 0, 2).reshape(6, -1))
     return np.hstack(blocks)
 
 
 def contact_wrench_cone(
     patches: Sequence[ContactPatch], point: ArrayLike, edges: int = 4, inner: bool = True
 ) -> np.ndarray:
-    """H-representation of the multi-contact wrench cone at ``point`` (Prop. 5, eq. 22).
+    r"""H-representation of the multi-contact wrench cone at ``point`` (Prop. 5, eq. 22).
 
     Args:
         patches: contact patches.
@@ -68,7 +70,7 @@ def contact_wrench_cone(
 
     Returns:
         (L, 6) matrix :math:`A_O` with unit rows such that the resultant wrench
-        :math:`w_O = [f; \\tau_O]` is feasible if and only if :math:`A_O w_O \\leq 0`.
+        :math:`w_O = [f; \tau_O]` is feasible if and only if :math:`A_O w_O \leq 0`.
     """
     patches = patch_list(patches)
     origin = check_point(point)
@@ -83,10 +85,13 @@ def contact_wrench_cone(
     A_C = cone_face_from_span(scaled)
     A_C[:, 3:] /= size
     M = np.eye(6)
-    M[3:, :3] = -_skew(centroid - origin)
+    M[3:, :3] = -_skew_stack((centroid - origin)[None])[0]
     A_O = A_C @ M
     return A_O / np.linalg.norm(A_O, axis=1, keepdims=True)
 
 
-def _skew(v: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+def _skew_stack(vectors: np.ndarray) -> np.ndarray:
+    """Cross-product matrices of the rows of ``vectors``: (N, 3, 3)."""
+    x, y, z = vectors.T
+    zero = np.zeros_like(x)
+    return np.stack([[zero, -z, y], [z, zero, -x], [-y, x, zero]]).transpose(2, 0, 1)

@@ -1,21 +1,21 @@
-"""Coulomb friction cones at a point contact (chapter §2.1, eq. 1-5 and 20).
+r"""Coulomb friction cones at a point contact (chapter §2.1, eq. 1-5 and 20).
 
 A contact force :math:`f` with normal :math:`n` (unit, pointing from the environment
-to the robot) and friction coefficient :math:`\\mu` sticks when it lies in the cone
+to the robot) and friction coefficient :math:`\mu` sticks when it lies in the cone
 
 .. math::
 
-    f \\cdot n > 0, \\qquad \\| f - (f \\cdot n) n \\|_2 \\leq \\mu \\, (f \\cdot n)
-    \\qquad \\text{(eq. 1)}
+    f \cdot n > 0, \qquad \| f - (f \cdot n) n \|_2 \leq \mu \, (f \cdot n)
+    \qquad \text{(eq. 1)}
 
 The linearized cones replace the circular section by a regular polygon
-:math:`\\mathcal{P}_n` (eq. 2). The *inner* polygon is inscribed in the circle of
-radius :math:`\\mu`: its vertices at angles :math:`\\theta_k = \\pi/n + 2\\pi k/n` give,
-for :math:`n = 4`, the rays :math:`n \\pm \\frac{\\mu}{\\sqrt 2} t \\pm \\frac{\\mu}{\\sqrt 2} b`
-of eq. 20 and the faces :math:`|f \\cdot t|, |f \\cdot b| \\leq \\frac{\\mu}{\\sqrt 2} f \\cdot n`
-(eq. 4-5 with :math:`\\tilde\\mu = \\mu/\\sqrt 2`). The *outer* polygon circumscribes the
-circle (vertex radius :math:`\\mu / \\cos(\\pi/n)`, apothem :math:`\\mu`): for
-:math:`n = 4`, eq. 4-5 with :math:`\\tilde\\mu = \\mu`.
+:math:`\mathcal{P}_n` (eq. 2). The *inner* polygon is inscribed in the circle of
+radius :math:`\mu`: its vertices at angles :math:`\theta_k = \pi/n + 2\pi k/n` give,
+for :math:`n = 4`, the rays :math:`n \pm \frac{\mu}{\sqrt 2} t \pm \frac{\mu}{\sqrt 2} b`
+of eq. 20 and the faces :math:`|f \cdot t|, |f \cdot b| \leq \frac{\mu}{\sqrt 2} f \cdot n`
+(eq. 4-5 with :math:`\tilde\mu = \mu/\sqrt 2`). The *outer* polygon circumscribes the
+circle (vertex radius :math:`\mu / \cos(\pi/n)`, apothem :math:`\mu`): for
+:math:`n = 4`, eq. 4-5 with :math:`\tilde\mu = \mu`.
 """
 
 from __future__ import annotations
@@ -61,7 +61,7 @@ def tangent_basis(normal: ArrayLike, tangent: ArrayLike | None = None) -> np.nda
 
 
 def in_friction_cone(force: ArrayLike, normal: ArrayLike, mu: float, tol: float = 0.0) -> bool:
-    """Whether a force lies in the circular Coulomb cone (eq. 1).
+    r"""Whether a force lies in the circular Coulomb cone (eq. 1).
 
     Args:
         force: contact force [N] exerted by the environment on the robot.
@@ -70,7 +70,7 @@ def in_friction_cone(force: ArrayLike, normal: ArrayLike, mu: float, tol: float 
         tol: slack [N] allowed on the tangential inequality.
 
     Returns:
-        True when :math:`f \\cdot n > 0` and :math:`\\|f_t\\| \\leq \\mu f \\cdot n + tol`.
+        True when :math:`f \cdot n > 0` and :math:`\|f_t\| \leq \mu f \cdot n + tol`.
     """
     f = np.asarray(force, dtype=float)
     n = unit_normal(normal)
@@ -91,13 +91,13 @@ def friction_cone_span(
     inner: bool = True,
     tangent: ArrayLike | None = None,
 ) -> np.ndarray:
-    """Rays of the linearized friction cone (V-representation, eq. 20).
+    r"""Rays of the linearized friction cone (V-representation, eq. 20).
 
     .. math::
 
-        u_k = n + r \\, (\\cos\\theta_k \\, t + \\sin\\theta_k \\, b), \\quad
-        \\theta_k = \\frac{\\pi}{n_e} + \\frac{2\\pi k}{n_e}, \\quad
-        r = \\mu \\ \\text{(inner)} \\ \\text{or} \\ \\frac{\\mu}{\\cos(\\pi/n_e)} \\ \\text{(outer)}
+        u_k = n + r \, (\cos\theta_k \, t + \sin\theta_k \, b), \quad
+        \theta_k = \frac{\pi}{n_e} + \frac{2\pi k}{n_e}, \quad
+        r = \mu \ \text{(inner)} \ \text{or} \ \frac{\mu}{\cos(\pi/n_e)} \ \text{(outer)}
 
     Args:
         normal: contact normal.
@@ -123,16 +123,16 @@ def friction_cone_face(
     inner: bool = True,
     tangent: ArrayLike | None = None,
 ) -> np.ndarray:
-    """Faces of the linearized friction cone (H-representation, eq. 2-5).
+    r"""Faces of the linearized friction cone (H-representation, eq. 2-5).
 
-    Face :math:`k` has its outward normal at angle :math:`\\phi_k = 2\\pi (k + 1) / n_e` in
-    the tangent plane, at the apothem :math:`r \\cos(\\pi / n_e)` of the section polygon:
+    Face :math:`k` has its outward normal at angle :math:`\phi_k = 2\pi (k + 1) / n_e` in
+    the tangent plane, at the apothem :math:`r \cos(\pi / n_e)` of the section polygon:
 
     .. math::
 
-        (\\cos\\phi_k \\, t + \\sin\\phi_k \\, b) \\cdot f - r \\cos(\\pi / n_e) \\, n \\cdot f \\leq 0
+        (\cos\phi_k \, t + \sin\phi_k \, b) \cdot f - r \cos(\pi / n_e) \, n \cdot f \leq 0
 
-    Together the faces imply :math:`n \\cdot f \\geq 0` (eq. 3).
+    Together the faces imply :math:`n \cdot f \geq 0` (eq. 3).
 
     Args:
         normal: contact normal.

@@ -28,7 +28,7 @@ class LPResult(NamedTuple):
 
 
 class EqualityLP:
-    """Maximise :math:`c^\\top \\lambda` subject to :math:`A \\lambda = b`, :math:`\\lambda \\geq 0`.
+    r"""Maximise :math:`c^\top \lambda` subject to :math:`A \lambda = b`, :math:`\lambda \geq 0`.
 
     Args:
         A: (m, R) equality matrix.

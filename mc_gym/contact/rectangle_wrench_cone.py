@@ -1,36 +1,36 @@
-"""Contact wrench cone of a rectangular patch in closed form (Prop. 3 and 4).
+r"""Contact wrench cone of a rectangular patch in closed form (Prop. 3 and 4).
 
 The patch has center O, half-length X along its :math:`t` axis and half-width Y
 along :math:`b`; forces act at the four corners, each in the pyramid
-:math:`|f_x|, |f_y| \\leq \\mu f_z` (Prop. 2 with the friction of eq. 6). Its
-resultant wrench :math:`w_O = (f, \\tau_O)`, in the patch frame, is feasible if and
+:math:`|f_x|, |f_y| \leq \mu f_z` (Prop. 2 with the friction of eq. 6). Its
+resultant wrench :math:`w_O = (f, \tau_O)`, in the patch frame, is feasible if and
 only if (eq. 6-9)
 
 .. math::
 
-    |f_x|, |f_y| \\leq \\mu f_z, \\quad |\\tau_{O,x}| \\leq Y f_z, \\quad
-    |\\tau_{O,y}| \\leq X f_z, \\quad \\tau_{\\min} \\leq \\tau_{O,z} \\leq \\tau_{\\max},
+    |f_x|, |f_y| \leq \mu f_z, \quad |\tau_{O,x}| \leq Y f_z, \quad
+    |\tau_{O,y}| \leq X f_z, \quad \tau_{\min} \leq \tau_{O,z} \leq \tau_{\max},
 
-    \\tau_{\\min} = -\\mu (X + Y) f_z + |Y f_x - \\mu \\tau_{O,x}| + |X f_y - \\mu \\tau_{O,y}|,
+    \tau_{\min} = -\mu (X + Y) f_z + |Y f_x - \mu \tau_{O,x}| + |X f_y - \mu \tau_{O,y}|,
 
-    \\tau_{\\max} = +\\mu (X + Y) f_z - |Y f_x + \\mu \\tau_{O,x}| - |X f_y + \\mu \\tau_{O,y}|.
+    \tau_{\max} = +\mu (X + Y) f_z - |Y f_x + \mu \tau_{O,x}| - |X f_y + \mu \tau_{O,y}|.
 
-At the center of pressure :math:`C = (x_C, y_C) = (-\\tau_{O,y}, \\tau_{O,x}) / f_z` the
+At the center of pressure :math:`C = (x_C, y_C) = (-\tau_{O,y}, \tau_{O,x}) / f_z` the
 yaw condition becomes (Prop. 4, eq. 10-12; derived from eq. 9 with
-:math:`|a - b| + |a + b| = 2 \\max(|a|, |b|)`)
+:math:`|a - b| + |a + b| = 2 \max(|a|, |b|)`)
 
 .. math::
 
-    |\\tau_{C,z} - \\tau_{\\text{safe}}| \\leq \\mu \\, d_{\\text{vert}} f_z
-    - \\max(0, Y |f_x| - \\mu |y_C| f_z) - \\max(0, X |f_y| - \\mu |x_C| f_z),
+    |\tau_{C,z} - \tau_{\text{safe}}| \leq \mu \, d_{\text{vert}} f_z
+    - \max(0, Y |f_x| - \mu |y_C| f_z) - \max(0, X |f_y| - \mu |x_C| f_z),
 
-with :math:`d_{\\text{vert}} = (X - |x_C|) + (Y - |y_C|)` the (Manhattan) distance from
+with :math:`d_{\text{vert}} = (X - |x_C|) + (Y - |y_C|)` the (Manhattan) distance from
 C to its nearest vertex V and, when friction is small next to the COP offset
-(:math:`Y |f_x| \\leq \\mu |y_C| f_z` and :math:`X |f_y| \\leq \\mu |x_C| f_z`, where the
+(:math:`Y |f_x| \leq \mu |y_C| f_z` and :math:`X |f_y| \leq \mu |x_C| f_z`, where the
 two max terms vanish and eq. 12 holds as printed),
-:math:`\\tau_{\\text{safe}} = (\\overrightarrow{CV} \\times f)_z`, the yaw moment of the
+:math:`\tau_{\text{safe}} = (\overrightarrow{CV} \times f)_z`, the yaw moment of the
 resultant force applied at the nearest vertex. In general
-:math:`\\tau_{\\text{safe}}` is the midpoint of the interval of eq. 9 moved to C.
+:math:`\tau_{\text{safe}}` is the midpoint of the interval of eq. 9 moved to C.
 """
 
 from __future__ import annotations
@@ -96,13 +96,13 @@ def rectangle_wrench_cone(half_length: float, half_width: float, mu: float) -> n
 def yaw_torque_bounds(
     half_length: float, half_width: float, mu: float, wrench: ArrayLike
 ) -> tuple[float, float]:
-    """Yaw-torque bounds :math:`(\\tau_{O,z}^{\\min}, \\tau_{O,z}^{\\max})` of eq. 9 [N m].
+    r"""Yaw-torque bounds :math:`(\tau_{O,z}^{\min}, \tau_{O,z}^{\max})` of eq. 9 [N m].
 
     Args:
         half_length: X [m].
         half_width: Y [m].
         mu: friction coefficient.
-        wrench: :math:`[f; \\tau_O]` in the patch frame (only f and the tilting torques
+        wrench: :math:`[f; \tau_O]` in the patch frame (only f and the tilting torques
             are used).
     """
     X, Y = positive(half_length, "half_length"), positive(half_width, "half_width")
@@ -114,11 +114,11 @@ def yaw_torque_bounds(
 
 
 class CopStability(NamedTuple):
-    """Contact stability of a rectangular patch read at its center of pressure (Prop. 4).
+    r"""Contact stability of a rectangular patch read at its center of pressure (Prop. 4).
 
     Attributes:
         cop: (x_C, y_C) in the patch frame [m].
-        tau_z: yaw moment at the COP :math:`\\tau_{C,z}` [N m].
+        tau_z: yaw moment at the COP :math:`\tau_{C,z}` [N m].
         tau_safe: the safe yaw moment of eq. 12 [N m].
         d_vert: Manhattan distance from the COP to its nearest vertex [m].
         yaw_margin: half-width of the admissible yaw interval around ``tau_safe``
@@ -137,7 +137,7 @@ class CopStability(NamedTuple):
 def cop_stability(
     half_length: float, half_width: float, mu: float, wrench: ArrayLike, tol: float = 1e-9
 ) -> CopStability:
-    """Evaluate Prop. 4 for a wrench :math:`[f; \\tau_O]` given in the patch frame.
+    r"""Evaluate Prop. 4 for a wrench :math:`[f; \tau_O]` given in the patch frame.
 
     Args:
         half_length: X [m].
@@ -147,7 +147,7 @@ def cop_stability(
         tol: slack [N, N m] on every inequality.
 
     Returns:
-        The COP decomposition; ``stable`` is False when :math:`f_z \\leq 0` (no COP),
+        The COP decomposition; ``stable`` is False when :math:`f_z \leq 0` (no COP),
         except for the zero wrench.
     """
     X, Y = positive(half_length, "half_length"), positive(half_width, "half_width")

@@ -1,24 +1,24 @@
-"""Static-equilibrium polygon by Bretl-Lall recursive projection (§2.2.3, [18]).
+r"""Static-equilibrium polygon by Bretl-Lall recursive projection (§2.2.3, [18]).
 
 With gravity :math:`g = -9.81 e_z` and the weight normalised to :math:`m g = 1`,
 the robot is in static equilibrium with its COM at :math:`c` if and only if vertex
-forces :math:`f = U \\lambda`, :math:`\\lambda \\geq 0` (eq. 20-21, wrench taken at a
+forces :math:`f = U \lambda`, :math:`\lambda \geq 0` (eq. 20-21, wrench taken at a
 reference point O) satisfy the Newton-Euler equations (15) at rest:
 
 .. math::
 
-    \\sum_i f_i = e_z, \\qquad
-    \\sum_i \\overrightarrow{O C_i} \\times f_i = (c - O) \\times e_z
-    = (c_y - O_y, \\; O_x - c_x, \\; 0).
+    \sum_i f_i = e_z, \qquad
+    \sum_i \overrightarrow{O C_i} \times f_i = (c - O) \times e_z
+    = (c_y - O_y, \; O_x - c_x, \; 0).
 
 This does not involve the COM height, so the feasible COMs form a vertical prism
 over a polygon P, the projection on :math:`(c_x, c_y)` of the polytope of
-:math:`\\lambda`. Eliminating :math:`c` gives one LP per direction :math:`d`:
+:math:`\lambda`. Eliminating :math:`c` gives one LP per direction :math:`d`:
 
 .. math::
 
-    \\max_{\\lambda \\geq 0} \\; d_x (O_x - \\tau_y(\\lambda)) + d_y (O_y + \\tau_x(\\lambda))
-    \\quad \\text{s.t.} \\quad f(\\lambda) = e_z, \\; \\tau_z(\\lambda) = 0.
+    \max_{\lambda \geq 0} \; d_x (O_x - \tau_y(\lambda)) + d_y (O_y + \tau_x(\lambda))
+    \quad \text{s.t.} \quad f(\lambda) = e_z, \; \tau_z(\lambda) = 0.
 
 Bretl-Lall grows an inner polygon from three directions and, for each of its edges,
 maximises along the outer edge normal: a point beyond the edge is a new vertex; no

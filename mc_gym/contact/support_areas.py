@@ -1,17 +1,17 @@
-"""Support areas encoded in the multi-contact wrench cone (§2.2.3, Fig. 7).
+r"""Support areas encoded in the multi-contact wrench cone (§2.2.3, Fig. 7).
 
-Both modes keep the angular momentum constant, :math:`\\dot L_G = 0`, so the
+Both modes keep the angular momentum constant, :math:`\dot L_G = 0`, so the
 contact wrench taken at the COM G is a pure force :math:`w_G = [f; 0]` with
-:math:`f = m (\\ddot p_G - g)` (eq. 15). With :math:`A_G` the multi-contact wrench
-cone at G (Prop. 5) split as :math:`A_G = [A_f \\; A_\\tau]`, contact stability reads
-:math:`A_f f \\leq 0`.
+:math:`f = m (\ddot p_G - g)` (eq. 15). With :math:`A_G` the multi-contact wrench
+cone at G (Prop. 5) split as :math:`A_G = [A_f \; A_\tau]`, contact stability reads
+:math:`A_f f \leq 0`.
 
-* **COM acceleration cone** (pendulum mode, [21]): :math:`A_f \\ddot p_G \\leq A_f g`.
+* **COM acceleration cone** (pendulum mode, [21]): :math:`A_f \ddot p_G \leq A_f g`.
 * **ZMP support area** (LIPM, [25]): the force line passes through G and the ZMP Z
   of the plane :math:`z = h` (eq. 23, :math:`n = e_z`), so
-  :math:`f \\propto \\overrightarrow{ZG}` with :math:`f_z = m g > 0` once
-  :math:`\\ddot z_G = 0`; by homogeneity of the cone the area is the polygon
-  :math:`\\{Z : A_f (p_G - Z) \\leq 0\\} = \\{(x, y) : -A_{f,xy} (x, y) \\leq -A_f p_G + A_{f,z} h\\}`.
+  :math:`f \propto \overrightarrow{ZG}` with :math:`f_z = m g > 0` once
+  :math:`\ddot z_G = 0`; by homogeneity of the cone the area is the polygon
+  :math:`\{Z : A_f (p_G - Z) \leq 0\} = \{(x, y) : -A_{f,xy} (x, y) \leq -A_f p_G + A_{f,z} h\}`.
 """
 
 from __future__ import annotations
@@ -42,14 +42,14 @@ def _force_faces(patches: Sequence[ContactPatch], com: np.ndarray) -> np.ndarray
 def com_acceleration_cone(
     patches: Sequence[ContactPatch], com: ArrayLike
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Feasible COM accelerations with :math:`\\dot L_G = 0` (pendulum mode, [21]).
+    r"""Feasible COM accelerations with :math:`\dot L_G = 0` (pendulum mode, [21]).
 
     Args:
         patches: contact patches.
         com: COM position G [m].
 
     Returns:
-        (A, b) with unit rows: :math:`\\ddot p_G` [m/s²] is feasible if and only if
+        (A, b) with unit rows: :math:`\ddot p_G` [m/s²] is feasible if and only if
         ``A @ com_acc <= b``; the cone's apex is gravity, ``b = A @ GRAVITY``.
     """
     A = _force_faces(patches, check_point(com, "com"))
