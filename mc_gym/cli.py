@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Sequence
 
 __all__ = ["main"]
@@ -22,6 +23,47 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _scenes(args: argparse.Namespace) -> int:
+    from mc_gym.scenes import list_scenes
+    from mc_gym.scenes.loader import scene_description
+
+    names = list_scenes()
+    width = max(len(name) for name in names)
+    for name in names:
+        print(f"{name:<{width}}  {scene_description(name)}")
+    return 0
+
+
+def _show(args: argparse.Namespace) -> int:
+    import os
+
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from mc_gym.robots import load_robot
+    from mc_gym.scenes import load_scene
+    from mc_gym.sim import MujocoSim
+
+    scene = load_scene(args.scene, seed=args.seed, robot=args.robot)
+    sim = MujocoSim(load_robot(scene.robot), scene)
+    picture = sim.render(args.width, args.height, camera=sim.overview_camera())
+    sim.close()
+    output = Path(args.output or f"out/{scene.name}.png")
+    output.parent.mkdir(parents=True, exist_ok=True)
+    plt.imsave(output, picture)
+    print(
+        f"{scene.name} (seed {args.seed}, {scene.robot}): {len(scene.surfaces)} surfaces, "
+        f"{len(scene.obstacles)} obstacles, start {', '.join(scene.start.robot_surfaces)}"
+    )
+    print(f"wrote {output}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``mc-gym``."""
     parser = argparse.ArgumentParser(
@@ -31,13 +73,29 @@ def build_parser() -> argparse.ArgumentParser:
     demo = commands.add_parser("demo", help="run the main job on the default scenario")
     demo.add_argument("--out", default="out", help="folder for the artefacts (default: out)")
     demo.set_defaults(func=_demo)
+    scenes = commands.add_parser("scenes", help="list the scenarios, one line each")
+    scenes.set_defaults(func=_scenes)
+    show = commands.add_parser("show", help="render a scene with the robot at its start")
+    show.add_argument("scene", help="scenario name or scene file")
+    show.add_argument("--seed", type=int, default=None, help="seed of the procedural parameters")
+    show.add_argument("--robot", default=None, help="robot (default: the scene's)")
+    show.add_argument("-o", "--output", default=None, help="PNG file (default: out/SCENE.png)")
+    show.add_argument("--width", type=int, default=960)
+    show.add_argument("--height", type=int, default=720)
+    show.set_defaults(func=_show)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``mc-gym`` console script."""
+    from mc_gym.exceptions import McGymError
+
     args = build_parser().parse_args(argv)
-    return int(args.func(args))
+    try:
+        return int(args.func(args))
+    except McGymError as error:
+        print(f"mc-gym {args.command}: {error}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

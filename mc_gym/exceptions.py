@@ -9,9 +9,13 @@ from __future__ import annotations
 
 __all__ = [
     "InvalidActionError",
+    "InvalidConfigurationError",
     "InvalidPatchError",
+    "InvalidStanceError",
     "McGymError",
     "PolyhedronError",
+    "RobotError",
+    "SceneError",
     "SolverError",
     "UnboundedRegionError",
 ]
@@ -42,3 +46,19 @@ class InvalidActionError(McGymError, ValueError):
 
 class SolverError(McGymError):
     """A numerical solver stopped without a usable answer (neither optimal nor a certificate)."""
+
+
+class InvalidStanceError(McGymError, ValueError):
+    """A contact, stance or move with a malformed field."""
+
+
+class RobotError(McGymError, ValueError):
+    """An unknown robot, or a robot file with a malformed field."""
+
+
+class SceneError(McGymError, ValueError):
+    """A scene file with a missing or malformed field; the message names file, field and value."""
+
+
+class InvalidConfigurationError(McGymError, ValueError):
+    """A robot configuration of the wrong size or with non-finite values."""

@@ -1,0 +1,193 @@
+"""Humanoid models from example-robot-data: pinocchio model, collisions, limits, surfaces."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+import yaml
+
+from mc_gym.exceptions import InvalidConfigurationError, RobotError
+from mc_gym.robots.robot_surface import RobotSurface
+
+__all__ = ["ROBOT_SURFACE_NAMES", "Robot", "list_robots", "load_robot", "robots_data_dir"]
+
+ROBOT_SURFACE_NAMES = (
+    "left_foot",
+    "right_foot",
+    "left_hand",
+    "right_hand",
+    "left_knee",
+    "right_knee",
+    "left_forearm",
+    "right_forearm",
+    "seat",
+)
+CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs" / "robots"
+
+
+def robots_data_dir() -> Path:
+    """The ``robots`` folder of the example-robot-data wheel."""
+    import sysconfig
+
+    for key in ("purelib", "platlib"):
+        path = Path(sysconfig.get_paths()[key]) / "cmeel.prefix/share/example-robot-data/robots"
+        if path.is_dir():
+            return path
+    raise RobotError("example-robot-data is not installed: pip install example-robot-data")
+
+
+@dataclass(frozen=True, eq=False)
+class Robot:
+    """A floating-base humanoid.
+
+    Attributes:
+        name: robot name (``g1``, ``talos``).
+        model: pinocchio model with a free-flyer root; q = [xyz, quaternion xyzw, joints].
+        collision_model: convex collision pieces per link (coal), for IK and control.
+        urdf: the URDF file the model was built from (also MuJoCo's source).
+        surfaces: robot surfaces by name (:data:`ROBOT_SURFACE_NAMES`).
+        postures: named joint configurations (``stand``, ``sit``, ...) as full q
+            with the base at the origin.
+        posture_contacts: the robot surfaces each posture rests on.
+    """
+
+    name: str
+    model: pin.Model
+    collision_model: pin.GeometryModel
+    urdf: Path
+    surfaces: dict[str, RobotSurface]
+    postures: dict[str, np.ndarray]
+    posture_contacts: dict[str, tuple[str, ...]] = field(default_factory=dict)
+
+    @property
+    def q_home(self) -> np.ndarray:
+        """The standing posture."""
+        return self.postures["stand"].copy()
+
+    @property
+    def mass(self) -> float:
+        """Total mass [kg]."""
+        return float(sum(inertia.mass for inertia in self.model.inertias))
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Actuated joint names in configuration order (after the free flyer)."""
+        return list(self.model.names)[2:]
+
+    def check_configuration(self, q: Any, field_name: str = "q") -> np.ndarray:
+        """q as a float array of size nq with finite values and a unit quaternion."""
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.model.nq,):
+            raise InvalidConfigurationError(
+                f"{field_name} must have shape ({self.model.nq},) for {self.name}, got {q.shape}"
+            )
+        bad = np.flatnonzero(~np.isfinite(q))
+        if bad.size:
+            raise InvalidConfigurationError(
+                f"{field_name} must be finite, got {q[bad[0]]} at index {bad[0]}"
+            )
+        if abs(np.linalg.norm(q[3:7]) - 1.0) > 1e-6:
+            raise InvalidConfigurationError(
+                f"{field_name}[3:7] must be a unit quaternion (x y z w), got norm "
+                f"{np.linalg.norm(q[3:7]):.6f}"
+            )
+        return q
+
+    def surface_placement(self, data: pin.Data, name: str) -> pin.SE3:
+        """World pose of a robot surface frame, after ``pin.framesForwardKinematics``."""
+        surface = self.surfaces[name]
+        return data.oMf[self.model.getFrameId(surface.frame)] * surface.placement
+
+    def surface_vertices(self, data: pin.Data, name: str) -> np.ndarray:
+        """World vertices (N, 3) of a robot surface, after frame kinematics."""
+        surface = self.surfaces[name]
+        oMf = data.oMf[self.model.getFrameId(surface.frame)]
+        return surface.vertices @ oMf.rotation.T + oMf.translation
+
+    def com(self, q: np.ndarray) -> np.ndarray:
+        """Centre of mass [m] at configuration q."""
+        return np.array(pin.centerOfMass(self.model, self.model.createData(), q))
+
+
+def list_robots() -> list[str]:
+    """Names of the robots with a file in ``configs/robots``."""
+    return sorted(path.stem for path in CONFIG_DIR.glob("*.yaml"))
+
+
+def _read_config(name: str) -> dict[str, Any]:
+    path = CONFIG_DIR / f"{name}.yaml"
+    if not path.is_file():
+        raise RobotError(f"unknown robot {name!r}; available: {', '.join(list_robots())}")
+    with path.open() as stream:
+        config = yaml.safe_load(stream)
+    for key in ("urdf", "surfaces", "postures"):
+        if key not in config:
+            raise RobotError(f"{path}: missing field {key!r}")
+    return config
+
+
+def _posture(model: pin.Model, joints: dict[str, float], where: str) -> np.ndarray:
+    q = pin.neutral(model)
+    for joint, value in (joints or {}).items():
+        if not model.existJointName(joint):
+            raise RobotError(f"{where}: unknown joint {joint!r}")
+        index = model.joints[model.getJointId(joint)].idx_q
+        q[index] = float(value)
+    return q
+
+
+def _convex_collision_model(model: pin.Model, urdf: Path, package_dir: Path) -> pin.GeometryModel:
+    geometry = pin.buildGeomFromUrdf(
+        model, str(urdf), pin.GeometryType.COLLISION, package_dirs=[str(package_dir)]
+    )
+    for geom in geometry.geometryObjects:
+        mesh = geom.geometry
+        if hasattr(mesh, "buildConvexHull"):  # a coal BVH mesh: keep its convex hull
+            mesh.buildConvexRepresentation(False)
+            geom.geometry = mesh.convex
+    return geometry
+
+
+@lru_cache(maxsize=8)
+def load_robot(name: str = "g1", hands: bool = False) -> Robot:
+    """Load a humanoid by name (cached: treat the returned model as read-only).
+
+    Args:
+        name: ``g1`` (Unitree G1, 29 DoF) or ``talos`` (PAL Talos).
+        hands: for G1, the variant with dexterous hands (for grasping scenarios).
+
+    Returns:
+        The robot, with its surfaces and named postures from ``configs/robots``.
+    """
+    config = _read_config(name)
+    data_dir = robots_data_dir()
+    key = "urdf_with_hands" if hands and "urdf_with_hands" in config else "urdf"
+    urdf = data_dir / config[key]
+    model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
+    # example-robot-data mesh paths read package://example-robot-data/robots/...
+    collision = _convex_collision_model(model, urdf, data_dir.parents[1])
+    surfaces = {}
+    for surface_name, spec in config["surfaces"].items():
+        if not model.existFrame(spec["frame"]):
+            raise RobotError(
+                f"{name}.yaml: surfaces.{surface_name}.frame: unknown frame {spec['frame']!r}"
+            )
+        surfaces[surface_name] = RobotSurface(
+            surface_name, spec["frame"], spec["vertices"], bool(spec.get("bilateral", False))
+        )
+    missing = sorted(set(ROBOT_SURFACE_NAMES) - set(surfaces))
+    if missing:
+        raise RobotError(f"{name}.yaml: surfaces: missing {', '.join(missing)}")
+    postures = {
+        posture: _posture(model, joints, f"{name}.yaml: postures.{posture}")
+        for posture, joints in config["postures"].items()
+    }
+    if "stand" not in postures:
+        raise RobotError(f"{name}.yaml: postures: missing 'stand'")
+    contacts = {k: tuple(v) for k, v in config.get("posture_contacts", {}).items()}
+    return Robot(name, model, collision, urdf, surfaces, postures, contacts)

@@ -1,0 +1,59 @@
+"""``crawl``: crawl on knees and forearms (or hands) under a low table."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from mc_gym.scenes.generators.common import FOREARMS, HANDS, KNEES, floor, uniform
+
+
+def crawl(
+    rng: np.random.Generator,
+    clearance: tuple[float, float] = (0.55, 0.65),
+    length: float = 1.2,
+    posture: str = "all_fours",
+) -> dict[str, Any]:
+    """Generate a table whose underside leaves ``clearance`` above the floor.
+
+    Args:
+        rng: random generator.
+        clearance: bounds of the height under the table top [m].
+        length: table length along x [m].
+        posture: start posture (on all fours).
+    """
+    under = uniform(rng, clearance)
+    start_x = 0.6
+    top = {
+        "name": "table_top",
+        "center": [start_x + length / 2, 0.0, under + 0.02],
+        "size": [length, 1.2, 0.04],
+    }
+    legs = [
+        {"name": f"leg_{i}", "center": [start_x + dx, dy, under / 2], "size": [0.05, 0.05, under]}
+        for i, (dx, dy) in enumerate(
+            [(0.03, 0.57), (0.03, -0.57), (length - 0.03, 0.57), (length - 0.03, -0.57)]
+        )
+    ]
+    return {
+        "surfaces": [floor((-1.0, start_x + length + 1.5), (-1.0, 1.0))],
+        "obstacles": [top, *legs],
+        "start": {
+            "posture": posture,
+            "contacts": [
+                {"robot": "left_knee", "env": "floor", "position": [-0.3, 0.1], "heading": 0.0},
+                {"robot": "right_knee", "env": "floor"},
+                {"robot": "left_hand", "env": "floor"},
+                {"robot": "right_hand", "env": "floor"},
+            ],
+        },
+        "goal": {
+            "robot_surfaces": KNEES,
+            "surfaces": ["floor"],
+            "com": {"center": [start_x + length + 0.6, 0.0], "radius": 0.3},
+        },
+        "allowed_pairs": [
+            {"robot": [*KNEES, *HANDS, *FOREARMS, "left_foot", "right_foot"], "surfaces": ["floor"]}
+        ],
+    }

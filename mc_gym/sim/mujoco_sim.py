@@ -1,0 +1,329 @@
+"""One MuJoCo model of a robot (from its URDF) in a scene; pinocchio conventions outside.
+
+Pinocchio's configuration is ``[x y z, qx qy qz qw, joints]`` with its joint order;
+MuJoCo's is ``[x y z, qw qx qy qz, joints]`` in its own order. Pinocchio's free-flyer
+velocity is ``[v, ω]`` in the base frame; MuJoCo's free joint takes the linear
+velocity in the world frame and ω in the base frame. This class converts both ways,
+so that controllers never see MuJoCo's conventions.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from mc_gym.exceptions import InvalidConfigurationError
+from mc_gym.robots.robot import Robot, robots_data_dir
+from mc_gym.scenes.env_surface import Box, EnvSurface
+from mc_gym.scenes.scene import Scene
+
+__all__ = ["MujocoSim"]
+
+_SURFACE_RGBA = [0.62, 0.66, 0.72, 1.0]
+_GRASP_RGBA = [0.85, 0.55, 0.2, 1.0]
+_OBSTACLE_RGBA = [0.55, 0.45, 0.38, 1.0]
+
+
+def _robot_spec(robot: Robot) -> mujoco.MjSpec:
+    """The robot's URDF as an MjSpec with a free joint and resolved mesh paths."""
+    text = Path(robot.urdf).read_text()
+    text = text.replace("package://example-robot-data/robots/", f"{robots_data_dir()}/")
+    # Keep mesh paths and every body (robot surface sites hang on them); keep the
+    # visual meshes, which MuJoCo imports as non-colliding geoms.
+    compiler = (
+        '<mujoco><compiler strippath="false" fusestatic="false" discardvisual="false"/></mujoco>'
+    )
+    text = re.sub(r"(<robot[^>]*>)", r"\1" + compiler, text, count=1)
+    spec = mujoco.MjSpec.from_string(text)
+    root = spec.worldbody.first_body()
+    root.add_freejoint(name="root")
+    return spec
+
+
+def _slab(spec: mujoco.MjSpec, surface: EnvSurface) -> None:
+    """A convex slab under a surface polygon (the polygon is its top face)."""
+    top = surface.vertices
+    bottom = top - surface.thickness * surface.normal
+    mesh = spec.add_mesh(name=f"surface_{surface.name}")
+    mesh.uservert = np.vstack([top, bottom]).ravel().tolist()
+    spec.worldbody.add_geom(
+        name=f"surface_{surface.name}",
+        type=mujoco.mjtGeom.mjGEOM_MESH,
+        meshname=f"surface_{surface.name}",
+        rgba=_GRASP_RGBA if surface.graspable else _SURFACE_RGBA,
+        friction=[surface.mu, 0.005, 0.0001],
+    )
+
+
+def _box(spec: mujoco.MjSpec, box: Box) -> None:
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, box.rotation.ravel())
+    spec.worldbody.add_geom(
+        name=f"obstacle_{box.name}",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=box.half_extents.tolist(),
+        pos=box.center.tolist(),
+        quat=quat.tolist(),
+        rgba=_OBSTACLE_RGBA,
+    )
+
+
+class MujocoSim:
+    """MuJoCo simulation of ``robot`` in ``scene``, torque-controlled.
+
+    Args:
+        robot: the robot (its URDF is MuJoCo's source too).
+        scene: the scene; None for the robot alone above a floor.
+        timestep: integration step [s].
+
+    Attributes:
+        model: the ``mujoco.MjModel``.
+        data: the ``mujoco.MjData``.
+    """
+
+    def __init__(self, robot: Robot, scene: Scene | None = None, timestep: float = 0.002) -> None:
+        self.robot = robot
+        self.scene = scene
+        spec = _robot_spec(robot)
+        spec.option.timestep = timestep
+        spec.worldbody.add_light(
+            name="sun",
+            pos=[0, 0, 4],
+            dir=[0.2, 0.1, -1],
+            type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+        )
+        spec.worldbody.add_light(
+            name="fill", pos=[2, -2, 3], dir=[-0.5, 0.5, -0.6], diffuse=[0.4, 0.4, 0.4]
+        )
+        self._add_backdrop(spec)
+        if scene is None:
+            spec.worldbody.add_geom(
+                name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.1]
+            )
+        else:
+            for surface in scene.surfaces.values():
+                _slab(spec, surface)
+            for box in scene.obstacles:
+                _box(spec, box)
+        self._add_surface_sites(spec)
+        self._add_actuators(spec)
+        root = spec.worldbody.first_body()
+        root.add_camera(
+            name="track",
+            mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
+            pos=[1.8, -2.6, 1.2],
+            xyaxes=[0.82, 0.57, 0, -0.2, 0.29, 0.94],
+        )
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        self._index_joints()
+        self._root_body = self.model.body(root.name).id
+        self._renderer: Any = None
+        if scene is not None:
+            self.set_configuration(scene.q_start)
+
+    # --- model assembly ------------------------------------------------------------
+
+    def _add_surface_sites(self, spec: mujoco.MjSpec) -> None:
+        """A site per robot surface, at its frame, to read surface poses from MuJoCo.
+
+        The site hangs on the link that the surface frame's parent joint moves; that
+        link's body frame sits at ``link_placement`` in the pinocchio joint frame.
+        """
+        model = self.robot.model
+        for name, surface in self.robot.surfaces.items():
+            frame = model.frames[model.getFrameId(surface.frame)]
+            link = next(
+                f
+                for f in model.frames
+                if f.parentJoint == frame.parentJoint and f.type == pin.FrameType.BODY
+            )
+            local = link.placement.inverse() * frame.placement * surface.placement
+            quat = np.zeros(4)
+            mujoco.mju_mat2Quat(quat, local.rotation.ravel())
+            spec.body(link.name).add_site(
+                name=f"robot_surface_{name}",
+                pos=local.translation.tolist(),
+                quat=quat.tolist(),
+                size=[0.01] * 3,
+            )
+
+    @staticmethod
+    def _add_backdrop(spec: mujoco.MjSpec) -> None:
+        """A sky gradient and a visual-only ground grid far below the scene's surfaces."""
+        spec.add_texture(
+            name="sky",
+            type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+            builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+            rgb1=[0.75, 0.82, 0.9],
+            rgb2=[0.25, 0.3, 0.38],
+            width=256,
+            height=256,
+        )
+        spec.add_texture(
+            name="grid",
+            type=mujoco.mjtTexture.mjTEXTURE_2D,
+            builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+            rgb1=[0.32, 0.35, 0.38],
+            rgb2=[0.28, 0.31, 0.34],
+            width=512,
+            height=512,
+        )
+        material = spec.add_material(name="grid", texrepeat=[20, 20])
+        material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
+        spec.worldbody.add_geom(
+            name="backdrop",
+            type=mujoco.mjtGeom.mjGEOM_PLANE,
+            size=[20, 20, 0.1],
+            pos=[0, 0, -0.3],
+            material="grid",
+            contype=0,
+            conaffinity=0,
+        )
+
+    def _add_actuators(self, spec: mujoco.MjSpec) -> None:
+        model = self.robot.model
+        for name in self.robot.joint_names:
+            joint = model.joints[model.getJointId(name)]
+            effort = float(model.effortLimit[joint.idx_v])
+            spec.add_actuator(
+                name=name,
+                target=name,
+                trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                ctrllimited=True,
+                ctrlrange=[-effort, effort],
+            )
+
+    def _index_joints(self) -> None:
+        model = self.robot.model
+        names = self.robot.joint_names
+        self._qpos_index = np.array([self.model.joint(n).qposadr[0] for n in names])
+        self._qvel_index = np.array([self.model.joint(n).dofadr[0] for n in names])
+        self._pin_q_index = np.array([model.joints[model.getJointId(n)].idx_q for n in names])
+        self._pin_v_index = np.array([model.joints[model.getJointId(n)].idx_v for n in names])
+        self._actuator_index = np.array([self.model.actuator(n).id for n in names])
+        self._ctrl_range = self.model.actuator_ctrlrange[self._actuator_index]
+
+    # --- state in pinocchio's conventions ----------------------------------------------
+
+    def set_configuration(self, q: Any) -> None:
+        """Set the configuration, given in pinocchio's convention, and zero the velocity."""
+        q = self.robot.check_configuration(q)
+        qpos = self.data.qpos
+        qpos[0:3] = q[0:3]
+        qpos[3:7] = [q[6], q[3], q[4], q[5]]
+        qpos[self._qpos_index] = q[self._pin_q_index]
+        self.data.qvel[:] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+
+    def configuration(self) -> np.ndarray:
+        """The configuration in pinocchio's convention."""
+        qpos = self.data.qpos
+        q = np.zeros(self.robot.model.nq)
+        q[0:3] = qpos[0:3]
+        q[3:7] = [qpos[4], qpos[5], qpos[6], qpos[3]]
+        q[self._pin_q_index] = qpos[self._qpos_index]
+        return q
+
+    def velocity(self) -> np.ndarray:
+        """The velocity in pinocchio's convention (free-flyer twist in the base frame)."""
+        qvel = self.data.qvel
+        rotation = self.data.xmat[self._root_body].reshape(3, 3)
+        v = np.zeros(self.robot.model.nv)
+        v[0:3] = rotation.T @ qvel[0:3]
+        v[3:6] = qvel[3:6]
+        v[self._pin_v_index] = qvel[self._qvel_index]
+        return v
+
+    def set_velocity(self, v: Any) -> None:
+        """Set the velocity, given in pinocchio's convention."""
+        v = np.asarray(v, dtype=float)
+        if v.shape != (self.robot.model.nv,) or not np.all(np.isfinite(v)):
+            raise InvalidConfigurationError(
+                f"v must be a finite ({self.robot.model.nv},) vector, got shape {v.shape}"
+            )
+        rotation = self.data.xmat[self._root_body].reshape(3, 3)
+        self.data.qvel[0:3] = rotation @ v[0:3]
+        self.data.qvel[3:6] = v[3:6]
+        self.data.qvel[self._qvel_index] = v[self._pin_v_index]
+        mujoco.mj_forward(self.model, self.data)
+
+    def com(self) -> np.ndarray:
+        """The robot's centre of mass [m]."""
+        return self.data.subtree_com[self._root_body].copy()
+
+    def surface_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """World position and rotation of a robot surface frame, read from MuJoCo."""
+        site = self.data.site(f"robot_surface_{name}")
+        return site.xpos.copy(), site.xmat.reshape(3, 3).copy()
+
+    def step(self, torques: Any, steps: int = 1) -> None:
+        """Apply joint torques (pinocchio joint order, [N m]) for ``steps`` steps.
+
+        Raises:
+            InvalidConfigurationError: torques of the wrong size, non-finite, or beyond
+                the effort limits (nothing is clamped silently).
+        """
+        tau = np.asarray(torques, dtype=float)
+        n = len(self._actuator_index)
+        if tau.shape != (n,) or not np.all(np.isfinite(tau)):
+            raise InvalidConfigurationError(
+                f"torques must be a finite ({n},) vector, got shape {tau.shape}"
+            )
+        low, high = self._ctrl_range[:, 0], self._ctrl_range[:, 1]
+        over = np.flatnonzero((tau < low - 1e-9) | (tau > high + 1e-9))
+        if over.size:
+            joint = self.robot.joint_names[over[0]]
+            raise InvalidConfigurationError(
+                f"torques[{over[0]}] ({joint}) = {tau[over[0]]:.3f} N m is beyond its limit {high[over[0]]:.3f}"
+            )
+        self.data.ctrl[self._actuator_index] = tau
+        mujoco.mj_step(self.model, self.data, nstep=steps)
+
+    # --- pictures -----------------------------------------------------------------
+
+    def overview_camera(self, azimuth: float = 135.0, elevation: float = -25.0) -> mujoco.MjvCamera:
+        """A free camera that frames the robot and every scene surface."""
+        points = [self.data.xpos[self._root_body]]
+        if self.scene is not None:
+            points += [s.vertices for s in self.scene.surfaces.values() if s.name != "floor"]
+        cloud = np.vstack(points)
+        low, high = cloud.min(axis=0), cloud.max(axis=0)
+        camera = mujoco.MjvCamera()
+        camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+        camera.lookat[:] = (low + high) / 2
+        camera.distance = max(2.2, 1.3 * float(np.linalg.norm(high - low)))
+        camera.azimuth, camera.elevation = azimuth, elevation
+        return camera
+
+    def render(
+        self, width: int = 640, height: int = 480, camera: str | mujoco.MjvCamera = "track"
+    ) -> np.ndarray:
+        """An RGB picture (height, width, 3) uint8, headless with ``MUJOCO_GL=egl``.
+
+        Args:
+            width: picture width [px].
+            height: picture height [px].
+            camera: a camera name of the model (``track`` follows the COM) or a
+                ``mujoco.MjvCamera`` such as :meth:`overview_camera`.
+        """
+        if self._renderer is None or (self._renderer.width, self._renderer.height) != (
+            width,
+            height,
+        ):
+            if self._renderer is not None:
+                self._renderer.close()
+            self._renderer = mujoco.Renderer(self.model, height=height, width=width)
+        self._renderer.update_scene(self.data, camera=camera)
+        return self._renderer.render().copy()
+
+    def close(self) -> None:
+        """Release the renderer."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
