@@ -6,6 +6,7 @@ import platform
 import sys
 
 from benchmarks.contact_benchmarks import polygon_rows, query_rows, wrench_cone_rows
+from benchmarks.sim_benchmarks import step_overhead_rows, steps_per_second_rows
 from benchmarks.timing import print_table
 
 
@@ -14,7 +15,13 @@ def main() -> int:
     print(
         f"python {sys.version.split()[0]} on {platform.machine()}, {platform.processor() or platform.platform()}"
     )
-    rows = [*polygon_rows(), *query_rows(), *wrench_cone_rows()]
+    rows = [
+        *polygon_rows(),
+        *query_rows(),
+        *wrench_cone_rows(),
+        *step_overhead_rows(),
+        *steps_per_second_rows(),
+    ]
     print_table(rows)
     return 0
 

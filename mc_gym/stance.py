@@ -103,6 +103,10 @@ class Stance:
             seen.add(contact.robot_surface)
         object.__setattr__(self, "contacts", contacts)
 
+    def __repr__(self) -> str:
+        inner = ", ".join(f"{c.robot_surface}@{c.env_surface}" for c in self)
+        return f"Stance({inner})"
+
     def __iter__(self) -> Iterator[Contact]:
         return iter(sorted(self.contacts, key=lambda c: c.robot_surface))
 

@@ -1,4 +1,4 @@
 name: crawl
 description: "crawl on knees and forearms (or hands) under a low table"
-robot: g1
+robot: talos
 generator: crawl

@@ -173,7 +173,9 @@ def place_start(
 ) -> tuple[Stance, np.ndarray]:
     """Place a named posture rigidly on the start contacts.
 
-    The first contact anchors the posture: its robot surface is put flat on its
+    ``contacts`` is a list of ``{robot, env}`` or, to rest every contact surface of
+    the posture (``posture_contacts`` of the robot file) on one surface, a mapping
+    ``{env, position, heading}``. The first contact anchors the posture: its robot surface is put flat on its
     environment surface at world ``position`` (x, y [m], the height read off the
     surface), the robot turned about the surface normal so that its base's forward
     axis points at world ``heading`` [rad]. Every other listed contact must then lie on its surface (within
@@ -184,6 +186,16 @@ def place_start(
     if posture not in robot.postures:
         raise reader.error("start.posture", f"unknown posture {posture!r} of {robot.name}")
     items = reader.get(spec, "contacts", "start")
+    if isinstance(items, dict):  # every contact of the posture, on one surface
+        env = reader.get(items, "env", "start.contacts")
+        names = robot.posture_contacts.get(posture)
+        if not names:
+            raise reader.error(
+                "start.contacts", f"posture {posture!r} of {robot.name} lists no contacts"
+            )
+        items = [{**items, "robot": names[0], "env": env}] + [
+            {"robot": n, "env": env} for n in names[1:]
+        ]
     if not items:
         raise reader.error("start.contacts", "must list at least one contact")
     parsed = []

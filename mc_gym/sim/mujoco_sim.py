@@ -291,7 +291,8 @@ class MujocoSim:
         """A free camera that frames the robot and every scene surface."""
         points = [self.data.xpos[self._root_body]]
         if self.scene is not None:
-            points += [s.vertices for s in self.scene.surfaces.values() if s.name != "floor"]
+            points += [s.vertices for s in self.scene.surfaces.values()]
+            points += [box.corners() for box in self.scene.obstacles]
         cloud = np.vstack(points)
         low, high = cloud.min(axis=0), cloud.max(axis=0)
         camera = mujoco.MjvCamera()

@@ -41,12 +41,8 @@ def crawl(
         "obstacles": [top, *legs],
         "start": {
             "posture": posture,
-            "contacts": [
-                {"robot": "left_knee", "env": "floor", "position": [-0.3, 0.1], "heading": 0.0},
-                {"robot": "right_knee", "env": "floor"},
-                {"robot": "left_hand", "env": "floor"},
-                {"robot": "right_hand", "env": "floor"},
-            ],
+            # knees and forearms (or hands), as the robot's posture rests
+            "contacts": {"env": "floor", "position": [-0.3, 0.1], "heading": 0.0},
         },
         "goal": {
             "robot_surfaces": KNEES,

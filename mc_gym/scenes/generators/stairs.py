@@ -44,7 +44,7 @@ def stairs(
     # Rail above the nosings, from the first to the last step, on the left side.
     slope = np.arctan2(height, count * tread)
     length = np.hypot(height, count * tread) + 0.3
-    middle = [start_x + 0.5 * count * tread, 0.5 * width + 0.05, 0.5 * height + rail_height]
+    middle = [start_x + 0.5 * count * tread, 0.5 * width + 0.05, 0.5 * height + rail_height + 0.02]
     surfaces.append(
         box_top(
             "handrail",
@@ -55,8 +55,22 @@ def stairs(
             graspable=True,
         )
     )
+    rail_y = 0.5 * width + 0.05
+    posts = [
+        {
+            "name": "post_bottom",
+            "center": [start_x, rail_y, 0.5 * rail_height],
+            "size": [0.04, 0.04, rail_height],
+        },
+        {
+            "name": "post_top",
+            "center": [top_x, rail_y, height + 0.5 * rail_height],
+            "size": [0.04, 0.04, rail_height],
+        },
+    ]
     return {
         "surfaces": surfaces,
+        "obstacles": posts,
         "start": standing_start("floor", 0.0),
         "goal": {"robot_surfaces": FEET, "surfaces": ["top"]},
         "allowed_pairs": [

@@ -1,0 +1,200 @@
+"""The scenario library: every scene loads, its start makes its contacts, in equilibrium."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import yaml
+
+from mc_gym.contact import ContactPatch, in_static_equilibrium
+from mc_gym.exceptions import SceneError
+from mc_gym.robots import load_robot
+from mc_gym.scenes import list_scenes, load_scene
+
+SCENES = [
+    "car_ingress",
+    "cargo_bay",
+    "crawl",
+    "ladder",
+    "stairs",
+    "stepping_stones",
+    "tilted_spiral",
+    "walk",
+    "wall_standup",
+]
+
+
+def test_the_nine_scenarios_are_listed() -> None:
+    """list_scenes() names the nine scenarios of the design."""
+    assert list_scenes() == SCENES
+
+
+@pytest.mark.parametrize("seed", [0, 1, 7])
+@pytest.mark.parametrize("name", SCENES)
+def test_start_makes_its_contacts_in_static_equilibrium(name: str, seed: int) -> None:
+    """q_start puts each start robot polygon on its surface (mm) and the COM is supported.
+
+    The check is independent of the loader: world polygons from pinocchio, the
+    plane distance of every vertex, and an LP for static equilibrium.
+    """
+    scene = load_scene(name, seed=seed)
+    robot = load_robot(scene.robot)
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, scene.q_start)
+    patches = []
+    for contact in scene.start:
+        surface = scene.surfaces[contact.env_surface]
+        vertices = robot.surface_vertices(data, contact.robot_surface)
+        assert np.abs((vertices - surface.center) @ surface.normal).max() < 5e-3
+        assert surface.contains(vertices)
+        bilateral = robot.surfaces[contact.robot_surface].bilateral and surface.graspable
+        on_plane = vertices - np.outer((vertices - surface.center) @ surface.normal, surface.normal)
+        patches.append(ContactPatch(on_plane, surface.normal, surface.mu, bilateral))
+        assert (contact.robot_surface, contact.env_surface) in scene.allowed_pairs
+    assert in_static_equilibrium(patches, robot.com(scene.q_start))
+    assert not scene.goal_reached(scene.start, scene.q_start)
+    lo, hi = robot.model.lowerPositionLimit[7:], robot.model.upperPositionLimit[7:]
+    assert np.all((scene.q_start[7:] >= lo - 1e-9) & (scene.q_start[7:] <= hi + 1e-9))
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_surfaces_are_well_formed(name: str) -> None:
+    """Unit normals, counter-clockwise vertices about them, goal surfaces that exist."""
+    scene = load_scene(name, seed=3)
+    for surface in scene.surfaces.values():
+        assert np.isclose(np.linalg.norm(surface.normal), 1.0)
+        v = surface.vertices
+        turns = (
+            np.cross(np.roll(v, -1, 0) - v, np.roll(v, -2, 0) - np.roll(v, -1, 0)) @ surface.normal
+        )
+        assert np.all(turns > 0)
+    assert set(scene.goal.surfaces) <= set(scene.surfaces)
+    assert scene.allowed_pairs
+
+
+def test_seeds_draw_different_scenes_reproducibly() -> None:
+    """The same seed gives the same stairs; another seed other rises."""
+
+    def rises(seed: int) -> list[float]:
+        scene = load_scene("stairs", seed=seed)
+        return [s.center[2] for n, s in sorted(scene.surfaces.items()) if n.startswith("step_")]
+
+    assert rises(4) == rises(4)
+    assert rises(4) != rises(5)
+
+
+def test_parameters_override_and_unknown_ones_are_refused() -> None:
+    """Scenario parameters are keyword arguments; a misspelt one is a SceneError."""
+    assert len([n for n in load_scene("ladder", rungs=4).surfaces if n.startswith("rung_")]) == 4
+    with pytest.raises(
+        SceneError, match=r"parameters: unknown parameter 'rungz' \(accepted: distance"
+    ):
+        load_scene("ladder", rungz=4)
+
+
+def _write(tmp_path: Path, scene: dict) -> Path:
+    path = tmp_path / "scene.yaml"
+    path.write_text(yaml.safe_dump(scene))
+    return path
+
+
+def _valid_scene() -> dict:
+    return {
+        "name": "mine",
+        "robot": "g1",
+        "surfaces": [
+            {
+                "name": "floor",
+                "polygon": [[-1, -1, 0], [2, -1, 0], [2, 1, 0], [-1, 1, 0]],
+                "tags": ["walkable"],
+            },
+            {
+                "name": "block",
+                "box": {"center": [1.0, 0.0, 0.1], "size": [0.4, 0.6, 0.1]},
+                "tags": ["walkable"],
+            },
+        ],
+        "start": {
+            "posture": "stand",
+            "contacts": [
+                {"robot": "left_foot", "env": "floor", "position": [0.0, 0.1]},
+                {"robot": "right_foot", "env": "floor"},
+            ],
+        },
+        "goal": {"robot_surfaces": ["left_foot", "right_foot"], "surfaces": ["block"]},
+        "allowed_pairs": [{"robot": ["left_foot", "right_foot"], "tags": ["walkable"]}],
+    }
+
+
+def test_a_user_scene_file_loads(tmp_path: Path) -> None:
+    """A hand-written scene file in the documented format loads like a built-in one."""
+    scene = load_scene(_write(tmp_path, _valid_scene()))
+    assert scene.name == "mine"
+    assert ("left_foot", "block") in scene.allowed_pairs
+    assert scene.start.robot_surfaces == ("left_foot", "right_foot")
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda s: s.pop("goal"), "goal: missing field"),
+        (
+            lambda s: s["surfaces"][0].update(
+                polygon=[[0, 0, 0], [2, 0, 0], [1, 0.2, 0], [2, 2, 0], [0, 2, 0]]
+            ),
+            "surfaces[0] (floor): ContactPatch.vertices must form a strictly convex polygon, "
+            "the turn at vertex 2 goes the wrong way",
+        ),
+        (
+            lambda s: s["surfaces"][0].update(
+                polygon=[[-1, -1, 0], [2, -1, 0], [2, 1, 0.2], [-1, 1, 0]]
+            ),
+            # the normal is the best fit of the winding (Newell), so every vertex is off it
+            "surfaces[0] (floor): ContactPatch.vertices must be coplanar in the plane orthogonal "
+            "to the normal, vertex 0 is +0.049910 m off it",
+        ),
+        (
+            lambda s: s["allowed_pairs"][0].update(robot=["left_foot", "tail"]),
+            "allowed_pairs[0].robot: unknown robot surface 'tail'",
+        ),
+        (
+            lambda s: s["start"]["contacts"][1].update(env="lava"),
+            "start.contacts[1].env: unknown surface 'lava'",
+        ),
+        (
+            lambda s: s["surfaces"][1]["box"].pop("size"),
+            "surfaces[1] (block).box.size: missing field",
+        ),
+    ],
+)
+def test_bad_scene_files(tmp_path: Path, edit, message: str) -> None:
+    """Each malformed scene file raises a SceneError naming the file, the field and the value."""
+    scene = _valid_scene()
+    edit(scene)
+    path = _write(tmp_path, scene)
+    with pytest.raises(SceneError) as error:
+        load_scene(path)
+    assert str(error.value) == f"{path}: {message}"
+
+
+def test_unknown_scene_name() -> None:
+    """An unknown scenario name lists the available ones."""
+    with pytest.raises(
+        SceneError, match=r"^unknown scene 'moon'; available: car_ingress, cargo_bay"
+    ):
+        load_scene("moon")
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_each_scene_renders(name: str) -> None:
+    """The overview picture of every scenario, robot at its start, is not blank."""
+    from mc_gym.sim import MujocoSim
+
+    scene = load_scene(name)
+    sim = MujocoSim(load_robot(scene.robot), scene)
+    picture = sim.render(96, 72, camera=sim.overview_camera())
+    sim.close()
+    assert picture.std() > 10

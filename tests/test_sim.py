@@ -1,0 +1,98 @@
+"""MuJoCo model from the same URDF: masses, COM, surface frames, state round trips."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from mc_gym.exceptions import InvalidConfigurationError
+from mc_gym.robots import load_robot
+from mc_gym.sim import MujocoSim
+
+
+@pytest.fixture(scope="module", params=["g1", "talos"])
+def sim(request: pytest.FixtureRequest) -> MujocoSim:
+    return MujocoSim(load_robot(request.param))
+
+
+def _random_configuration(robot, rng: np.random.Generator) -> np.ndarray:
+    low = np.maximum(robot.model.lowerPositionLimit, -np.pi)
+    high = np.minimum(robot.model.upperPositionLimit, np.pi)
+    q = pin.randomConfiguration(robot.model, low, high)
+    q[:3] = rng.uniform(-1, 1, 3)
+    return q
+
+
+def test_total_mass_matches(sim: MujocoSim) -> None:
+    """MuJoCo's robot bodies weigh what pinocchio's model weighs (1e-6 kg)."""
+    assert sim.model.body_mass.sum() == pytest.approx(sim.robot.mass, abs=1e-6)
+
+
+def test_com_and_surface_frames_match(sim: MujocoSim) -> None:
+    """At random configurations, COM and every robot surface frame agree to 1e-4 m."""
+    robot = sim.robot
+    data = robot.model.createData()
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        q = _random_configuration(robot, rng)
+        sim.set_configuration(q)
+        pin.framesForwardKinematics(robot.model, data, q)
+        assert np.allclose(sim.com(), robot.com(q), atol=1e-4)
+        for name in robot.surfaces:
+            position, rotation = sim.surface_pose(name)
+            placement = robot.surface_placement(data, name)
+            assert np.allclose(position, placement.translation, atol=1e-4), name
+            assert np.allclose(rotation, placement.rotation, atol=1e-4), name
+
+
+def test_configuration_and_velocity_round_trip(sim: MujocoSim) -> None:
+    """set/get of q and v in pinocchio's conventions are inverse; the base twist is local."""
+    robot = sim.robot
+    q = _random_configuration(robot, np.random.default_rng(1))
+    sim.set_configuration(q)
+    assert np.allclose(sim.configuration(), q, atol=1e-12)
+    v = np.random.default_rng(2).normal(size=robot.model.nv)
+    sim.set_velocity(v)
+    assert np.allclose(sim.velocity(), v, atol=1e-12)
+    # MuJoCo's free-joint linear velocity is the world-frame velocity of the base origin.
+    rotation = pin.Quaternion(q[6], q[3], q[4], q[5]).matrix()
+    assert np.allclose(sim.data.qvel[:3], rotation @ v[:3])
+
+
+def test_bad_configurations_are_refused(sim: MujocoSim) -> None:
+    """Wrong size, NaN, non-unit quaternion: InvalidConfigurationError naming the problem."""
+    nq = sim.robot.model.nq
+    with pytest.raises(InvalidConfigurationError) as error:
+        sim.set_configuration(np.zeros(nq - 1))
+    assert str(error.value) == f"q must have shape ({nq},) for {sim.robot.name}, got ({nq - 1},)"
+    q = sim.robot.q_home
+    q[9] = np.nan
+    with pytest.raises(InvalidConfigurationError) as error:
+        sim.set_configuration(q)
+    assert str(error.value) == "q must be finite, got nan at index 9"
+    q = sim.robot.q_home
+    q[3:7] = [0, 0, 0, 2]
+    with pytest.raises(
+        InvalidConfigurationError, match=r"unit quaternion \(x y z w\), got norm 2.000000"
+    ):
+        sim.set_configuration(q)
+
+
+def test_torques_beyond_limits_are_refused(sim: MujocoSim) -> None:
+    """step() never clamps: a torque over the effort limit raises; zero torque steps."""
+    n = len(sim.robot.joint_names)
+    sim.set_configuration(sim.robot.q_home)
+    sim.step(np.zeros(n))
+    tau = np.zeros(n)
+    tau[0] = 1e4
+    with pytest.raises(InvalidConfigurationError, match=r"beyond its limit"):
+        sim.step(tau)
+
+
+def test_render_is_not_blank(sim: MujocoSim) -> None:
+    """A headless picture of the robot has the requested size and varied pixels."""
+    sim.set_configuration(sim.robot.q_home)
+    picture = sim.render(96, 72)
+    assert picture.shape == (72, 96, 3) and picture.dtype == np.uint8
+    assert picture.std() > 10
