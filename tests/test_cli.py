@@ -26,3 +26,50 @@ def test_unknown_command_exits_with_usage(capsys: pytest.CaptureFixture[str]) ->
         main(["fly"])
     assert exit_info.value.code == 2
     assert "invalid choice" in capsys.readouterr().err
+
+
+def test_scenes_lists_nine_lines(capsys: pytest.CaptureFixture[str]) -> None:
+    """`mc-gym scenes` prints one line per scenario, name first."""
+    assert main(["scenes"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert [line.split()[0] for line in lines] == [
+        "car_ingress",
+        "cargo_bay",
+        "crawl",
+        "ladder",
+        "stairs",
+        "stepping_stones",
+        "tilted_spiral",
+        "walk",
+        "wall_standup",
+    ]
+
+
+def test_show_renders_a_scene(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """`mc-gym show stairs --seed 2 -o file.png` writes the picture of the start."""
+    output = tmp_path / "stairs.png"
+    assert (
+        main(
+            [
+                "show",
+                "stairs",
+                "--seed",
+                "2",
+                "-o",
+                str(output),
+                "--width",
+                "160",
+                "--height",
+                "120",
+            ]
+        )
+        == 0
+    )
+    assert output.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "stairs (seed 2, g1)" in capsys.readouterr().out
+
+
+def test_show_reports_bad_input_without_a_traceback(capsys: pytest.CaptureFixture[str]) -> None:
+    """An unknown scene is a one-line error and exit status 1."""
+    assert main(["show", "moon"]) == 1
+    assert capsys.readouterr().err.startswith("mc-gym show: unknown scene 'moon'")

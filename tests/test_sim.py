@@ -96,3 +96,19 @@ def test_render_is_not_blank(sim: MujocoSim) -> None:
     picture = sim.render(96, 72)
     assert picture.shape == (72, 96, 3) and picture.dtype == np.uint8
     assert picture.std() > 10
+
+
+def test_video_writer_writes_every_frame(sim: MujocoSim, tmp_path) -> None:
+    """A short MP4 of rendered frames reads back with the same frame count and size."""
+    import imageio.v2 as imageio
+
+    from mc_gym.sim import VideoWriter
+
+    path = tmp_path / "clip.mp4"
+    with VideoWriter(path, fps=10) as video:
+        for _ in range(5):
+            sim.step(np.zeros(len(sim.robot.joint_names)), steps=5)
+            video.append(sim.render(64, 48))
+    reader = imageio.get_reader(str(path), format="FFMPEG")
+    assert reader.count_frames() == 5  # (len() of this reader is inf: no list())
+    assert reader.get_data(0).shape == (48, 64, 3)
