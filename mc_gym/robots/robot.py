@@ -159,7 +159,8 @@ def load_robot(name: str = "g1", hands: bool = False) -> Robot:
 
     Args:
         name: ``g1`` (Unitree G1, 29 DoF) or ``talos`` (PAL Talos).
-        hands: for G1, the variant with dexterous hands (for grasping scenarios).
+        hands: for G1, the variant with dexterous hands (for grasping scenarios); its
+            hand surfaces come from ``hand_variant_surfaces`` in the robot file.
 
     Returns:
         The robot, with its surfaces and named postures from ``configs/robots``.
@@ -171,8 +172,11 @@ def load_robot(name: str = "g1", hands: bool = False) -> Robot:
     model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
     # example-robot-data mesh paths read package://example-robot-data/robots/...
     collision = _convex_collision_model(model, urdf, data_dir.parents[1])
+    specs = dict(config["surfaces"])
+    if key == "urdf_with_hands":  # the hand links differ: so do the hand surfaces
+        specs.update(config.get("hand_variant_surfaces", {}))
     surfaces = {}
-    for surface_name, spec in config["surfaces"].items():
+    for surface_name, spec in specs.items():
         if not model.existFrame(spec["frame"]):
             raise RobotError(
                 f"{name}.yaml: surfaces.{surface_name}.frame: unknown frame {spec['frame']!r}"
