@@ -71,3 +71,11 @@ def test_robot_surface_frame_and_validation() -> None:
         RobotError, match=r"^robot surface 'bad': ContactPatch.vertices must form a strictly convex"
     ):
         RobotSurface("bad", "foot", [[0, 0, 0], [2, 0, 0], [1, 0.2, 0], [2, 2, 0], [0, 2, 0]])
+
+
+def test_g1_hand_variant_has_palm_surfaces() -> None:
+    """The G1 variant with dexterous hands loads, its hands on the palm links, bilateral."""
+    robot = load_robot("g1", hands=True)
+    assert robot.model.nq > load_robot("g1").model.nq
+    assert robot.surfaces["left_hand"].frame == "left_hand_palm_link"
+    assert robot.surfaces["right_hand"].bilateral

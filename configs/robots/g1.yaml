@@ -13,7 +13,7 @@ surfaces:
     bilateral: true
   left_knee:
     frame: left_knee_link
-    vertices: [[0.0639, -0.0255, -0.0622], [0.0639, 0.0250, -0.0622], [0.0639, 0.0250, 0.0171], [0.0639, -0.0255, 0.0171]]  # outward normal +x
+    vertices: [[0.0638, -0.0175, 0.0175], [0.0663, -0.0175, 0.0033], [0.0663, 0.0187, 0.0033], [0.0638, 0.0187, 0.0175]]  # outward normal +x tilted 10deg to +z
     bilateral: false
   left_forearm:
     frame: left_elbow_link
@@ -29,7 +29,7 @@ surfaces:
     bilateral: true
   right_knee:
     frame: right_knee_link
-    vertices: [[0.0639, -0.0250, -0.0622], [0.0639, 0.0255, -0.0622], [0.0639, 0.0255, 0.0171], [0.0639, -0.0250, 0.0171]]  # outward normal +x
+    vertices: [[0.0638, -0.0187, 0.0175], [0.0663, -0.0187, 0.0033], [0.0663, 0.0175, 0.0033], [0.0638, 0.0175, 0.0175]]  # outward normal +x tilted 10deg to +z
     bilateral: false
   right_forearm:
     frame: right_elbow_link
@@ -44,6 +44,20 @@ postures:  # radians; joints left out are 0
   stand: {left_hip_pitch_joint: -0.2002, left_hip_roll_joint: -0.0269, left_hip_yaw_joint: 0.0129, left_knee_joint: 0.3993, left_ankle_pitch_joint: -0.201, left_ankle_roll_joint: 0.0297, right_hip_pitch_joint: -0.2002, right_hip_roll_joint: 0.0269, right_hip_yaw_joint: -0.0129, right_knee_joint: 0.3993, right_ankle_pitch_joint: -0.201, right_ankle_roll_joint: -0.0297, waist_pitch_joint: 0.0002, left_shoulder_pitch_joint: -0.0001, left_shoulder_roll_joint: 0.15, left_elbow_joint: 1.2, right_shoulder_pitch_joint: -0.0001, right_shoulder_roll_joint: -0.15, right_elbow_joint: 1.2}
   # contacts: [seat, left_foot, right_foot]
   sit: {left_hip_pitch_joint: -2.5307, left_hip_roll_joint: 0.1365, left_hip_yaw_joint: 0.1574, left_knee_joint: 2.1536, left_ankle_pitch_joint: 0.3966, left_ankle_roll_joint: 0.1891, right_hip_pitch_joint: -2.5307, right_hip_roll_joint: -0.1386, right_hip_yaw_joint: -0.161, right_knee_joint: 2.1559, right_ankle_pitch_joint: 0.3951, right_ankle_roll_joint: -0.1924, waist_roll_joint: 0.002, waist_pitch_joint: -0.153, left_shoulder_pitch_joint: 0.1972, left_shoulder_roll_joint: 0.4807, left_shoulder_yaw_joint: 0.0564, left_elbow_joint: 0.9063, left_wrist_roll_joint: -0.0024, left_wrist_pitch_joint: -0.054, left_wrist_yaw_joint: 0.0322, right_shoulder_pitch_joint: 0.1931, right_shoulder_roll_joint: -0.4784, right_shoulder_yaw_joint: -0.0568, right_elbow_joint: 0.9022, right_wrist_roll_joint: 0.0034, right_wrist_pitch_joint: -0.0567, right_wrist_yaw_joint: -0.0317}
+  # contacts: [left_knee, right_knee, left_forearm, right_forearm]
+  all_fours: {left_hip_pitch_joint: -1.6474, left_knee_joint: 1.5815, left_ankle_pitch_joint: 0.5, right_hip_pitch_joint: -1.6474, right_knee_joint: 1.5815, right_ankle_pitch_joint: 0.5, waist_pitch_joint: 0.2898, left_shoulder_pitch_joint: -1.6814, left_shoulder_roll_joint: 0.281, left_shoulder_yaw_joint: 0.3418, left_elbow_joint: -0.4244, left_wrist_pitch_joint: -0.5, right_shoulder_pitch_joint: -1.6814, right_shoulder_roll_joint: -0.281, right_shoulder_yaw_joint: -0.3418, right_elbow_joint: -0.4244, right_wrist_pitch_joint: -0.5}
 posture_contacts:
   stand: [left_foot, right_foot]
   sit: [seat, left_foot, right_foot]
+  all_fours: [left_knee, right_knee, left_forearm, right_forearm]
+# The variant with dexterous hands (urdf_with_hands) has palm links instead of the
+# rubber hands: the palm's inner face, from the bounding box of its mesh.
+hand_variant_surfaces:
+  left_hand:
+    frame: left_hand_palm_link
+    vertices: [[0.0100, -0.0204, -0.0350], [0.0800, -0.0204, -0.0350], [0.0800, -0.0204, 0.0350], [0.0100, -0.0204, 0.0350]]  # outward normal -y
+    bilateral: true
+  right_hand:
+    frame: right_hand_palm_link
+    vertices: [[0.0100, 0.0204, 0.0350], [0.0800, 0.0204, 0.0350], [0.0800, 0.0204, -0.0350], [0.0100, 0.0204, -0.0350]]  # outward normal +y
+    bilateral: true

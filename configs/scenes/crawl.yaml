@@ -1,4 +1,4 @@
 name: crawl
 description: "crawl on knees and forearms (or hands) under a low table"
-robot: talos
+robot: g1
 generator: crawl
