@@ -58,10 +58,10 @@ class EnvSurface:
         return self.patch.center
 
     def to_world(self, pose: Pose) -> tuple[np.ndarray, np.ndarray]:
-        """World position and rotation of a robot surface frame at ``pose`` on this surface.
+        r"""World position and rotation of a robot surface frame at ``pose`` on this surface.
 
         The robot surface's outward normal opposes this surface's normal:
-        :math:`R = R_e R_z(\\text{yaw}) \\operatorname{diag}(1, -1, -1)`.
+        :math:`R = R_e R_z(\text{yaw}) \operatorname{diag}(1, -1, -1)`.
         """
         x, y, yaw = pose
         R = self.rotation

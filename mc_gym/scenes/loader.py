@@ -19,8 +19,7 @@ from scipy.spatial.transform import Rotation
 
 from mc_gym.contact import StaticEquilibriumRegion
 from mc_gym.exceptions import McGymError, SceneError
-from mc_gym.robots import load_robot
-from mc_gym.robots.robot import Robot
+from mc_gym.robots import Robot, load_robot
 from mc_gym.scenes import generators
 from mc_gym.scenes.env_surface import Box, EnvSurface
 from mc_gym.scenes.scene import Goal, Scene, contact_patches
@@ -270,12 +269,11 @@ def _anchored(
 
 
 def _static_check(
-    reader: _Reader, robot: Robot, scene_parts: dict, stance: Stance, q: np.ndarray
+    reader: _Reader, robot: Robot, surfaces: dict[str, EnvSurface], stance: Stance, q: np.ndarray
 ) -> None:
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, q)
-    stub = Scene("", "", robot.name, scene_parts, (), stance, q, Goal((), ()), ())
-    region = StaticEquilibriumRegion(contact_patches(robot, stub, stance, data))
+    region = StaticEquilibriumRegion(contact_patches(robot, surfaces, stance, data))
     com = robot.com(q)
     if not region.contains(com):
         raise reader.error(

@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 
 from mc_gym.contact import ContactPatch
+from mc_gym.robots import Robot, load_robot
 from mc_gym.scenes.env_surface import Box, EnvSurface
 from mc_gym.stance import Stance
 
-__all__ = ["Goal", "Scene"]
+__all__ = ["Goal", "Scene", "contact_patches"]
 
 
 @dataclass(frozen=True)
@@ -87,8 +90,6 @@ class Scene:
         if com is None:
             if q is None:
                 return False
-            from mc_gym.robots import load_robot
-
             com = load_robot(self.robot).com(q)
         if self.goal.com_center is not None:
             if np.linalg.norm(np.asarray(com)[:2] - self.goal.com_center) > self.goal.com_radius:
@@ -100,25 +101,26 @@ class Scene:
         return [name for name, surface in self.surfaces.items() if tag in surface.tags]
 
 
-def contact_patches(robot: Any, scene: Scene, stance: Stance, data: Any) -> list[ContactPatch]:
-    """World contact patches of a stance: robot polygons at their placement, scene friction.
+def contact_patches(
+    robot: Robot, surfaces: Mapping[str, EnvSurface], stance: Stance, data: pin.Data
+) -> list[ContactPatch]:
+    """World contact patches of a stance: robot polygons on their surfaces, scene friction.
+
+    Each robot polygon is projected on its environment surface's plane, where the
+    contact takes place; it is bilateral when a gripper holds a graspable surface.
 
     Args:
-        robot: the :class:`~mc_gym.robots.Robot`.
-        scene: the scene.
+        robot: the robot.
+        surfaces: environment surfaces by name.
         stance: the contacts.
         data: pinocchio data after frame kinematics at the configuration.
     """
     patches = []
     for contact in stance:
-        surface = scene.surfaces[contact.env_surface]
+        surface = surfaces[contact.env_surface]
         vertices = robot.surface_vertices(data, contact.robot_surface)
         bilateral = robot.surfaces[contact.robot_surface].bilateral and surface.graspable
-        # Project on the environment plane: the robot polygon touches it there.
         offsets = (vertices - surface.center) @ surface.normal
-        patches.append(
-            ContactPatch(
-                vertices - np.outer(offsets, surface.normal), surface.normal, surface.mu, bilateral
-            )
-        )
+        on_plane = vertices - np.outer(offsets, surface.normal)
+        patches.append(ContactPatch(on_plane, surface.normal, surface.mu, bilateral))
     return patches
