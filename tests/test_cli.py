@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from mc_gym.cli import main
+from tests.test_scenes import SCENES
 
 
 def test_demo_writes_its_figure(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -32,17 +33,7 @@ def test_scenes_lists_nine_lines(capsys: pytest.CaptureFixture[str]) -> None:
     """`mc-gym scenes` prints one line per scenario, name first."""
     assert main(["scenes"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
-    assert [line.split()[0] for line in lines] == [
-        "car_ingress",
-        "cargo_bay",
-        "crawl",
-        "ladder",
-        "stairs",
-        "stepping_stones",
-        "tilted_spiral",
-        "walk",
-        "wall_standup",
-    ]
+    assert [line.split()[0] for line in lines] == SCENES
 
 
 def test_show_renders_a_scene(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

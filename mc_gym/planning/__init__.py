@@ -3,6 +3,19 @@
 The stance data model lives in :mod:`mc_gym.stance` and is re-exported here.
 """
 
+from mc_gym.planning.ik_statics import solve_ik_statics
+from mc_gym.planning.ik_statics_config import IKStaticsConfig
+from mc_gym.planning.statics_result import StaticsResult
 from mc_gym.stance import AddContact, Contact, ContactKind, Move, RemoveContact, Stance
 
-__all__ = ["AddContact", "Contact", "ContactKind", "Move", "RemoveContact", "Stance"]
+__all__ = [
+    "AddContact",
+    "Contact",
+    "ContactKind",
+    "IKStaticsConfig",
+    "Move",
+    "RemoveContact",
+    "Stance",
+    "StaticsResult",
+    "solve_ik_statics",
+]

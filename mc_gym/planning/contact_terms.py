@@ -1,0 +1,148 @@
+r"""Contact constraints of the IK-and-statics problem, with their Jacobians (§3.2, Fig. 9).
+
+For a robot surface with world pose :math:`T_r(q)` (frame at the polygon's centroid,
+:math:`z_r` its outward normal) on an environment surface with frame
+:math:`(c_e; t_e, b_e, n_e)`:
+
+* a placed contact (``fixed`` c, ``zero_force`` ĉ) at target pose :math:`T^*` has the
+  6D residual :math:`e = \log_6(T^{*-1} T_r(q))`, with Jacobian
+  :math:`J_{\log_6}(T^{*-1} T_r) \, J_r(q)` (:math:`J_r` the surface frame's local Jacobian);
+* a ``free`` contact c̄ keeps the surfaces coplanar and facing,
+  :math:`n_e^\top (p_r - c_e) = 0`, :math:`t_e^\top z_r = b_e^\top z_r = 0`, with the
+  robot polygon inside the environment polygon, :math:`A_e E^\top (v_i - c_e) \leq b_e`
+  (only its centre for a bilateral grasp, whose polygons need not nest).
+
+Forces act at the robot polygon's vertices, expressed in the contact frame
+:math:`C = T_r \operatorname{diag}(1, -1, -1)`, whose z axis is the environment
+normal once the contact is made: the friction pyramid is then fixed in C.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from mc_gym.robots import Robot
+from mc_gym.scenes import EnvSurface
+from mc_gym.stance import Contact, ContactKind
+
+__all__ = ["FLIP", "ContactTerm"]
+
+FLIP = np.diag([1.0, -1.0, -1.0])  # robot surface frame -> contact frame
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+@dataclass
+class ContactTerm:
+    """One contact of the problem: fixed geometry, force slice, Jacobian helpers."""
+
+    contact: Contact
+    surface: EnvSurface
+    joint_id: int
+    surface_in_joint: pin.SE3  # robot surface frame in its parent joint frame
+    vertices: np.ndarray  # (N, 3) robot polygon in the surface frame (z = 0)
+    bilateral: bool
+    target: pin.SE3 | None  # placed contacts: the surface frame's world pose
+    force_start: int = 0  # first index of this contact's forces in the force vector
+
+    @classmethod
+    def build(cls, robot: Robot, surface: EnvSurface, contact: Contact) -> ContactTerm:
+        rs = robot.surfaces[contact.robot_surface]
+        frame = robot.model.frames[robot.model.getFrameId(rs.frame)]
+        surface_in_joint = frame.placement * rs.placement
+        vertices = np.column_stack([rs.local_polygon(), np.zeros(len(rs.vertices))])
+        target = None
+        if contact.kind is not ContactKind.FREE:
+            assert contact.pose is not None
+            position, rotation = surface.to_world(contact.pose)
+            target = pin.SE3(rotation, position)
+        bilateral = rs.bilateral and surface.graspable
+        return cls(
+            contact, surface, frame.parentJoint, surface_in_joint, vertices, bilateral, target
+        )
+
+    @property
+    def bears_force(self) -> bool:
+        return self.contact.kind is not ContactKind.ZERO_FORCE
+
+    @property
+    def force_size(self) -> int:
+        return 3 * len(self.vertices) if self.bears_force else 0
+
+    def pose(self, data: pin.Data) -> pin.SE3:
+        """World pose of the robot surface frame."""
+        return data.oMi[self.joint_id] * self.surface_in_joint
+
+    def jacobian(self, model: pin.Model, data: pin.Data) -> np.ndarray:
+        """Local 6D Jacobian of the robot surface frame (after computeJointJacobians)."""
+        J = pin.getJointJacobian(model, data, self.joint_id, pin.ReferenceFrame.LOCAL)
+        return self.surface_in_joint.inverse().action @ J
+
+    # --- geometry ---------------------------------------------------------------------
+
+    def equality(self, model: pin.Model, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
+        """Geometric equality residual and its Jacobian w.r.t. the configuration."""
+        T = self.pose(data)
+        J = self.jacobian(model, data)
+        if self.target is not None:
+            error = self.target.inverse() * T
+            return pin.log6(error).vector, pin.Jlog6(error) @ J
+        e = self.surface
+        t, b, n = e.rotation.T
+        R = T.rotation
+        z = R[:, 2]
+        residual = np.array([n @ (T.translation - e.center), t @ z, b @ z])
+        d_normal = -R @ _skew(np.array([0.0, 0.0, 1.0])) @ J[3:]
+        jacobian = np.vstack([n @ R @ J[:3], t @ d_normal, b @ d_normal])
+        return residual, jacobian
+
+    def containment(self, model: pin.Model, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
+        """For a free contact: ``g + G dq <= 0`` keeps the polygon inside the surface."""
+        if self.target is not None:
+            return np.zeros(0), np.zeros((0, model.nv))
+        T = self.pose(data)
+        J = self.jacobian(model, data)
+        e = self.surface
+        polygon = e.patch.local_vertices()
+        edges = np.roll(polygon, -1, axis=0) - polygon
+        outward = np.column_stack([edges[:, 1], -edges[:, 0]])
+        outward /= np.linalg.norm(outward, axis=1, keepdims=True)
+        offsets = np.einsum("ij,ij->i", outward, polygon)
+        E = e.rotation[:, :2]
+        points = np.zeros((1, 3)) if self.bilateral else self.vertices
+        values, rows = [], []
+        for s in points:
+            world = T.translation + T.rotation @ s
+            xy = E.T @ (world - e.center)
+            d_world = T.rotation @ (J[:3] - _skew(s) @ J[3:])
+            values.append(outward @ xy - offsets)
+            rows.append(outward @ E.T @ d_world)
+        return np.concatenate(values), np.vstack(rows)
+
+    def pose_on_surface(self, model: pin.Model, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
+        """(x, y, yaw) of the robot surface on its environment surface, and its Jacobian."""
+        T = self.pose(data)
+        J = self.jacobian(model, data)
+        (x, y, yaw), _, _ = self.surface.from_world(T.translation, T.rotation)
+        E = self.surface.rotation
+        rows = np.vstack([E[:, :2].T @ T.rotation @ J[:3], E[:, 2] @ T.rotation @ J[3:]])
+        return np.array([x, y, yaw]), rows
+
+    # --- forces -------------------------------------------------------------------------
+
+    def vertex_points(self) -> tuple[np.ndarray, np.ndarray]:
+        """Vertices in the parent joint frame (N, 3) and the contact frame's rotation there."""
+        points = (
+            self.vertices @ self.surface_in_joint.rotation.T + self.surface_in_joint.translation
+        )
+        return points, self.surface_in_joint.rotation @ FLIP
+
+    def world_forces(self, data: pin.Data, forces: np.ndarray) -> np.ndarray:
+        """Vertex forces (N, 3) in the world frame from their contact-frame values."""
+        rotation = self.pose(data).rotation @ FLIP
+        return forces.reshape(-1, 3) @ rotation.T

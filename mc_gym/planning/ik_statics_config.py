@@ -1,0 +1,48 @@
+"""Settings of the inverse kinematics-and-statics solver (§3.2)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["IKStaticsConfig"]
+
+
+@dataclass(frozen=True)
+class IKStaticsConfig:
+    """Weights of obj₁/obj₂ (eq. 24-25), tolerances and SQP settings.
+
+    Attributes:
+        alpha: weight of the distance to the guide configuration (α).
+        beta: weight of the distance of a free contact to its target pose (β) [1/m²].
+        gamma: weight of the squared contact forces, in units of the weight m g (γ).
+        base_weight: relative weight of the free-flyer coordinates in the distance.
+        damping: Levenberg-Marquardt damping on the configuration step.
+        max_iterations: SQP iterations before giving up.
+        trust_radius: largest configuration step per iteration [rad or m].
+        geometry_tol: contact position and orientation tolerance [m, rad].
+        balance_tol: Newton-Euler residual tolerance, relative to m g.
+        torque_tol: torque-limit tolerance [N m].
+        friction_tol: friction-pyramid tolerance, relative to m g.
+        joint_limit_tol: joint-limit tolerance [rad].
+        step_tol: a configuration step below this norm ends the iterations.
+        friction_edges: sides of the linearized friction pyramid.
+        inner_friction: inner (True) or outer pyramid (eq. 2-5).
+        solver: qpsolvers backend for the QP subproblems.
+    """
+
+    alpha: float = 1.0
+    beta: float = 10.0
+    gamma: float = 1e-2
+    base_weight: float = 0.1
+    damping: float = 1e-4
+    max_iterations: int = 60
+    trust_radius: float = 0.3
+    geometry_tol: float = 1e-4
+    balance_tol: float = 1e-5
+    torque_tol: float = 1e-3
+    friction_tol: float = 1e-6
+    joint_limit_tol: float = 1e-8
+    step_tol: float = 1e-6
+    friction_edges: int = 4
+    inner_friction: bool = True
+    solver: str = "daqp"

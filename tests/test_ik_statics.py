@@ -1,0 +1,192 @@
+"""IK-and-statics: solutions checked by an independent verifier, Jacobians by finite differences."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from mc_gym.contact import in_friction_cone
+from mc_gym.exceptions import InvalidConfigurationError, InvalidStanceError
+from mc_gym.planning import Contact, ContactKind, IKStaticsConfig, StaticsResult, solve_ik_statics
+from mc_gym.planning.ik_statics import _Problem
+from mc_gym.robots import load_robot
+from mc_gym.scenes import load_scene
+
+
+def verify(robot, scene, contacts, result: StaticsResult, tol: float = 1e-3) -> None:
+    """Recompute every constraint from (q, world forces) with pinocchio, independently."""
+    model, data, q = robot.model, robot.model.createData(), result.q
+    assert np.all(q[7:] >= model.lowerPositionLimit[7:] - 1e-7)
+    assert np.all(q[7:] <= model.upperPositionLimit[7:] + 1e-7)
+    pin.forwardKinematics(model, data, q)
+    pin.updateFramePlacements(model, data)
+    pin.computeJointJacobians(model, data, q)
+    tau = pin.computeGeneralizedGravity(model, data, q).copy()
+    for contact in contacts:
+        surface = scene.surfaces[contact.env_surface]
+        vertices = robot.surface_vertices(data, contact.robot_surface)
+        placement = robot.surface_placement(data, contact.robot_surface)
+        # geometry
+        assert np.abs((vertices - surface.center) @ surface.normal).max() < tol
+        assert placement.rotation[:, 2] @ surface.normal < -1 + tol
+        if contact.kind is ContactKind.FREE:
+            bilateral = robot.surfaces[contact.robot_surface].bilateral and surface.graspable
+            assert surface.contains(placement.translation if bilateral else vertices, margin=-tol)
+        else:
+            position, rotation = surface.to_world(contact.pose)
+            assert np.allclose(placement.translation, position, atol=tol)
+            assert np.allclose(placement.rotation, rotation, atol=tol)
+        forces = result.forces[contact.robot_surface]
+        if contact.kind is ContactKind.ZERO_FORCE:
+            assert np.allclose(forces, 0.0)
+        bilateral = robot.surfaces[contact.robot_surface].bilateral and surface.graspable
+        frame = robot.surfaces[contact.robot_surface].frame
+        joint = model.frames[model.getFrameId(frame)].parentJoint
+        J = pin.getJointJacobian(model, data, joint, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        origin = data.oMi[joint].translation
+        for vertex, force in zip(vertices, forces, strict=True):
+            if not bilateral and np.linalg.norm(force) > 1e-3:  # [N]: round-off below
+                assert in_friction_cone(force, surface.normal, surface.mu, tol=1e-6)
+            r = vertex - origin
+            J_point = (
+                J[:3] - np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]]) @ J[3:]
+            )
+            tau -= J_point.T @ force
+    weight = robot.mass * 9.81
+    assert np.abs(tau[:6]).max() < 1e-3 * weight, "Newton-Euler balance"
+    assert np.all(np.abs(tau[6:]) <= model.effortLimit[6:] + 1e-2), "torque limits"
+
+
+@pytest.fixture(scope="module")
+def walk():
+    return load_robot("g1"), load_scene("walk")
+
+
+def _feet(scene):
+    return {c.robot_surface: c for c in scene.start}
+
+
+@pytest.mark.parametrize("solver", ["daqp", "proxqp"])
+def test_double_support_and_weight_shift(walk, solver: str) -> None:
+    """Both feet fixed, then the right foot turned ĉ: all weight on the left foot."""
+    robot, scene = walk
+    feet = _feet(scene)
+    config = IKStaticsConfig(solver=solver)
+    for contacts in (
+        [feet["left_foot"], feet["right_foot"]],
+        [feet["left_foot"], feet["right_foot"].with_kind("zero_force")],
+    ):
+        result = solve_ik_statics(robot, scene, contacts, scene.q_start, config=config)
+        assert result.success, result.reason
+        verify(robot, scene, contacts, result)
+    assert result.forces["left_foot"].sum(axis=0)[2] == pytest.approx(robot.mass * 9.81, rel=1e-3)
+
+
+def test_step_reaches_its_target(walk) -> None:
+    """A free right foot (c̄) lands on the floor near its target pose (obj₁'s β term)."""
+    robot, scene = walk
+    feet = _feet(scene)
+    x, y, yaw = feet["right_foot"].pose
+    target = (x + 0.15, y, yaw)
+    contacts = [feet["left_foot"], Contact("right_foot", "floor", None, "free")]
+    result = solve_ik_statics(robot, scene, contacts, scene.q_start, target=target)
+    assert result.success, result.reason
+    verify(robot, scene, contacts, result)
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, result.q)
+    placement = robot.surface_placement(data, "right_foot")
+    pose, _, _ = scene.surfaces["floor"].from_world(placement.translation, placement.rotation)
+    assert np.hypot(pose[0] - target[0], pose[1] - target[1]) < 0.05
+
+
+@pytest.mark.parametrize(
+    ("name", "free"),
+    [
+        ("stairs", ("left_foot", "step_1")),
+        ("stairs", ("left_hand", "handrail")),
+        ("wall_standup", ("left_hand", "wall")),
+    ],
+)
+def test_scenario_transitions(name: str, free: tuple[str, str]) -> None:
+    """Adding a contact from a scenario's start: a step up, a hand on a rail or a wall."""
+    scene = load_scene(name)
+    robot = load_robot(scene.robot)
+    contacts = [c for c in scene.start if c.robot_surface != free[0]]
+    contacts.append(Contact(free[0], free[1], None, "free"))
+    result = solve_ik_statics(robot, scene, contacts, scene.q_start)
+    assert result.success, result.reason
+    verify(robot, scene, contacts, result)
+
+
+@pytest.mark.parametrize("name", ["crawl", "wall_standup"])
+def test_start_stances_are_solved_in_place(name: str) -> None:
+    """Knees and forearms, a seat and feet: the start stance itself is feasible."""
+    scene = load_scene(name)
+    robot = load_robot(scene.robot)
+    result = solve_ik_statics(robot, scene, list(scene.start), scene.q_start)
+    assert result.success, result.reason
+    verify(robot, scene, list(scene.start), result)
+
+
+def test_unreachable_contact_fails_with_a_reason(walk) -> None:
+    """A foot fixed 2 m away cannot be reached: success False and the violated constraint."""
+    robot, scene = walk
+    feet = _feet(scene)
+    x, y, yaw = feet["right_foot"].pose
+    far = Contact("right_foot", "floor", (x + 2.0, y, yaw))
+    result = solve_ik_statics(robot, scene, [feet["left_foot"], far], scene.q_start)
+    assert not result.success
+    assert "contact geometry" in result.reason
+
+
+def test_standing_on_one_zero_force_foot_fails(walk) -> None:
+    """Every contact ĉ: nothing can carry the weight, static equilibrium is the reason."""
+    robot, scene = walk
+    contacts = [c.with_kind("zero_force") for c in scene.start]
+    result = solve_ik_statics(robot, scene, contacts, scene.q_start)
+    assert not result.success
+    assert "static equilibrium" in result.reason
+
+
+def test_bad_requests(walk) -> None:
+    """Unknown surfaces, forbidden pairs, malformed q_init: specific McGymErrors."""
+    robot, scene = walk
+    foot = next(iter(scene.start))
+    with pytest.raises(InvalidStanceError, match=r"^unknown environment surface 'lava'$"):
+        solve_ik_statics(robot, scene, [Contact("left_foot", "lava", (0, 0, 0))], scene.q_start)
+    with pytest.raises(
+        InvalidStanceError,
+        match=r"^contact pair \('seat', 'floor'\) is not in scene.allowed_pairs$",
+    ):
+        solve_ik_statics(robot, scene, [Contact("seat", "floor", (0, 0, 0))], scene.q_start)
+    with pytest.raises(InvalidConfigurationError, match=r"^q_init must have shape \(36,\)"):
+        solve_ik_statics(robot, scene, [foot], scene.q_start[:-1])
+    with pytest.raises(InvalidStanceError, match=r"^Contact\.pose is required for a fixed contact$"):
+        solve_ik_statics(robot, scene, [Contact("left_foot", "floor")], scene.q_start)
+
+
+@pytest.mark.parametrize("kind", ["fixed", "free"])
+def test_constraint_jacobians_match_finite_differences(walk, kind: str) -> None:
+    """Every equality and inequality Jacobian against central differences on the manifold."""
+    robot, scene = walk
+    feet = _feet(scene)
+    right = feet["right_foot"] if kind == "fixed" else Contact("right_foot", "floor", None, "free")
+    problem = _Problem(
+        robot, scene, [feet["left_foot"], right], scene.q_start, (0.0, 0.0, 0.0), IKStaticsConfig()
+    )
+    rng = np.random.default_rng(0)
+    q = pin.integrate(robot.model, scene.q_start, 0.05 * rng.normal(size=robot.model.nv))
+    phi = problem.initial_forces() + 0.01 * rng.normal(size=problem.nf)
+    base = problem.evaluate(q, phi)
+    eps = 1e-6
+    nv = robot.model.nv
+    for index in range(nv + problem.nf):
+        step = np.zeros(nv + problem.nf)
+        step[index] = eps
+        plus = problem.evaluate(pin.integrate(robot.model, q, step[:nv]), phi + step[nv:], False)
+        minus = problem.evaluate(pin.integrate(robot.model, q, -step[:nv]), phi - step[nv:], False)
+        fd_eq = (plus.eq - minus.eq) / (2 * eps)
+        fd_ineq = (plus.ineq - minus.ineq) / (2 * eps)
+        assert np.allclose(base.eq_jac[:, index], fd_eq, atol=1e-4, rtol=1e-3), index
+        assert np.allclose(base.ineq_jac[:, index], fd_ineq, atol=1e-3, rtol=1e-3), index
