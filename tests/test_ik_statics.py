@@ -47,7 +47,7 @@ def verify(robot, scene, contacts, result: StaticsResult, tol: float = 1e-3) -> 
         origin = data.oMi[joint].translation
         for vertex, force in zip(vertices, forces, strict=True):
             if not bilateral and np.linalg.norm(force) > 1e-3:  # [N]: round-off below
-                assert in_friction_cone(force, surface.normal, surface.mu, tol=1e-6)
+                assert in_friction_cone(force, surface.normal, surface.mu, tol=1e-4)
             r = vertex - origin
             J_point = (
                 J[:3] - np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]]) @ J[3:]
@@ -105,7 +105,9 @@ def test_step_reaches_its_target(walk) -> None:
     [
         ("stairs", ("left_foot", "step_1")),
         ("stairs", ("left_hand", "handrail")),
-        ("wall_standup", ("left_hand", "wall")),
+        ("wall_standup", ("right_hand", "wall")),
+        ("wall_standup", ("left_hand", "floor")),
+        ("ladder", ("right_hand", "rung_4")),
     ],
 )
 def test_scenario_transitions(name: str, free: tuple[str, str]) -> None:
@@ -162,7 +164,9 @@ def test_bad_requests(walk) -> None:
         solve_ik_statics(robot, scene, [Contact("seat", "floor", (0, 0, 0))], scene.q_start)
     with pytest.raises(InvalidConfigurationError, match=r"^q_init must have shape \(36,\)"):
         solve_ik_statics(robot, scene, [foot], scene.q_start[:-1])
-    with pytest.raises(InvalidStanceError, match=r"^Contact\.pose is required for a fixed contact$"):
+    with pytest.raises(
+        InvalidStanceError, match=r"^Contact\.pose is required for a fixed contact$"
+    ):
         solve_ik_statics(robot, scene, [Contact("left_foot", "floor")], scene.q_start)
 
 

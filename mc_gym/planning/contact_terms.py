@@ -10,7 +10,8 @@ For a robot surface with world pose :math:`T_r(q)` (frame at the polygon's centr
 * a ``free`` contact c̄ keeps the surfaces coplanar and facing,
   :math:`n_e^\top (p_r - c_e) = 0`, :math:`t_e^\top z_r = b_e^\top z_r = 0`, with the
   robot polygon inside the environment polygon, :math:`A_e E^\top (v_i - c_e) \leq b_e`
-  (only its centre for a bilateral grasp, whose polygons need not nest).
+  (only its centre for a bilateral grasp, whose polygons need not nest), and facing
+  it, :math:`n_e^\top z_r \leq 0`, which rules out the back-to-back solution.
 
 Forces act at the robot polygon's vertices, expressed in the contact frame
 :math:`C = T_r \operatorname{diag}(1, -1, -1)`, whose z axis is the environment
@@ -102,7 +103,7 @@ class ContactTerm:
         return residual, jacobian
 
     def containment(self, model: pin.Model, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
-        """For a free contact: ``g + G dq <= 0`` keeps the polygon inside the surface."""
+        """For a free contact: ``g + G dq <= 0`` keeps the polygon inside the surface, facing it."""
         if self.target is not None:
             return np.zeros(0), np.zeros((0, model.nv))
         T = self.pose(data)
@@ -122,6 +123,10 @@ class ContactTerm:
             d_world = T.rotation @ (J[:3] - _skew(s) @ J[3:])
             values.append(outward @ xy - offsets)
             rows.append(outward @ E.T @ d_world)
+        # Facing: n_e . z_r <= 0 rules out the back-to-back branch of t.z = b.z = 0.
+        d_normal = -T.rotation @ _skew(np.array([0.0, 0.0, 1.0])) @ J[3:]
+        values.append(np.array([e.normal @ T.rotation[:, 2]]))
+        rows.append((e.normal @ d_normal)[None, :])
         return np.concatenate(values), np.vstack(rows)
 
     def pose_on_surface(self, model: pin.Model, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:

@@ -50,7 +50,8 @@ __all__ = ["solve_ik_statics"]
 
 GRAVITY = 9.81  # [m/s²]
 _MERIT_WEIGHT = 100.0
-_ELASTIC_WEIGHT = 1e8
+_ELASTIC_WEIGHT = 1e6
+_SLACK_BOUND = 1e9
 _FORCE_BOUND = 1e3  # |φ| bound in units of m g: keeps every QP bounded
 _MIN_RADIUS = 1e-4  # [rad or m] smallest trust region before giving up
 _BACKTRACKING = (1.0, 0.5, 0.25, 0.125, 0.0625)
@@ -301,10 +302,14 @@ def _qp_step(
     g_e = np.concatenate([g, np.zeros(m_eq + m_in)])
     A_e = np.hstack([A, -np.eye(m_eq), np.zeros((m_eq, m_in))])
     G_e = np.hstack([G, np.zeros((m_in, m_eq)), -np.eye(m_in)])
-    lower_e = np.concatenate([lower, np.full(m_eq, -np.inf), np.zeros(m_in)])
-    upper_e = np.concatenate([upper, np.full(m_eq + m_in, np.inf)])
-    step = qpsolvers.solve_qp(H_e, g_e, G_e, h, A_e, b, lower_e, upper_e, solver=solver)
-    return None if step is None else np.asarray(step)[:n]
+    # Large finite bounds on the slacks: some backends reject infinite ones.
+    lower_e = np.concatenate([lower, np.full(m_eq, -_SLACK_BOUND), np.zeros(m_in)])
+    upper_e = np.concatenate([upper, np.full(m_eq + m_in, _SLACK_BOUND)])
+    for backend in dict.fromkeys((solver, "proxqp")):  # ProxQP as the robust fallback
+        step = qpsolvers.solve_qp(H_e, g_e, G_e, h, A_e, b, lower_e, upper_e, solver=backend)
+        if step is not None:
+            return np.asarray(step)[:n]
+    return None
 
 
 def _step_bounds(
@@ -374,6 +379,10 @@ def solve_ik_statics(
         merit = problem.merit(evaluation)
         for scale in _BACKTRACKING:
             q_new = pin.integrate(model, q, scale * step[:nv])
+            # QP solvers meet bounds to their tolerance only: project on the joint box.
+            q_new[7:] = np.clip(
+                q_new[7:], model.lowerPositionLimit[7:], model.upperPositionLimit[7:]
+            )
             phi_new = phi + scale * step[nv:]
             if problem.merit(problem.evaluate(q_new, phi_new, with_jacobians=False)) < merit:
                 break

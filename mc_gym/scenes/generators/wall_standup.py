@@ -22,7 +22,7 @@ def wall_standup(
     wall = {
         "name": "wall",
         # vertical, facing the robot (normal -y), from x = -1 to 1.5, up to 1.6 m
-        "polygon": [[1.5, y, 0.0], [-1.0, y, 0.0], [-1.0, y, 1.6], [1.5, y, 1.6]],
+        "polygon": [[-1.0, y, 0.0], [1.5, y, 0.0], [1.5, y, 1.6], [-1.0, y, 1.6]],
         "mu": 0.7,
         "tags": ["wall"],
         "thickness": 0.1,
