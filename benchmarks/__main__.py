@@ -6,6 +6,7 @@ import platform
 import sys
 
 from benchmarks.contact_benchmarks import polygon_rows, query_rows, wrench_cone_rows
+from benchmarks.ik_benchmarks import ik_rows, pure_ik_rows
 from benchmarks.sim_benchmarks import step_overhead_rows, steps_per_second_rows
 from benchmarks.timing import print_table
 
@@ -20,6 +21,8 @@ def main() -> int:
         *query_rows(),
         *wrench_cone_rows(),
         *step_overhead_rows(),
+        *ik_rows(),
+        *pure_ik_rows(),
         *steps_per_second_rows(),
     ]
     print_table(rows)

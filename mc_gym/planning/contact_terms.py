@@ -50,9 +50,12 @@ class ContactTerm:
     bilateral: bool
     target: pin.SE3 | None  # placed contacts: the surface frame's world pose
     force_start: int = 0  # first index of this contact's forces in the force vector
+    statics: bool = True  # False: pure kinematics, no contact forces at all
 
     @classmethod
-    def build(cls, robot: Robot, surface: EnvSurface, contact: Contact) -> ContactTerm:
+    def build(
+        cls, robot: Robot, surface: EnvSurface, contact: Contact, statics: bool = True
+    ) -> ContactTerm:
         rs = robot.surfaces[contact.robot_surface]
         frame = robot.model.frames[robot.model.getFrameId(rs.frame)]
         surface_in_joint = frame.placement * rs.placement
@@ -69,7 +72,7 @@ class ContactTerm:
 
     @property
     def bears_force(self) -> bool:
-        return self.contact.kind is not ContactKind.ZERO_FORCE
+        return self.statics and self.contact.kind is not ContactKind.ZERO_FORCE
 
     @property
     def force_size(self) -> int:

@@ -70,6 +70,36 @@ class _Evaluation(NamedTuple):
     violations: dict[str, float]
 
 
+class _Rows:
+    """Accumulates constraint rows (and their Jacobians) as the problem is evaluated."""
+
+    def __init__(self, size: int, with_jacobians: bool) -> None:
+        self.size, self.with_jacobians = size, with_jacobians
+        self.eq: list[np.ndarray] = []
+        self.eq_jac: list[np.ndarray] = []
+        self.ineq: list[np.ndarray] = []
+        self.ineq_jac: list[np.ndarray] = []
+
+    def equality(self, values: np.ndarray, jacobian: np.ndarray | None) -> None:
+        self.eq.append(values)
+        if self.with_jacobians and jacobian is not None:
+            self.eq_jac.append(jacobian)
+
+    def inequality(self, values: np.ndarray, jacobian: np.ndarray | None) -> None:
+        self.ineq.append(values)
+        if self.with_jacobians and jacobian is not None:
+            self.ineq_jac.append(jacobian)
+
+    def stacked(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        empty = np.zeros((0, self.size))
+        return (
+            np.concatenate(self.eq) if self.eq else np.zeros(0),
+            np.vstack(self.eq_jac) if self.eq_jac else empty,
+            np.concatenate(self.ineq) if self.ineq else np.zeros(0),
+            np.vstack(self.ineq_jac) if self.ineq_jac else empty,
+        )
+
+
 def _check_contacts(robot: Robot, scene: Scene, contacts: Iterable[Contact]) -> list[Contact]:
     checked = list(contacts)
     if not checked:
@@ -101,7 +131,10 @@ class _Problem:
         self.robot, self.model, self.config = robot, robot.model, config
         self.data = robot.model.createData()
         self.weight = robot.mass * GRAVITY
-        self.terms = [ContactTerm.build(robot, scene.surfaces[c.env_surface], c) for c in contacts]
+        self.terms = [
+            ContactTerm.build(robot, scene.surfaces[c.env_surface], c, config.statics)
+            for c in contacts
+        ]
         start = 0
         for term in self.terms:
             term.force_start = start
@@ -141,98 +174,94 @@ class _Problem:
         return forces, geometry
 
     def evaluate(self, q: np.ndarray, phi: np.ndarray, with_jacobians: bool = True) -> _Evaluation:
-        model, data, cfg = self.model, self.data, self.config
-        nv, nf = self.nv, self.nf
+        """Constraints (and, with ``with_jacobians``, their Jacobians) and the objective."""
+        model, data = self.model, self.data
         pin.forwardKinematics(model, data, q)
         pin.computeJointJacobians(model, data, q)
+        rows = _Rows(self.nv + self.nf, with_jacobians)
+        violations = self._geometry(rows)
+        if self.config.statics:
+            violations |= self._statics(rows, q, phi)
+        violations["friction"] = self._friction(rows, phi)
+        lower, upper = model.lowerPositionLimit[7:], model.upperPositionLimit[7:]
+        violations["joint limits"] = float(
+            np.maximum(np.maximum(lower - q[7:], q[7:] - upper), 0.0).max()
+        )
+        cost, grad, hess = self._objective(q, phi)
+        return _Evaluation(*rows.stacked(), cost, grad, hess, violations)
+
+    def _geometry(self, rows: _Rows) -> dict[str, float]:
+        """Contact placement equalities and free-contact inequalities."""
+        geometry, area = 0.0, 0.0
+        for term in self.terms:
+            r, J = term.equality(self.model, self.data)
+            rows.equality(r, np.hstack([J, np.zeros((len(r), self.nf))]))
+            geometry = max(geometry, float(np.abs(r).max()))
+            g, G = term.containment(self.model, self.data)
+            if len(g):
+                rows.inequality(g, np.hstack([G, np.zeros((len(g), self.nf))]))
+                area = max(area, float(g.max(initial=0.0)))
+        return {"contact geometry": geometry, "contact area": area}
+
+    def _statics(self, rows: _Rows, q: np.ndarray, phi: np.ndarray) -> dict[str, float]:
+        """Newton-Euler balance (free-flyer rows) and torque limits (joint rows)."""
+        model, data, nv = self.model, self.data, self.nv
         fext, geometry = self.fext(phi)
         tau = pin.computeStaticTorque(model, data, q, fext)
-
-        eq_rows, eq_jac_rows, ineq_rows, ineq_jac_rows = [], [], [], []
-        geo_violation = 0.0
-        containment_violation = 0.0
-        for term in self.terms:
-            r, J = term.equality(model, data)
-            eq_rows.append(r)
-            eq_jac_rows.append(np.hstack([J, np.zeros((len(r), nf))]))
-            geo_violation = max(geo_violation, float(np.abs(r).max()))
-            g, G = term.containment(model, data)
-            if len(g):
-                ineq_rows.append(g)
-                ineq_jac_rows.append(np.hstack([G, np.zeros((len(g), nf))]))
-                containment_violation = max(containment_violation, float(g.max(initial=0.0)))
-
-        # Newton-Euler balance (free-flyer rows) and torque limits (joint rows).
-        D_q = pin.computeStaticTorqueDerivatives(model, data, q, fext) if with_jacobians else None
-        D_f = np.zeros((nv, nf))
-        if with_jacobians:
+        jacobian = None
+        if rows.with_jacobians:
+            D_f = np.zeros((nv, self.nf))
             for term, points, R_jc in geometry:
                 J = pin.getJointJacobian(model, data, term.joint_id, pin.ReferenceFrame.LOCAL)
                 for k, point in enumerate(points):
-                    J_point = J[:3] - _skew(point) @ J[3:]
                     col = term.force_start + 3 * k
-                    D_f[:, col : col + 3] = -self.weight * J_point.T @ R_jc
-        eq_rows.append(tau[:6] / self.weight)
-        ineq_rows += [tau[6:] - self.tau_max, -tau[6:] - self.tau_max]
-        if with_jacobians:
-            assert D_q is not None
-            eq_jac_rows.append(np.hstack([D_q[:6], D_f[:6]]) / self.weight)
-            ineq_jac_rows += [np.hstack([D_q[6:], D_f[6:]]), -np.hstack([D_q[6:], D_f[6:]])]
-        balance_violation = float(np.abs(tau[:6]).max() / self.weight)
-        torque_violation = float(np.maximum(np.abs(tau[6:]) - self.tau_max, 0.0).max())
+                    D_f[:, col : col + 3] = -self.weight * (J[:3] - _skew(point) @ J[3:]).T @ R_jc
+            jacobian = np.hstack([pin.computeStaticTorqueDerivatives(model, data, q, fext), D_f])
+        rows.equality(
+            tau[:6] / self.weight, None if jacobian is None else jacobian[:6] / self.weight
+        )
+        rows.inequality(tau[6:] - self.tau_max, None if jacobian is None else jacobian[6:])
+        rows.inequality(-tau[6:] - self.tau_max, None if jacobian is None else -jacobian[6:])
+        return {
+            "static equilibrium": float(np.abs(tau[:6]).max() / self.weight),
+            "torque limits": float(np.maximum(np.abs(tau[6:]) - self.tau_max, 0.0).max()),
+        }
 
-        # Friction: linear in φ.
-        friction_violation = 0.0
+    def _friction(self, rows: _Rows, phi: np.ndarray) -> float:
+        """Friction pyramids, linear in φ."""
+        violation = 0.0
         for term in self.terms:
             face = self.faces.get(id(term))
             if face is None:
                 continue
             block = phi[term.force_start : term.force_start + term.force_size].reshape(-1, 3)
             values = (block @ face.T).ravel()
-            ineq_rows.append(values)
-            friction_violation = max(friction_violation, float(values.max(initial=0.0)))
-            if with_jacobians:
-                rows = np.zeros((len(values), nv + nf))
+            violation = max(violation, float(values.max(initial=0.0)))
+            jacobian = None
+            if rows.with_jacobians:
+                jacobian = np.zeros((len(values), self.nv + self.nf))
                 for k in range(len(block)):
-                    col = nv + term.force_start + 3 * k
-                    rows[k * len(face) : (k + 1) * len(face), col : col + 3] = face
-                ineq_jac_rows.append(rows)
+                    col = self.nv + term.force_start + 3 * k
+                    jacobian[k * len(face) : (k + 1) * len(face), col : col + 3] = face
+            rows.inequality(values, jacobian)
+        return violation
 
-        # Objective, Gauss-Newton.
-        r_guide = pin.difference(model, self.q_guide, q)
+    def _objective(self, q: np.ndarray, phi: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """obj₁ / obj₂ (eq. 24-25) with its Gauss-Newton gradient and Hessian."""
+        cfg, nf = self.config, self.nf
+        r_guide = pin.difference(self.model, self.q_guide, q)
         cost = float(r_guide @ (self.W * r_guide)) + cfg.gamma * float(phi @ phi)
         grad = np.concatenate([2 * self.W * r_guide, 2 * cfg.gamma * phi])
         hess = np.diag(np.concatenate([2 * self.W + cfg.damping, np.full(nf, 2 * cfg.gamma)]))
         if self.target_term is not None and self.target is not None:
-            pose, J_pose = self.target_term.pose_on_surface(model, data)
+            pose, J_pose = self.target_term.pose_on_surface(self.model, self.data)
             error = pose - self.target
             error[2] = (error[2] + np.pi) % (2 * np.pi) - np.pi
             cost += cfg.beta * float(error @ error)
             J_full = np.hstack([J_pose, np.zeros((3, nf))])
             grad += 2 * cfg.beta * J_full.T @ error
             hess += 2 * cfg.beta * J_full.T @ J_full
-
-        lower, upper = model.lowerPositionLimit[7:], model.upperPositionLimit[7:]
-        limit_violation = float(np.maximum(np.maximum(lower - q[7:], q[7:] - upper), 0.0).max())
-        violations = {
-            "contact geometry": geo_violation,
-            "contact area": containment_violation,
-            "static equilibrium": balance_violation,
-            "torque limits": torque_violation,
-            "friction": friction_violation,
-            "joint limits": limit_violation,
-        }
-        empty = np.zeros((0, nv + nf))
-        return _Evaluation(
-            np.concatenate(eq_rows),
-            np.vstack(eq_jac_rows) if with_jacobians else empty,
-            np.concatenate(ineq_rows),
-            np.vstack(ineq_jac_rows) if with_jacobians else empty,
-            cost,
-            grad,
-            hess,
-            violations,
-        )
+        return cost, grad, hess
 
     def feasible(self, violations: dict[str, float]) -> str:
         """The constraint families beyond their tolerances, or ''."""
@@ -248,7 +277,7 @@ class _Problem:
         return "; ".join(
             f"{name} violated by {violations[name]:.3g}"
             for name, tol in tolerances.items()
-            if violations[name] > tol
+            if violations.get(name, 0.0) > tol
         )
 
     def merit(self, evaluation: _Evaluation) -> float:

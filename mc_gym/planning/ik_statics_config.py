@@ -28,6 +28,7 @@ class IKStaticsConfig:
         friction_edges: sides of the linearized friction pyramid.
         inner_friction: inner (True) or outer pyramid (eq. 2-5).
         solver: qpsolvers backend for the QP subproblems.
+        statics: False for pure inverse kinematics: no forces, no balance, no torques.
     """
 
     alpha: float = 1.0
@@ -46,3 +47,4 @@ class IKStaticsConfig:
     friction_edges: int = 4
     inner_friction: bool = True
     solver: str = "daqp"
+    statics: bool = True
