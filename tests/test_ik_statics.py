@@ -12,10 +12,46 @@ from mc_gym.planning import Contact, ContactKind, IKStaticsConfig, StaticsResult
 from mc_gym.planning.ik_statics import _Problem
 from mc_gym.robots import load_robot
 from mc_gym.scenes import load_scene
+from mc_gym.sim import MujocoSim
+
+_SIMS: dict[tuple[str, int | None, str], MujocoSim] = {}
+
+
+def mujoco_penetration(robot, scene, contacts, q: np.ndarray) -> float:
+    """Deepest robot-scene penetration MuJoCo finds at q [m], contact links excepted.
+
+    A contact link (and the link before it) may touch the surface of its contact.
+    """
+    key = (scene.source, scene.seed, robot.name)
+    if key not in _SIMS:
+        _SIMS[key] = MujocoSim(robot, scene)
+    sim = _SIMS[key]
+    sim.set_configuration(q)
+    model = robot.model
+    allowed = set()
+    for contact in contacts:
+        joint = model.frames[
+            model.getFrameId(robot.surfaces[contact.robot_surface].frame)
+        ].parentJoint
+        allowed |= {(j, f"surface_{contact.env_surface}") for j in (joint, model.parents[joint])}
+    deepest = 0.0
+    for k in range(sim.data.ncon):
+        c = sim.data.contact[k]
+        names = [sim.model.geom(g).name for g in (c.geom1, c.geom2)]
+        bodies = [sim.model.body(sim.model.geom_bodyid[g]).name for g in (c.geom1, c.geom2)]
+        scene_side = [n.startswith(("surface_", "obstacle_")) for n in names]
+        if scene_side.count(True) != 1:
+            continue
+        robot_body = bodies[scene_side.index(False)]
+        joint = model.frames[model.getFrameId(robot_body)].parentJoint
+        if (joint, names[scene_side.index(True)]) in allowed:
+            continue
+        deepest = max(deepest, -float(c.dist))
+    return deepest
 
 
 def verify(robot, scene, contacts, result: StaticsResult, tol: float = 1e-3) -> None:
-    """Recompute every constraint from (q, world forces) with pinocchio, independently."""
+    """Recompute every constraint from (q, world forces) with pinocchio and MuJoCo, independently."""
     model, data, q = robot.model, robot.model.createData(), result.q
     assert np.all(q[7:] >= model.lowerPositionLimit[7:] - 1e-7)
     assert np.all(q[7:] <= model.upperPositionLimit[7:] + 1e-7)
@@ -23,6 +59,7 @@ def verify(robot, scene, contacts, result: StaticsResult, tol: float = 1e-3) -> 
     pin.updateFramePlacements(model, data)
     pin.computeJointJacobians(model, data, q)
     tau = pin.computeGeneralizedGravity(model, data, q).copy()
+    weight = robot.mass * 9.81
     for contact in contacts:
         surface = scene.surfaces[contact.env_surface]
         vertices = robot.surface_vertices(data, contact.robot_surface)
@@ -47,15 +84,16 @@ def verify(robot, scene, contacts, result: StaticsResult, tol: float = 1e-3) -> 
         origin = data.oMi[joint].translation
         for vertex, force in zip(vertices, forces, strict=True):
             if not bilateral and np.linalg.norm(force) > 1e-3:  # [N]: round-off below
-                assert in_friction_cone(force, surface.normal, surface.mu, tol=1e-4)
+                # the solver's friction tolerance is 1e-6 m g on its pyramid
+                assert in_friction_cone(force, surface.normal, surface.mu, tol=1e-5 * weight)
             r = vertex - origin
             J_point = (
                 J[:3] - np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]]) @ J[3:]
             )
             tau -= J_point.T @ force
-    weight = robot.mass * 9.81
     assert np.abs(tau[:6]).max() < 1e-3 * weight, "Newton-Euler balance"
     assert np.all(np.abs(tau[6:]) <= model.effortLimit[6:] + 1e-2), "torque limits"
+    assert mujoco_penetration(robot, scene, contacts, q) < 2e-3, "penetration in MuJoCo"
 
 
 @pytest.fixture(scope="module")
@@ -176,8 +214,9 @@ def test_constraint_jacobians_match_finite_differences(walk, kind: str) -> None:
     robot, scene = walk
     feet = _feet(scene)
     right = feet["right_foot"] if kind == "fixed" else Contact("right_foot", "floor", None, "free")
+    config = IKStaticsConfig(collisions=False)  # their rows come and go: tested below
     problem = _Problem(
-        robot, scene, [feet["left_foot"], right], scene.q_start, (0.0, 0.0, 0.0), IKStaticsConfig()
+        robot, scene, [feet["left_foot"], right], scene.q_start, (0.0, 0.0, 0.0), config
     )
     rng = np.random.default_rng(0)
     q = pin.integrate(robot.model, scene.q_start, 0.05 * rng.normal(size=robot.model.nv))
@@ -194,3 +233,37 @@ def test_constraint_jacobians_match_finite_differences(walk, kind: str) -> None:
         fd_ineq = (plus.ineq - minus.ineq) / (2 * eps)
         assert np.allclose(base.eq_jac[:, index], fd_eq, atol=1e-4, rtol=1e-3), index
         assert np.allclose(base.ineq_jac[:, index], fd_ineq, atol=1e-3, rtol=1e-3), index
+
+
+def test_collision_jacobians_match_finite_differences(walk) -> None:
+    """Distance gradients from witness points against central differences, fixed pairs."""
+    from mc_gym.planning.collision_constraints import CollisionConstraints
+
+    robot, scene = walk
+    constraints = CollisionConstraints(robot, scene, list(scene.start), activation=0.1)
+    model, data = robot.model, robot.model.createData()
+    rng = np.random.default_rng(1)
+    q = pin.integrate(model, scene.q_start, 0.05 * rng.normal(size=model.nv))
+    pin.forwardKinematics(model, data, q)
+    pin.computeJointJacobians(model, data, q)
+    pairs = constraints.active_pairs(data)
+    assert len(pairs) > 5
+    _, G = constraints.evaluate_pairs(data, pairs, True)
+    eps = 1e-4  # GJK's tolerance (~1e-8 m) would swamp smaller differences
+    for index in range(model.nv):
+        step = np.zeros(model.nv)
+        step[index] = eps
+        values = []
+        for sign in (1, -1):
+            pin.forwardKinematics(model, data, pin.integrate(model, q, sign * step))
+            values.append(constraints.evaluate_pairs(data, pairs, False)[0])
+        assert np.allclose(G[:, index], (values[0] - values[1]) / (2 * eps), atol=2e-3), index
+
+
+def test_penetration_check_sees_a_sunk_robot(walk) -> None:
+    """The verifier's MuJoCo check is not vacuous: 5 cm into the floor is seen (feet excepted)."""
+    robot, scene = walk
+    q = scene.q_start.copy()
+    assert mujoco_penetration(robot, scene, list(scene.start), q) < 2e-3
+    q[2] -= 0.05
+    assert mujoco_penetration(robot, scene, list(scene.start), q) > 0.01

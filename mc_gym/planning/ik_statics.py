@@ -23,8 +23,8 @@ SQP: each iteration linearises the constraints — :math:`\partial \tau_s / \par
 from pinocchio's static-torque derivatives (forces held in their local frames),
 :math:`\partial \tau_s / \partial f = -J^\top` — and solves a QP through qpsolvers
 inside a trust region; an :math:`\ell_1` merit function with backtracking decides the
-step. Success is judged on the true nonlinear constraints. Collision avoidance
-(constraint 5) is not yet part of the problem.
+step. Success is judged on the true nonlinear constraints, collision avoidance
+(constraint 5, :mod:`mc_gym.planning.collision_constraints`) included.
 """
 
 from __future__ import annotations
@@ -39,6 +39,7 @@ import qpsolvers
 
 from mc_gym.contact import friction_cone_face
 from mc_gym.exceptions import InvalidStanceError
+from mc_gym.planning.collision_constraints import CollisionConstraints
 from mc_gym.planning.contact_terms import ContactTerm
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.planning.statics_result import StaticsResult
@@ -54,7 +55,7 @@ _ELASTIC_WEIGHT = 1e6
 _SLACK_BOUND = 1e9
 _FORCE_BOUND = 1e3  # |φ| bound in units of m g: keeps every QP bounded
 _MIN_RADIUS = 1e-4  # [rad or m] smallest trust region before giving up
-_BACKTRACKING = (1.0, 0.5, 0.25, 0.125, 0.0625)
+_BACKTRACKING = tuple(0.5**k for k in range(11))  # down to 1e-3
 
 
 class _Evaluation(NamedTuple):
@@ -146,6 +147,11 @@ class _Problem:
         self.target_term = free[0] if target is not None and free else None
         self.target = None if target is None else np.asarray(target, dtype=float)
         self.tau_max = robot.model.effortLimit[6:]
+        self.collisions = (
+            CollisionConstraints(robot, scene, contacts, config.collision_margin)
+            if config.collisions
+            else None
+        )
         self.W = np.full(self.nv, config.alpha)
         self.W[:6] *= config.base_weight
         face = friction_cone_face(
@@ -180,6 +186,10 @@ class _Problem:
         pin.computeJointJacobians(model, data, q)
         rows = _Rows(self.nv + self.nf, with_jacobians)
         violations = self._geometry(rows)
+        if self.collisions is not None:
+            g, G = self.collisions.evaluate(data, with_jacobians)
+            rows.inequality(g, np.hstack([G, np.zeros((len(G), self.nf))]))
+            violations["collisions"] = float(g.max(initial=0.0))
         if self.config.statics:
             violations |= self._statics(rows, q, phi)
         violations["friction"] = self._friction(rows, phi)
@@ -273,6 +283,7 @@ class _Problem:
             "torque limits": cfg.torque_tol,
             "friction": cfg.friction_tol,
             "joint limits": cfg.joint_limit_tol,
+            "collisions": cfg.geometry_tol,
         }
         return "; ".join(
             f"{name} violated by {violations[name]:.3g}"

@@ -29,6 +29,8 @@ class IKStaticsConfig:
         inner_friction: inner (True) or outer pyramid (eq. 2-5).
         solver: qpsolvers backend for the QP subproblems.
         statics: False for pure inverse kinematics: no forces, no balance, no torques.
+        collisions: avoid collisions with the scene and between robot links.
+        collision_margin: smallest distance kept between bodies [m].
     """
 
     alpha: float = 1.0
@@ -48,3 +50,5 @@ class IKStaticsConfig:
     inner_friction: bool = True
     solver: str = "daqp"
     statics: bool = True
+    collisions: bool = True
+    collision_margin: float = 0.0

@@ -148,7 +148,9 @@ def _convex_collision_model(model: pin.Model, urdf: Path, package_dir: Path) -> 
     for geom in geometry.geometryObjects:
         mesh = geom.geometry
         if hasattr(mesh, "buildConvexHull"):  # a coal BVH mesh: keep its convex hull
-            mesh.buildConvexRepresentation(False)
+            # The hull proper (qhull), not the mesh's own polygons, so that GJK's
+            # support function sees a convex body.
+            mesh.buildConvexHull(True, "Qt")
             geom.geometry = mesh.convex
     return geometry
 

@@ -1,0 +1,243 @@
+r"""Collision avoidance of the IK-and-statics problem (§3.2, constraint 5).
+
+Between a robot convex piece and an environment body (a surface's slab or an
+obstacle), or two robot pieces on non-adjacent links, coal gives the signed distance
+:math:`d` with witness points :math:`p_1, p_2` and the unit normal :math:`n` from the
+first body to the second. The constraint and its Jacobian are
+
+.. math::
+
+    d(q) \geq d_{\min}, \qquad \frac{\partial d}{\partial q} = n^\top (J_{p_2} - J_{p_1}),
+
+with :math:`J_p` the world-aligned Jacobian of the witness point, fixed on its body
+(zero for the environment). Excluded, as in the chapter: each body carrying a contact
+with the surface it touches (with the link before it, whose convex hull reaches the
+contact plane: a wrist behind a palm); and pairs of robot pieces that already touch in the
+robot's standing posture (neighbours whose meshes overlap by design). Pairs whose
+world bounding boxes are farther apart than ``activation`` are skipped.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from mc_gym.robots import Robot
+from mc_gym.scenes import Scene
+from mc_gym.stance import Contact
+
+__all__ = ["CollisionConstraints"]
+
+
+@dataclass(frozen=True)
+class _Body:
+    name: str
+    geometry: coal.CollisionGeometry
+    joint: int  # 0 for the environment
+    placement: pin.SE3  # in the joint frame (world frame for the environment)
+    center: np.ndarray  # bounding sphere centre in the body frame
+    radius: float  # bounding sphere radius
+
+
+def _sphere(geometry: coal.CollisionGeometry) -> tuple[np.ndarray, float]:
+    """Bounding sphere (centre in the geometry frame, radius) of its local AABB."""
+    geometry.computeLocalAABB()
+    aabb = geometry.aabb_local
+    low, high = np.asarray(aabb.min_), np.asarray(aabb.max_)
+    return (low + high) / 2, float(np.linalg.norm(high - low) / 2)
+
+
+_REQUEST = coal.DistanceRequest()
+_REQUEST.enable_signed_distance = True
+
+
+def _distance(
+    a: _Body, Ta: pin.SE3, b: _Body, Tb: pin.SE3
+) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+    """Signed distance, witness points and normal (from a to b) of two placed bodies."""
+    result = coal.DistanceResult()
+    distance = coal.distance(
+        a.geometry,
+        coal.Transform3s(Ta.rotation, Ta.translation),
+        b.geometry,
+        coal.Transform3s(Tb.rotation, Tb.translation),
+        _REQUEST,
+        result,
+    )
+    return float(distance), result.getNearestPoint1(), result.getNearestPoint2(), result.normal
+
+
+def _robot_bodies(robot: Robot) -> list[_Body]:
+    return [
+        _Body(g.name, g.geometry, g.parentJoint, g.placement, *_sphere(g.geometry))
+        for g in robot.collision_model.geometryObjects
+    ]
+
+
+@lru_cache(maxsize=8)
+def _self_pairs(robot: Robot) -> list[tuple[int, int]]:
+    """Pairs of pieces on different links that are apart (> 5 mm) in the standing posture."""
+    bodies = _robot_bodies(robot)
+    data = robot.model.createData()
+    pin.forwardKinematics(robot.model, data, robot.q_home)
+    placed = [data.oMi[b.joint] * b.placement for b in bodies]
+    return [
+        (i, j)
+        for i in range(len(bodies))
+        for j in range(i + 1, len(bodies))
+        if bodies[i].joint != bodies[j].joint
+        and _distance(bodies[i], placed[i], bodies[j], placed[j])[0] > 5e-3
+    ]
+
+
+def _local_corners(geometry: coal.CollisionGeometry) -> np.ndarray:
+    """(8, 3) corners of a geometry's local AABB."""
+    geometry.computeLocalAABB()
+    low, high = np.asarray(geometry.aabb_local.min_), np.asarray(geometry.aabb_local.max_)
+    return np.array(
+        [[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1]) for z in (low[2], high[2])]
+    )
+
+
+def _box_gaps(
+    low_a: np.ndarray, high_a: np.ndarray, low_b: np.ndarray, high_b: np.ndarray
+) -> np.ndarray:
+    """Distances between axis-aligned boxes, row by row (0 when they overlap)."""
+    return np.linalg.norm(np.maximum(np.maximum(low_a - high_b, low_b - high_a), 0.0), axis=1)
+
+
+def _world_aabb(body: _Body) -> np.ndarray:
+    """(2, 3) world AABB of an environment body."""
+    world = _local_corners(body.geometry) @ body.placement.rotation.T + body.placement.translation
+    return np.array([world.min(axis=0), world.max(axis=0)])
+
+
+def _environment(scene: Scene) -> list[_Body]:
+    bodies = []
+    for surface in scene.surfaces.values():
+        slab = np.vstack([surface.vertices, surface.vertices - surface.thickness * surface.normal])
+        center = slab.mean(axis=0)
+        points = coal.StdVec_Vec3s()
+        for point in slab - center:
+            points.append(point)
+        convex = coal.Convex.convexHull(points, False, None)
+        bodies.append(_Body(surface.name, convex, 0, pin.SE3(np.eye(3), center), *_sphere(convex)))
+    for box in scene.obstacles:
+        geometry = coal.Box(*(2 * box.half_extents))
+        bodies.append(
+            _Body(box.name, geometry, 0, pin.SE3(box.rotation, box.center), *_sphere(geometry))
+        )
+    return bodies
+
+
+class CollisionConstraints:
+    r"""Distance constraints for one set of contacts.
+
+    Args:
+        robot: the robot (its convex collision model).
+        scene: the scene (surface slabs and obstacles).
+        contacts: the contacts; each robot surface's link may touch its surface.
+        margin: :math:`d_{\min}` [m].
+        activation: pairs farther apart than this (bounding spheres) are ignored [m].
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        scene: Scene,
+        contacts: list[Contact],
+        margin: float = 0.0,
+        activation: float = 0.02,
+    ) -> None:
+        self.model, self.margin, self.activation = robot.model, margin, activation
+        self.robot_bodies = _robot_bodies(robot)
+        self.env_bodies = _environment(scene)
+        touching = set()
+        for contact in contacts:
+            frame = robot.model.frames[
+                robot.model.getFrameId(robot.surfaces[contact.robot_surface].frame)
+            ]
+            # The contact link and the one before it (a wrist behind a palm, an ankle
+            # above a sole) touch the surface by design, convex hulls being larger.
+            for joint in (frame.parentJoint, robot.model.parents[frame.parentJoint]):
+                touching.add((joint, contact.env_surface))
+        self.env_pairs = [
+            (i, j)
+            for i, rb in enumerate(self.robot_bodies)
+            for j, eb in enumerate(self.env_bodies)
+            if (rb.joint, eb.name) not in touching
+        ]
+        self.self_pairs = _self_pairs(robot)
+        self._env = np.array(self.env_pairs, dtype=int).reshape(-1, 2)
+        self._self = np.array(self.self_pairs, dtype=int).reshape(-1, 2)
+        self._robot_corners = np.array([_local_corners(b.geometry) for b in self.robot_bodies])
+        self._env_boxes = np.array([_world_aabb(b) for b in self.env_bodies]).reshape(-1, 2, 3)
+
+    def evaluate(self, data: pin.Data, with_jacobians: bool) -> tuple[np.ndarray, np.ndarray]:
+        r"""``g + G dq <= 0`` for the active pairs, after kinematics and joint Jacobians.
+
+        Returns:
+            (g, G) with :math:`g = d_{\min} - d` and :math:`G = -\partial d / \partial q`.
+        """
+        g, G = self.evaluate_pairs(data, self.active_pairs(data), with_jacobians)
+        near = g > self.margin - self.activation  # pairs closer than the activation distance
+        return g[near], G[near] if with_jacobians else G
+
+    def _placements(self, data: pin.Data) -> list[pin.SE3]:
+        return [data.oMi[b.joint] * b.placement for b in self.robot_bodies]
+
+    def active_pairs(self, data: pin.Data) -> list[tuple[int, int, bool]]:
+        """Pairs (robot body, other body, other is a robot body) whose world AABBs are
+        within ``activation`` of each other (broad phase, vectorised)."""
+        placements = self._placements(data)
+        rotations = np.array([T.rotation for T in placements])
+        translations = np.array([T.translation for T in placements])
+        corners = np.einsum("bij,bkj->bki", rotations, self._robot_corners) + translations[:, None]
+        low, high = corners.min(axis=1), corners.max(axis=1)
+        i, j = self._env.T
+        env = self._env_boxes[j]
+        env_gaps = _box_gaps(low[i], high[i], env[:, 0], env[:, 1])
+        a, b = self._self.T
+        self_gaps = _box_gaps(low[a], high[a], low[b], high[b])
+        active = [
+            (int(i[k]), int(j[k]), False) for k in np.flatnonzero(env_gaps <= self.activation)
+        ]
+        active += [
+            (int(a[k]), int(b[k]), True) for k in np.flatnonzero(self_gaps <= self.activation)
+        ]
+        return active
+
+    def evaluate_pairs(
+        self, data: pin.Data, pairs: list[tuple[int, int, bool]], with_jacobians: bool
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Narrow phase on given pairs: one row per pair (see :meth:`evaluate`)."""
+        model = self.model
+        placements = self._placements(data)
+
+        def point_jacobian(joint: int, point: np.ndarray) -> np.ndarray:
+            J = pin.getJointJacobian(model, data, joint, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            r = point - data.oMi[joint].translation
+            return J[:3] - np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]]) @ J[3:]
+
+        values, rows = [], []
+        for first, second, is_self in pairs:
+            a, Ta = self.robot_bodies[first], placements[first]
+            if is_self:
+                b, Tb = self.robot_bodies[second], placements[second]
+            else:
+                b = self.env_bodies[second]
+                Tb = b.placement
+            distance, p1, p2, normal = _distance(a, Ta, b, Tb)
+            values.append(self.margin - distance)
+            if with_jacobians:
+                gradient = -normal @ point_jacobian(a.joint, p1)
+                if b.joint:
+                    gradient += normal @ point_jacobian(b.joint, p2)
+                rows.append(-gradient)
+        g = np.array(values)
+        G = np.array(rows).reshape(-1, model.nv) if with_jacobians else np.zeros((0, model.nv))
+        return g, G
