@@ -28,7 +28,17 @@ ADDITIONS = [
 def transition_bank() -> list[tuple[str, list[Contact], str]]:
     """Instances: each start stance, each start contact turned ĉ, each addition above."""
     bank = []
-    for name in ("walk", "stairs", "stepping_stones", "tilted_spiral", "ladder", "wall_standup", "crawl", "car_ingress", "cargo_bay"):
+    for name in (
+        "walk",
+        "stairs",
+        "stepping_stones",
+        "tilted_spiral",
+        "ladder",
+        "wall_standup",
+        "crawl",
+        "car_ingress",
+        "cargo_bay",
+    ):
         start = list(load_scene(name).start)
         bank.append((name, start, "start"))
         for contact in start:
@@ -36,7 +46,9 @@ def transition_bank() -> list[tuple[str, list[Contact], str]]:
             bank.append((name, shifted, f"{contact.robot_surface} ĉ"))
     for name, robot_surface, env_surface in ADDITIONS:
         start = [c for c in load_scene(name).start if c.robot_surface != robot_surface]
-        bank.append((name, [*start, Contact(robot_surface, env_surface, None, "free")], f"+{robot_surface}"))
+        bank.append(
+            (name, [*start, Contact(robot_surface, env_surface, None, "free")], f"+{robot_surface}")
+        )
     return bank
 
 
@@ -53,7 +65,16 @@ def ik_rows() -> list[Row]:
         f"{len(times)} instances, success {100 * np.mean(successes):.0f} % "
         f"(bank includes weight shifts that may be infeasible), p90 {np.percentile(times_ms, 90):.1f} ms"
     )
-    return [Row("solve_ik_statics, median per transition (G1)", float(np.median(times)), 0.015, "goal 15 ms", "≤ 1×", note)]
+    return [
+        Row(
+            "solve_ik_statics, median per transition (G1)",
+            float(np.median(times)),
+            0.015,
+            "goal 15 ms",
+            "≤ 1×",
+            note,
+        )
+    ]
 
 
 def pure_ik_rows() -> list[Row]:
@@ -78,7 +99,8 @@ def pure_ik_rows() -> list[Row]:
 
     result = solve_ik_statics(robot, scene, contacts, q0, q_guide=scene.q_start, config=config)
     per_iteration = median_time(
-        lambda: solve_ik_statics(robot, scene, contacts, q0, q_guide=scene.q_start, config=config), 10
+        lambda: solve_ik_statics(robot, scene, contacts, q0, q_guide=scene.q_start, config=config),
+        10,
     ) / max(result.iterations, 1)
 
     data = robot.model.createData()
@@ -95,4 +117,13 @@ def pure_ik_rows() -> list[Row]:
     configuration = pink.Configuration(robot.model, robot.model.createData(), q0)
     theirs = median_time(lambda: pink.solve_ik(configuration, tasks, 1e-2, solver="daqp"), 30, 10)
     note = f"{result.iterations} SQP iterations to converge ({'success' if result.success else result.reason})"
-    return [Row("pure IK (statics=False), per iteration, G1 two feet", per_iteration, theirs, "pink solve_ik", "≤ 1×", note)]
+    return [
+        Row(
+            "pure IK (statics=False), per iteration, G1 two feet",
+            per_iteration,
+            theirs,
+            "pink solve_ik",
+            "≤ 1×",
+            note,
+        )
+    ]
