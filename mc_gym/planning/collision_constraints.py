@@ -12,8 +12,9 @@ first body to the second. The constraint and its Jacobian are
 with :math:`J_p` the world-aligned Jacobian of the witness point, fixed on its body
 (zero for the environment). Excluded, as in the chapter: each body carrying a contact
 with the surface it touches (with the link before it, whose convex hull reaches the
-contact plane: a wrist behind a palm); and pairs of robot pieces that already touch in the
-robot's standing posture (neighbours whose meshes overlap by design). Pairs whose
+contact plane: a wrist behind a palm); pairs of robot pieces at most two joints apart
+along a chain; and pairs that already touch in the robot's standing posture
+(neighbours whose meshes overlap by design). Pairs whose
 world bounding boxes are farther apart than ``activation`` are skipped.
 """
 
@@ -78,9 +79,22 @@ def _robot_bodies(robot: Robot) -> list[_Body]:
     ]
 
 
+def _chain_distance(model: pin.Model, a: int, b: int) -> int:
+    """Joints between a and b when one is an ancestor of the other, else a large number."""
+    for low, high in ((a, b), (b, a)):
+        steps, joint = 0, low
+        while joint > high:
+            joint, steps = model.parents[joint], steps + 1
+        if joint == high:
+            return steps
+    return 1 << 30
+
+
 @lru_cache(maxsize=8)
 def _self_pairs(robot: Robot) -> list[tuple[int, int]]:
-    """Pairs of pieces on different links that are apart (> 5 mm) in the standing posture."""
+    """Pairs of pieces that may collide: on links more than two joints apart along a
+    chain (closer ones are held apart by their joint limits), and apart (> 5 mm) in
+    the standing posture (meshes of neighbours overlap by design)."""
     bodies = _robot_bodies(robot)
     data = robot.model.createData()
     pin.forwardKinematics(robot.model, data, robot.q_home)
@@ -89,7 +103,7 @@ def _self_pairs(robot: Robot) -> list[tuple[int, int]]:
         (i, j)
         for i in range(len(bodies))
         for j in range(i + 1, len(bodies))
-        if bodies[i].joint != bodies[j].joint
+        if _chain_distance(robot.model, bodies[i].joint, bodies[j].joint) > 2
         and _distance(bodies[i], placed[i], bodies[j], placed[j])[0] > 5e-3
     ]
 
@@ -183,17 +197,21 @@ class CollisionConstraints:
         Returns:
             (g, G) with :math:`g = d_{\min} - d` and :math:`G = -\partial d / \partial q`.
         """
-        g, G = self.evaluate_pairs(data, self.active_pairs(data), with_jacobians)
+        placements = self._placements(data)
+        pairs = self.active_pairs(data, placements)
+        g, G = self.evaluate_pairs(data, pairs, with_jacobians, placements)
         near = g > self.margin - self.activation  # pairs closer than the activation distance
         return g[near], G[near] if with_jacobians else G
 
     def _placements(self, data: pin.Data) -> list[pin.SE3]:
         return [data.oMi[b.joint] * b.placement for b in self.robot_bodies]
 
-    def active_pairs(self, data: pin.Data) -> list[tuple[int, int, bool]]:
+    def active_pairs(
+        self, data: pin.Data, placements: list[pin.SE3] | None = None
+    ) -> list[tuple[int, int, bool]]:
         """Pairs (robot body, other body, other is a robot body) whose world AABBs are
         within ``activation`` of each other (broad phase, vectorised)."""
-        placements = self._placements(data)
+        placements = placements or self._placements(data)
         rotations = np.array([T.rotation for T in placements])
         translations = np.array([T.translation for T in placements])
         corners = np.einsum("bij,bkj->bki", rotations, self._robot_corners) + translations[:, None]
@@ -212,11 +230,15 @@ class CollisionConstraints:
         return active
 
     def evaluate_pairs(
-        self, data: pin.Data, pairs: list[tuple[int, int, bool]], with_jacobians: bool
+        self,
+        data: pin.Data,
+        pairs: list[tuple[int, int, bool]],
+        with_jacobians: bool,
+        placements: list[pin.SE3] | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Narrow phase on given pairs: one row per pair (see :meth:`evaluate`)."""
         model = self.model
-        placements = self._placements(data)
+        placements = placements or self._placements(data)
 
         def point_jacobian(joint: int, point: np.ndarray) -> np.ndarray:
             J = pin.getJointJacobian(model, data, joint, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)

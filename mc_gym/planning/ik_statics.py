@@ -55,7 +55,7 @@ _ELASTIC_WEIGHT = 1e6
 _SLACK_BOUND = 1e9
 _FORCE_BOUND = 1e3  # |φ| bound in units of m g: keeps every QP bounded
 _MIN_RADIUS = 1e-4  # [rad or m] smallest trust region before giving up
-_BACKTRACKING = tuple(0.5**k for k in range(11))  # down to 1e-3
+_BACKTRACKING = (1.0, 0.5, 0.25, 0.125)  # then a smaller trust region, new QP
 
 
 class _Evaluation(NamedTuple):
@@ -183,7 +183,8 @@ class _Problem:
         """Constraints (and, with ``with_jacobians``, their Jacobians) and the objective."""
         model, data = self.model, self.data
         pin.forwardKinematics(model, data, q)
-        pin.computeJointJacobians(model, data, q)
+        if with_jacobians:
+            pin.computeJointJacobians(model, data, q)
         rows = _Rows(self.nv + self.nf, with_jacobians)
         violations = self._geometry(rows)
         if self.collisions is not None:
