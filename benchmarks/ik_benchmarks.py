@@ -94,7 +94,7 @@ def pure_ik_rows() -> list[Row]:
     robot = load_robot("g1")
     rng = np.random.default_rng(0)
     q0 = pin.integrate(robot.model, scene.q_start, 0.05 * rng.normal(size=robot.model.nv))
-    config = IKStaticsConfig(statics=False)
+    config = IKStaticsConfig(statics=False, collisions=False)  # pink's tasks avoid nothing
     contacts = list(scene.start)
 
     result = solve_ik_statics(robot, scene, contacts, q0, q_guide=scene.q_start, config=config)

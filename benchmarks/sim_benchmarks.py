@@ -5,7 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from benchmarks.timing import Row, median_time
+from benchmarks.timing import Row, interleaved, median_time
 from mc_gym.exceptions import McGymError
 from mc_gym.robots import load_robot
 from mc_gym.scenes import list_scenes, load_scene
@@ -27,14 +27,9 @@ def step_overhead_rows() -> list[Row]:
             mujoco.mj_step(sim.model, sim.data)
 
         sim.set_configuration(scene.q_start)
+        ours_time, bare_time = interleaved(ours, bare)
         rows.append(
-            Row(
-                f"MujocoSim.step, {robot_name} standing",
-                median_time(ours, 20, 200),
-                median_time(bare, 20, 200),
-                "mj_step",
-                "≤ 1.2×",
-            )
+            Row(f"MujocoSim.step, {robot_name} standing", ours_time, bare_time, "mj_step", "≤ 1.2×")
         )
     return rows
 

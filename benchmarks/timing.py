@@ -6,6 +6,8 @@ import time
 from collections.abc import Callable
 from typing import Any, NamedTuple
 
+import numpy as np
+
 
 def median_time(
     function: Callable[[], Any], repeat: int = 30, number: int = 1, warmup: float = 0.3
@@ -25,6 +27,22 @@ def median_time(
         samples.append((time.perf_counter() - start) / number)
     samples.sort()
     return samples[len(samples) // 2]
+
+
+def interleaved(
+    first: Callable[[], Any], second: Callable[[], Any], rounds: int = 30, number: int = 100
+) -> tuple[float, float]:
+    """Median times [s] of two functions measured in alternating blocks (drift cancels)."""
+    median_time(first, 1, number)
+    median_time(second, 1, number)
+    times: tuple[list[float], list[float]] = ([], [])
+    for _ in range(rounds):
+        for function, samples in zip((first, second), times, strict=True):
+            start = time.perf_counter()
+            for _ in range(number):
+                function()
+            samples.append((time.perf_counter() - start) / number)
+    return float(np.median(times[0])), float(np.median(times[1]))
 
 
 class Row(NamedTuple):

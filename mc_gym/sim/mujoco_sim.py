@@ -208,6 +208,8 @@ class MujocoSim:
         self._pin_v_index = np.array([model.joints[model.getJointId(n)].idx_v for n in names])
         self._actuator_index = np.array([self.model.actuator(n).id for n in names])
         self._ctrl_range = self.model.actuator_ctrlrange[self._actuator_index]
+        self._ctrl_low = self._ctrl_range[:, 0] - 1e-9
+        self._ctrl_high = self._ctrl_range[:, 1] + 1e-9
 
     # --- state in pinocchio's conventions ----------------------------------------------
 
@@ -270,20 +272,24 @@ class MujocoSim:
                 the effort limits (nothing is clamped silently).
         """
         tau = np.asarray(torques, dtype=float)
+        if tau.shape != self._ctrl_low.shape or not (
+            np.all(tau >= self._ctrl_low) and np.all(tau <= self._ctrl_high)
+        ):  # NaN fails both comparisons
+            self._refuse(tau)
+        self.data.ctrl[self._actuator_index] = tau
+        mujoco.mj_step(self.model, self.data, nstep=steps)
+
+    def _refuse(self, tau: np.ndarray) -> None:
         n = len(self._actuator_index)
         if tau.shape != (n,) or not np.all(np.isfinite(tau)):
             raise InvalidConfigurationError(
                 f"torques must be a finite ({n},) vector, got shape {tau.shape}"
             )
-        low, high = self._ctrl_range[:, 0], self._ctrl_range[:, 1]
-        over = np.flatnonzero((tau < low - 1e-9) | (tau > high + 1e-9))
-        if over.size:
-            joint = self.robot.joint_names[over[0]]
-            raise InvalidConfigurationError(
-                f"torques[{over[0]}] ({joint}) = {tau[over[0]]:.3f} N m is beyond its limit {high[over[0]]:.3f}"
-            )
-        self.data.ctrl[self._actuator_index] = tau
-        mujoco.mj_step(self.model, self.data, nstep=steps)
+        over = int(np.flatnonzero((tau < self._ctrl_low) | (tau > self._ctrl_high))[0])
+        raise InvalidConfigurationError(
+            f"torques[{over}] ({self.robot.joint_names[over]}) = {tau[over]:.3f} N m is beyond "
+            f"its limit {self._ctrl_range[over, 1]:.3f}"
+        )
 
     # --- pictures -----------------------------------------------------------------
 
