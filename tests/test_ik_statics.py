@@ -9,7 +9,7 @@ import pytest
 from mc_gym.contact import in_friction_cone
 from mc_gym.exceptions import InvalidConfigurationError, InvalidStanceError
 from mc_gym.planning import Contact, ContactKind, IKStaticsConfig, StaticsResult, solve_ik_statics
-from mc_gym.planning.ik_statics import _Problem
+from mc_gym.planning.ik_statics_problem import IKStaticsProblem
 from mc_gym.robots import load_robot
 from mc_gym.scenes import load_scene
 from mc_gym.sim import MujocoSim
@@ -215,7 +215,7 @@ def test_constraint_jacobians_match_finite_differences(walk, kind: str) -> None:
     feet = _feet(scene)
     right = feet["right_foot"] if kind == "fixed" else Contact("right_foot", "floor", None, "free")
     config = IKStaticsConfig(collisions=False)  # their rows come and go: tested below
-    problem = _Problem(
+    problem = IKStaticsProblem(
         robot, scene, [feet["left_foot"], right], scene.q_start, (0.0, 0.0, 0.0), config
     )
     rng = np.random.default_rng(0)

@@ -27,6 +27,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
+from mc_gym.planning.contact_terms import skew
 from mc_gym.robots import Robot
 from mc_gym.scenes import Scene
 from mc_gym.stance import Contact
@@ -243,7 +244,7 @@ class CollisionConstraints:
         def point_jacobian(joint: int, point: np.ndarray) -> np.ndarray:
             J = pin.getJointJacobian(model, data, joint, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
             r = point - data.oMi[joint].translation
-            return J[:3] - np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]]) @ J[3:]
+            return J[:3] - skew(r) @ J[3:]
 
         values, rows = [], []
         for first, second, is_self in pairs:

@@ -34,7 +34,8 @@ __all__ = ["FLIP", "ContactTerm"]
 FLIP = np.diag([1.0, -1.0, -1.0])  # robot surface frame -> contact frame
 
 
-def _skew(v: np.ndarray) -> np.ndarray:
+def skew(v: np.ndarray) -> np.ndarray:
+    """Cross-product matrix: ``skew(a) @ b == np.cross(a, b)``."""
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
@@ -101,7 +102,7 @@ class ContactTerm:
         R = T.rotation
         z = R[:, 2]
         residual = np.array([n @ (T.translation - e.center), t @ z, b @ z])
-        d_normal = -R @ _skew(np.array([0.0, 0.0, 1.0])) @ J[3:]
+        d_normal = -R @ skew(np.array([0.0, 0.0, 1.0])) @ J[3:]
         jacobian = np.vstack([n @ R @ J[:3], t @ d_normal, b @ d_normal])
         return residual, jacobian
 
@@ -123,11 +124,11 @@ class ContactTerm:
         for s in points:
             world = T.translation + T.rotation @ s
             xy = E.T @ (world - e.center)
-            d_world = T.rotation @ (J[:3] - _skew(s) @ J[3:])
+            d_world = T.rotation @ (J[:3] - skew(s) @ J[3:])
             values.append(outward @ xy - offsets)
             rows.append(outward @ E.T @ d_world)
         # Facing: n_e . z_r <= 0 rules out the back-to-back branch of t.z = b.z = 0.
-        d_normal = -T.rotation @ _skew(np.array([0.0, 0.0, 1.0])) @ J[3:]
+        d_normal = -T.rotation @ skew(np.array([0.0, 0.0, 1.0])) @ J[3:]
         values.append(np.array([e.normal @ T.rotation[:, 2]]))
         rows.append((e.normal @ d_normal)[None, :])
         return np.concatenate(values), np.vstack(rows)

@@ -1,0 +1,269 @@
+r"""The nonlinear program of the IK-and-statics solver: constraints, Jacobians, objective.
+
+See :mod:`mc_gym.planning.ik_statics` for the equations; this module evaluates them
+at a point (q, φ), with φ the vertex forces in units of the weight m g.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+from mc_gym.contact import friction_cone_face
+from mc_gym.planning.collision_constraints import CollisionConstraints
+from mc_gym.planning.contact_terms import ContactTerm, skew
+from mc_gym.planning.ik_statics_config import IKStaticsConfig
+from mc_gym.robots import Robot
+from mc_gym.scenes import Scene
+from mc_gym.stance import Contact, ContactKind, Pose
+
+__all__ = ["ConstraintRows", "Evaluation", "IKStaticsProblem"]
+
+GRAVITY = 9.81  # [m/s²]
+MERIT_WEIGHT = 100.0
+
+
+class Evaluation(NamedTuple):
+    """Constraint values and Jacobians at (q, φ)."""
+
+    eq: np.ndarray
+    eq_jac: np.ndarray  # w.r.t. [dq, dφ]
+    ineq: np.ndarray  # <= 0
+    ineq_jac: np.ndarray
+    cost: float
+    cost_grad: np.ndarray
+    cost_hess: np.ndarray
+    violations: dict[str, float]
+
+
+class ConstraintRows:
+    """Accumulates constraint rows (and their Jacobians) as the problem is evaluated."""
+
+    def __init__(self, size: int, with_jacobians: bool) -> None:
+        self.size, self.with_jacobians = size, with_jacobians
+        self.eq: list[np.ndarray] = []
+        self.eq_jac: list[np.ndarray] = []
+        self.ineq: list[np.ndarray] = []
+        self.ineq_jac: list[np.ndarray] = []
+
+    def equality(self, values: np.ndarray, jacobian: np.ndarray | None) -> None:
+        self.eq.append(values)
+        if self.with_jacobians and jacobian is not None:
+            self.eq_jac.append(jacobian)
+
+    def inequality(self, values: np.ndarray, jacobian: np.ndarray | None) -> None:
+        self.ineq.append(values)
+        if self.with_jacobians and jacobian is not None:
+            self.ineq_jac.append(jacobian)
+
+    def stacked(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        empty = np.zeros((0, self.size))
+        return (
+            np.concatenate(self.eq) if self.eq else np.zeros(0),
+            np.vstack(self.eq_jac) if self.eq_jac else empty,
+            np.concatenate(self.ineq) if self.ineq else np.zeros(0),
+            np.vstack(self.ineq_jac) if self.ineq_jac else empty,
+        )
+
+
+class IKStaticsProblem:
+    """The nonlinear program for one call of the solver."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        scene: Scene,
+        contacts: list[Contact],
+        q_guide: np.ndarray,
+        target: Pose | None,
+        config: IKStaticsConfig,
+    ) -> None:
+        self.robot, self.model, self.config = robot, robot.model, config
+        self.data = robot.model.createData()
+        self.weight = robot.mass * GRAVITY
+        self.terms = [
+            ContactTerm.build(robot, scene.surfaces[c.env_surface], c, config.statics)
+            for c in contacts
+        ]
+        start = 0
+        for term in self.terms:
+            term.force_start = start
+            start += term.force_size
+        self.nf = start
+        self.nv = robot.model.nv
+        self.q_guide = q_guide
+        free = [t for t in self.terms if t.contact.kind is ContactKind.FREE]
+        self.target_term = free[0] if target is not None and free else None
+        self.target = None if target is None else np.asarray(target, dtype=float)
+        self.tau_max = robot.model.effortLimit[6:]
+        self.collisions = (
+            CollisionConstraints(robot, scene, contacts, config.collision_margin)
+            if config.collisions
+            else None
+        )
+        self.W = np.full(self.nv, config.alpha)
+        self.W[:6] *= config.base_weight
+        face = friction_cone_face(
+            [0, 0, 1], 1.0, config.friction_edges, config.inner_friction, tangent=[1, 0, 0]
+        )
+        self.faces = {}  # friction faces in the contact frame, per unilateral contact
+        for term in self.terms:
+            if term.bears_force and not term.bilateral:
+                mu = term.surface.mu
+                self.faces[id(term)] = np.column_stack([face[:, :2], face[:, 2] * mu])
+
+    def fext(
+        self, phi: np.ndarray
+    ) -> tuple[list[pin.Force], list[tuple[ContactTerm, np.ndarray, np.ndarray]]]:
+        """Vertex forces summed into one spatial force per joint, in the joint frames."""
+        forces = [pin.Force.Zero() for _ in range(self.model.njoints)]
+        geometry = []
+        for term in self.terms:
+            if not term.bears_force:
+                continue
+            points, R_jc = term.vertex_points()
+            local = phi[term.force_start : term.force_start + term.force_size].reshape(-1, 3)
+            f = self.weight * local @ R_jc.T
+            forces[term.joint_id] += pin.Force(f.sum(axis=0), np.cross(points, f).sum(axis=0))
+            geometry.append((term, points, R_jc))
+        return forces, geometry
+
+    def evaluate(self, q: np.ndarray, phi: np.ndarray, with_jacobians: bool = True) -> Evaluation:
+        """Constraints (and, with ``with_jacobians``, their Jacobians) and the objective."""
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q)
+        if with_jacobians:
+            pin.computeJointJacobians(model, data, q)
+        rows = ConstraintRows(self.nv + self.nf, with_jacobians)
+        violations = self._geometry(rows)
+        if self.collisions is not None:
+            g, G = self.collisions.evaluate(data, with_jacobians)
+            rows.inequality(g, np.hstack([G, np.zeros((len(G), self.nf))]))
+            violations["collisions"] = float(g.max(initial=0.0))
+        if self.config.statics:
+            violations |= self._statics(rows, q, phi)
+        violations["friction"] = self._friction(rows, phi)
+        lower, upper = model.lowerPositionLimit[7:], model.upperPositionLimit[7:]
+        violations["joint limits"] = float(
+            np.maximum(np.maximum(lower - q[7:], q[7:] - upper), 0.0).max()
+        )
+        cost, grad, hess = self._objective(q, phi)
+        return Evaluation(*rows.stacked(), cost, grad, hess, violations)
+
+    def _geometry(self, rows: ConstraintRows) -> dict[str, float]:
+        """Contact placement equalities and free-contact inequalities."""
+        geometry, area = 0.0, 0.0
+        for term in self.terms:
+            r, J = term.equality(self.model, self.data)
+            rows.equality(r, np.hstack([J, np.zeros((len(r), self.nf))]))
+            geometry = max(geometry, float(np.abs(r).max()))
+            g, G = term.containment(self.model, self.data)
+            if len(g):
+                rows.inequality(g, np.hstack([G, np.zeros((len(g), self.nf))]))
+                area = max(area, float(g.max(initial=0.0)))
+        return {"contact geometry": geometry, "contact area": area}
+
+    def _statics(self, rows: ConstraintRows, q: np.ndarray, phi: np.ndarray) -> dict[str, float]:
+        """Newton-Euler balance (free-flyer rows) and torque limits (joint rows)."""
+        model, data, nv = self.model, self.data, self.nv
+        fext, geometry = self.fext(phi)
+        tau = pin.computeStaticTorque(model, data, q, fext)
+        jacobian = None
+        if rows.with_jacobians:
+            D_f = np.zeros((nv, self.nf))
+            for term, points, R_jc in geometry:
+                J = pin.getJointJacobian(model, data, term.joint_id, pin.ReferenceFrame.LOCAL)
+                for k, point in enumerate(points):
+                    col = term.force_start + 3 * k
+                    D_f[:, col : col + 3] = -self.weight * (J[:3] - skew(point) @ J[3:]).T @ R_jc
+            jacobian = np.hstack([pin.computeStaticTorqueDerivatives(model, data, q, fext), D_f])
+        rows.equality(
+            tau[:6] / self.weight, None if jacobian is None else jacobian[:6] / self.weight
+        )
+        rows.inequality(tau[6:] - self.tau_max, None if jacobian is None else jacobian[6:])
+        rows.inequality(-tau[6:] - self.tau_max, None if jacobian is None else -jacobian[6:])
+        return {
+            "static equilibrium": float(np.abs(tau[:6]).max() / self.weight),
+            "torque limits": float(np.maximum(np.abs(tau[6:]) - self.tau_max, 0.0).max()),
+        }
+
+    def _friction(self, rows: ConstraintRows, phi: np.ndarray) -> float:
+        """Friction pyramids, linear in φ."""
+        violation = 0.0
+        for term in self.terms:
+            face = self.faces.get(id(term))
+            if face is None:
+                continue
+            block = phi[term.force_start : term.force_start + term.force_size].reshape(-1, 3)
+            values = (block @ face.T).ravel()
+            violation = max(violation, float(values.max(initial=0.0)))
+            jacobian = None
+            if rows.with_jacobians:
+                jacobian = np.zeros((len(values), self.nv + self.nf))
+                for k in range(len(block)):
+                    col = self.nv + term.force_start + 3 * k
+                    jacobian[k * len(face) : (k + 1) * len(face), col : col + 3] = face
+            rows.inequality(values, jacobian)
+        return violation
+
+    def _objective(self, q: np.ndarray, phi: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """obj₁ / obj₂ (eq. 24-25) with its Gauss-Newton gradient and Hessian."""
+        cfg, nf = self.config, self.nf
+        r_guide = pin.difference(self.model, self.q_guide, q)
+        cost = float(r_guide @ (self.W * r_guide)) + cfg.gamma * float(phi @ phi)
+        grad = np.concatenate([2 * self.W * r_guide, 2 * cfg.gamma * phi])
+        hess = np.diag(np.concatenate([2 * self.W + cfg.damping, np.full(nf, 2 * cfg.gamma)]))
+        if self.target_term is not None and self.target is not None:
+            pose, J_pose = self.target_term.pose_on_surface(self.model, self.data)
+            error = pose - self.target
+            error[2] = (error[2] + np.pi) % (2 * np.pi) - np.pi
+            cost += cfg.beta * float(error @ error)
+            J_full = np.hstack([J_pose, np.zeros((3, nf))])
+            grad += 2 * cfg.beta * J_full.T @ error
+            hess += 2 * cfg.beta * J_full.T @ J_full
+        return cost, grad, hess
+
+    def feasible(self, violations: dict[str, float]) -> str:
+        """The constraint families beyond their tolerances, or ''."""
+        cfg = self.config
+        tolerances = {
+            "contact geometry": cfg.geometry_tol,
+            "contact area": cfg.geometry_tol,
+            "static equilibrium": cfg.balance_tol,
+            "torque limits": cfg.torque_tol,
+            "friction": cfg.friction_tol,
+            "joint limits": cfg.joint_limit_tol,
+            "collisions": cfg.geometry_tol,
+        }
+        return "; ".join(
+            f"{name} violated by {violations[name]:.3g}"
+            for name, tol in tolerances.items()
+            if violations.get(name, 0.0) > tol
+        )
+
+    def merit(self, evaluation: Evaluation) -> float:
+        violation = np.abs(evaluation.eq).sum() + np.maximum(evaluation.ineq, 0.0).sum()
+        return evaluation.cost + MERIT_WEIGHT * float(violation)
+
+    def initial_forces(self) -> np.ndarray:
+        """The weight shared evenly among the force-bearing vertices, along each normal."""
+        phi = np.zeros(self.nf)
+        count = self.nf // 3
+        if count:
+            phi[2::3] = 1.0 / count
+        return phi
+
+    def world_forces(self, q: np.ndarray, phi: np.ndarray) -> dict[str, np.ndarray]:
+        pin.forwardKinematics(self.model, self.data, q)
+        result = {}
+        for term in self.terms:
+            block = phi[term.force_start : term.force_start + term.force_size]
+            if term.bears_force:
+                result[term.contact.robot_surface] = term.world_forces(
+                    self.data, self.weight * block
+                )
+            else:
+                result[term.contact.robot_surface] = np.zeros((len(term.vertices), 3))
+        return result
