@@ -12,9 +12,10 @@ first body to the second. The constraint and its Jacobian are
 with :math:`J_p` the world-aligned Jacobian of the witness point, fixed on its body
 (zero for the environment). Excluded, as in the chapter: each body carrying a contact
 with the surface it touches (with the link before it, whose convex hull reaches the
-contact plane: a wrist behind a palm); pairs of robot pieces at most two joints apart
-along a chain; and pairs that already touch in the robot's standing posture
-(neighbours whose meshes overlap by design). Pairs whose
+contact plane: a wrist behind a palm); pairs of robot pieces on one limb (one
+unbranched chain: a leg, an arm, the waist), which joint limits hold apart; and pairs
+that already touch in the robot's standing posture (neighbours whose meshes overlap
+by design). Pairs whose
 world bounding boxes are farther apart than ``activation`` are skipped.
 """
 
@@ -41,26 +42,14 @@ class _Body:
     geometry: coal.CollisionGeometry
     joint: int  # 0 for the environment
     placement: pin.SE3  # in the joint frame (world frame for the environment)
-    center: np.ndarray  # bounding sphere centre in the body frame
-    radius: float  # bounding sphere radius
-
-
-def _sphere(geometry: coal.CollisionGeometry) -> tuple[np.ndarray, float]:
-    """Bounding sphere (centre in the geometry frame, radius) of its local AABB."""
-    geometry.computeLocalAABB()
-    aabb = geometry.aabb_local
-    low, high = np.asarray(aabb.min_), np.asarray(aabb.max_)
-    return (low + high) / 2, float(np.linalg.norm(high - low) / 2)
 
 
 _REQUEST = coal.DistanceRequest()
 _REQUEST.enable_signed_distance = True
 
 
-def _distance(
-    a: _Body, Ta: pin.SE3, b: _Body, Tb: pin.SE3
-) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
-    """Signed distance, witness points and normal (from a to b) of two placed bodies."""
+def _distance(a: _Body, Ta: pin.SE3, b: _Body, Tb: pin.SE3) -> float:
+    """Signed distance between two placed bodies [m]."""
     result = coal.DistanceResult()
     distance = coal.distance(
         a.geometry,
@@ -70,33 +59,36 @@ def _distance(
         _REQUEST,
         result,
     )
-    return float(distance), result.getNearestPoint1(), result.getNearestPoint2(), result.normal
+    return float(distance)
 
 
 def _robot_bodies(robot: Robot) -> list[_Body]:
     return [
-        _Body(g.name, g.geometry, g.parentJoint, g.placement, *_sphere(g.geometry))
+        _Body(g.name, g.geometry, g.parentJoint, g.placement)
         for g in robot.collision_model.geometryObjects
     ]
 
 
-def _chain_distance(model: pin.Model, a: int, b: int) -> int:
-    """Joints between a and b when one is an ancestor of the other, else a large number."""
-    for low, high in ((a, b), (b, a)):
-        steps, joint = 0, low
-        while joint > high:
-            joint, steps = model.parents[joint], steps + 1
-        if joint == high:
-            return steps
-    return 1 << 30
+def _limbs(model: pin.Model) -> list[int]:
+    """Limb of every joint: the first joint of its unbranched chain (legs, arms, waist)."""
+    children = [0] * model.njoints
+    for joint in range(1, model.njoints):
+        children[model.parents[joint]] += 1
+    limb = list(range(model.njoints))
+    for joint in range(1, model.njoints):
+        parent = model.parents[joint]
+        if parent > 0 and children[parent] == 1:
+            limb[joint] = limb[parent]
+    return limb
 
 
 @lru_cache(maxsize=8)
 def _self_pairs(robot: Robot) -> list[tuple[int, int]]:
-    """Pairs of pieces that may collide: on links more than two joints apart along a
-    chain (closer ones are held apart by their joint limits), and apart (> 5 mm) in
-    the standing posture (meshes of neighbours overlap by design)."""
+    """Pairs of pieces that may collide: on different limbs (links of one unbranched
+    chain are held apart by their joint limits), and apart (> 5 mm) in the standing
+    posture (meshes of neighbours overlap by design)."""
     bodies = _robot_bodies(robot)
+    limb = _limbs(robot.model)
     data = robot.model.createData()
     pin.forwardKinematics(robot.model, data, robot.q_home)
     placed = [data.oMi[b.joint] * b.placement for b in bodies]
@@ -104,8 +96,8 @@ def _self_pairs(robot: Robot) -> list[tuple[int, int]]:
         (i, j)
         for i in range(len(bodies))
         for j in range(i + 1, len(bodies))
-        if _chain_distance(robot.model, bodies[i].joint, bodies[j].joint) > 2
-        and _distance(bodies[i], placed[i], bodies[j], placed[j])[0] > 5e-3
+        if limb[bodies[i].joint] != limb[bodies[j].joint]
+        and _distance(bodies[i], placed[i], bodies[j], placed[j]) > 5e-3
     ]
 
 
@@ -140,12 +132,10 @@ def _environment(scene: Scene) -> list[_Body]:
         for point in slab - center:
             points.append(point)
         convex = coal.Convex.convexHull(points, False, None)
-        bodies.append(_Body(surface.name, convex, 0, pin.SE3(np.eye(3), center), *_sphere(convex)))
+        bodies.append(_Body(surface.name, convex, 0, pin.SE3(np.eye(3), center)))
     for box in scene.obstacles:
         geometry = coal.Box(*(2 * box.half_extents))
-        bodies.append(
-            _Body(box.name, geometry, 0, pin.SE3(box.rotation, box.center), *_sphere(geometry))
-        )
+        bodies.append(_Body(box.name, geometry, 0, pin.SE3(box.rotation, box.center)))
     return bodies
 
 
@@ -191,6 +181,7 @@ class CollisionConstraints:
         self._self = np.array(self.self_pairs, dtype=int).reshape(-1, 2)
         self._robot_corners = np.array([_local_corners(b.geometry) for b in self.robot_bodies])
         self._env_boxes = np.array([_world_aabb(b) for b in self.env_bodies]).reshape(-1, 2, 3)
+        self._functors: dict[tuple[int, int, bool], coal.ComputeDistance] = {}
 
     def evaluate(self, data: pin.Data, with_jacobians: bool) -> tuple[np.ndarray, np.ndarray]:
         r"""``g + G dq <= 0`` for the active pairs, after kinematics and joint Jacobians.
@@ -254,7 +245,18 @@ class CollisionConstraints:
             else:
                 b = self.env_bodies[second]
                 Tb = b.placement
-            distance, p1, p2, normal = _distance(a, Ta, b, Tb)
+            functor = self._functors.get((first, second, is_self))
+            if functor is None:  # one per pair: it keeps GJK's guess between calls
+                functor = coal.ComputeDistance(a.geometry, b.geometry)
+                self._functors[(first, second, is_self)] = functor
+            result = coal.DistanceResult()
+            distance = functor(
+                coal.Transform3s(Ta.rotation, Ta.translation),
+                coal.Transform3s(Tb.rotation, Tb.translation),
+                _REQUEST,
+                result,
+            )
+            p1, p2, normal = result.getNearestPoint1(), result.getNearestPoint2(), result.normal
             values.append(self.margin - distance)
             if with_jacobians:
                 gradient = -normal @ point_jacobian(a.joint, p1)
