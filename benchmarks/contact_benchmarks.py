@@ -6,7 +6,7 @@ import numpy as np
 from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
-from benchmarks.timing import Row, median_time
+from benchmarks.timing import Row, interleaved, median_time
 from mc_gym.contact import (
     ContactPatch,
     StaticEquilibriumRegion,
@@ -64,11 +64,14 @@ def polygon_rows() -> list[Row]:
         f"{len(ours)} vs {len(theirs)} vertices, area {area_ours:.4f} vs {area_theirs:.4f} m² "
         f"({100 * abs(area_ours - area_theirs) / area_theirs:.3f} %)"
     )
+    ours_time, theirs_time = interleaved(
+        lambda: static_equilibrium_polygon(patches), lambda: _pypoman_polygon(patches), 15, 5
+    )
     return [
         Row(
             "static_equilibrium_polygon, 4 patches",
-            median_time(lambda: static_equilibrium_polygon(patches), repeat=20),
-            median_time(lambda: _pypoman_polygon(patches), repeat=10),
+            ours_time,
+            theirs_time,
             "pypoman Bretl",
             "≤ 0.5×",
             note,

@@ -54,9 +54,11 @@ def transition_bank() -> list[tuple[str, list[Contact], str]]:
 
 def ik_rows() -> list[Row]:
     """Median and 90th percentile solve time, and the success rate, over the bank (G1)."""
+    instances = [(load_scene(name), contacts) for name, contacts, _ in transition_bank()]
+    for scene, contacts in instances:  # warm-up: caches of robot collision pairs
+        solve_ik_statics(load_robot(scene.robot), scene, contacts, scene.q_start)
     times, successes = [], []
-    for name, contacts, _ in transition_bank():
-        scene = load_scene(name)
+    for scene, contacts in instances:
         result = solve_ik_statics(load_robot(scene.robot), scene, contacts, scene.q_start)
         times.append(result.solve_time)
         successes.append(result.success)
