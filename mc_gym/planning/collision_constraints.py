@@ -182,6 +182,9 @@ class CollisionConstraints:
         self._robot_corners = np.array([_local_corners(b.geometry) for b in self.robot_bodies])
         self._env_boxes = np.array([_world_aabb(b) for b in self.env_bodies]).reshape(-1, 2, 3)
         self._functors: dict[tuple[int, int, bool], coal.ComputeDistance] = {}
+        self._env_transforms = [
+            coal.Transform3s(b.placement.rotation, b.placement.translation) for b in self.env_bodies
+        ]
 
     def evaluate(self, data: pin.Data, with_jacobians: bool) -> tuple[np.ndarray, np.ndarray]:
         r"""``g + G dq <= 0`` for the active pairs, after kinematics and joint Jacobians.
@@ -231,37 +234,39 @@ class CollisionConstraints:
         """Narrow phase on given pairs: one row per pair (see :meth:`evaluate`)."""
         model = self.model
         placements = placements or self._placements(data)
+        transforms: dict[int, coal.Transform3s] = {}
+        jacobians: dict[int, np.ndarray] = {}
+
+        def transform(index: int) -> coal.Transform3s:
+            if index not in transforms:
+                T = placements[index]
+                transforms[index] = coal.Transform3s(T.rotation, T.translation)
+            return transforms[index]
 
         def point_jacobian(joint: int, point: np.ndarray) -> np.ndarray:
-            J = pin.getJointJacobian(model, data, joint, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            r = point - data.oMi[joint].translation
-            return J[:3] - skew(r) @ J[3:]
+            if joint not in jacobians:
+                frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+                jacobians[joint] = pin.getJointJacobian(model, data, joint, frame)
+            J = jacobians[joint]
+            return J[:3] - skew(point - data.oMi[joint].translation) @ J[3:]
 
         values, rows = [], []
         for first, second, is_self in pairs:
-            a, Ta = self.robot_bodies[first], placements[first]
-            if is_self:
-                b, Tb = self.robot_bodies[second], placements[second]
-            else:
-                b = self.env_bodies[second]
-                Tb = b.placement
+            a = self.robot_bodies[first]
+            b = self.robot_bodies[second] if is_self else self.env_bodies[second]
             functor = self._functors.get((first, second, is_self))
             if functor is None:  # one per pair: it keeps GJK's guess between calls
                 functor = coal.ComputeDistance(a.geometry, b.geometry)
                 self._functors[(first, second, is_self)] = functor
             result = coal.DistanceResult()
-            distance = functor(
-                coal.Transform3s(Ta.rotation, Ta.translation),
-                coal.Transform3s(Tb.rotation, Tb.translation),
-                _REQUEST,
-                result,
-            )
-            p1, p2, normal = result.getNearestPoint1(), result.getNearestPoint2(), result.normal
+            Tb = transform(second) if is_self else self._env_transforms[second]
+            distance = functor(transform(first), Tb, _REQUEST, result)
             values.append(self.margin - distance)
             if with_jacobians:
-                gradient = -normal @ point_jacobian(a.joint, p1)
+                normal = result.normal
+                gradient = -normal @ point_jacobian(a.joint, result.getNearestPoint1())
                 if b.joint:
-                    gradient += normal @ point_jacobian(b.joint, p2)
+                    gradient += normal @ point_jacobian(b.joint, result.getNearestPoint2())
                 rows.append(-gradient)
         g = np.array(values)
         G = np.array(rows).reshape(-1, model.nv) if with_jacobians else np.zeros((0, model.nv))
