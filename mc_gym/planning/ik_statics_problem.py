@@ -36,6 +36,7 @@ class Evaluation(NamedTuple):
     cost_grad: np.ndarray
     cost_hess: np.ndarray
     violations: dict[str, float]
+    merit_violation: float  # ℓ1 violation of every constraint but the collision rows
 
 
 class ConstraintRows:
@@ -47,14 +48,20 @@ class ConstraintRows:
         self.eq_jac: list[np.ndarray] = []
         self.ineq: list[np.ndarray] = []
         self.ineq_jac: list[np.ndarray] = []
+        self.violation = 0.0
 
     def equality(self, values: np.ndarray, jacobian: np.ndarray | None) -> None:
         self.eq.append(values)
+        self.violation += float(np.abs(values).sum())
         if self.with_jacobians and jacobian is not None:
             self.eq_jac.append(jacobian)
 
-    def inequality(self, values: np.ndarray, jacobian: np.ndarray | None) -> None:
+    def inequality(
+        self, values: np.ndarray, jacobian: np.ndarray | None, in_merit: bool = True
+    ) -> None:
         self.ineq.append(values)
+        if in_merit:
+            self.violation += float(np.maximum(values, 0.0).sum())
         if self.with_jacobians and jacobian is not None:
             self.ineq_jac.append(jacobian)
 
@@ -138,9 +145,11 @@ class IKStaticsProblem:
             pin.computeJointJacobians(model, data, q)
         rows = ConstraintRows(self.nv + self.nf, with_jacobians)
         violations = self._geometry(rows)
-        if self.collisions is not None:
+        if self.collisions is not None and with_jacobians:
+            # Only at linearisation points: the QP keeps the step out of collision, the
+            # success test checks the result, and line-search points skip the narrow phase.
             g, G = self.collisions.evaluate(data, with_jacobians)
-            rows.inequality(g, np.hstack([G, np.zeros((len(G), self.nf))]))
+            rows.inequality(g, np.hstack([G, np.zeros((len(G), self.nf))]), in_merit=False)
             violations["collisions"] = float(g.max(initial=0.0))
         if self.config.statics:
             violations |= self._statics(rows, q, phi)
@@ -150,7 +159,7 @@ class IKStaticsProblem:
             np.maximum(np.maximum(lower - q[7:], q[7:] - upper), 0.0).max()
         )
         cost, grad, hess = self._objective(q, phi)
-        return Evaluation(*rows.stacked(), cost, grad, hess, violations)
+        return Evaluation(*rows.stacked(), cost, grad, hess, violations, rows.violation)
 
     def _geometry(self, rows: ConstraintRows) -> dict[str, float]:
         """Contact placement equalities and free-contact inequalities."""
@@ -244,8 +253,8 @@ class IKStaticsProblem:
         )
 
     def merit(self, evaluation: Evaluation) -> float:
-        violation = np.abs(evaluation.eq).sum() + np.maximum(evaluation.ineq, 0.0).sum()
-        return evaluation.cost + MERIT_WEIGHT * float(violation)
+        """ℓ1 merit of the line search; collision rows are left to the QP constraints."""
+        return evaluation.cost + MERIT_WEIGHT * evaluation.merit_violation
 
     def initial_forces(self) -> np.ndarray:
         """The weight shared evenly among the force-bearing vertices, along each normal."""
