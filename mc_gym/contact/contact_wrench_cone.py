@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike
 
 from mc_gym.contact.contact_patch import ContactPatch
 from mc_gym.contact.polyhedra import cone_face_from_span
+from mc_gym.contact.spatial import skew, skew_matrices
 from mc_gym.contact.validation import patch_list
 from mc_gym.contact.validation import point as check_point
 
@@ -51,7 +52,7 @@ def wrench_span(
         rays = patch.force_span(edges, inner)
         arms = patch.vertices - origin
         # (OC_i x u_j) for every vertex i and ray j, as [arm]_x @ rays
-        torques = np.einsum("nab,bk->nak", _skew_stack(arms), rays)
+        torques = np.einsum("nab,bk->nak", skew_matrices(arms), rays)
         forces = np.broadcast_to(rays, torques.shape)
         blocks.append(np.concatenate([forces, torques], axis=1).transpose(1, 0, 2).reshape(6, -1))
     return np.hstack(blocks)
@@ -85,13 +86,6 @@ def contact_wrench_cone(
     A_C = cone_face_from_span(scaled)
     A_C[:, 3:] /= size
     M = np.eye(6)
-    M[3:, :3] = -_skew_stack((centroid - origin)[None])[0]
+    M[3:, :3] = -skew(centroid - origin)
     A_O = A_C @ M
     return A_O / np.linalg.norm(A_O, axis=1, keepdims=True)
-
-
-def _skew_stack(vectors: np.ndarray) -> np.ndarray:
-    """Cross-product matrices of the rows of ``vectors``: (N, 3, 3)."""
-    x, y, z = vectors.T
-    zero = np.zeros_like(x)
-    return np.stack([[zero, -z, y], [z, zero, -x], [-y, x, zero]]).transpose(2, 0, 1)

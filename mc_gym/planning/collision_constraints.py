@@ -28,7 +28,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from mc_gym.planning.contact_terms import skew
+from mc_gym.contact.spatial import skew
 from mc_gym.robots import Robot
 from mc_gym.scenes import Scene
 from mc_gym.stance import Contact

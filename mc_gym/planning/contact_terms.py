@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from mc_gym.contact.spatial import skew
 from mc_gym.robots import Robot
 from mc_gym.scenes import EnvSurface
 from mc_gym.stance import Contact, ContactKind
@@ -32,11 +33,6 @@ from mc_gym.stance import Contact, ContactKind
 __all__ = ["FLIP", "ContactTerm"]
 
 FLIP = np.diag([1.0, -1.0, -1.0])  # robot surface frame -> contact frame
-
-
-def skew(v: np.ndarray) -> np.ndarray:
-    """Cross-product matrix: ``skew(a) @ b == np.cross(a, b)``."""
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
 @dataclass

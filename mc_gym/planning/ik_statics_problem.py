@@ -12,8 +12,9 @@ import numpy as np
 import pinocchio as pin
 
 from mc_gym.contact import friction_cone_face
+from mc_gym.contact.spatial import skew_matrices
 from mc_gym.planning.collision_constraints import CollisionConstraints
-from mc_gym.planning.contact_terms import ContactTerm, skew
+from mc_gym.planning.contact_terms import ContactTerm
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.robots import Robot
 from mc_gym.scenes import Scene
@@ -120,6 +121,17 @@ class IKStaticsProblem:
             if term.bears_force and not term.bilateral:
                 mu = term.surface.mu
                 self.faces[id(term)] = np.column_stack([face[:, :2], face[:, 2] * mu])
+        # Friction rows are linear in φ: their Jacobian is constant.
+        self.friction_jacobians = {}
+        for term in self.terms:
+            if id(term) in self.faces:
+                face = self.faces[id(term)]
+                count = len(term.vertices)
+                jacobian = np.zeros((count * len(face), self.nv + self.nf))
+                block = np.kron(np.eye(count), face)
+                start = self.nv + term.force_start
+                jacobian[:, start : start + 3 * count] = block
+                self.friction_jacobians[id(term)] = jacobian
 
     def fext(
         self, phi: np.ndarray
@@ -184,9 +196,12 @@ class IKStaticsProblem:
             D_f = np.zeros((nv, self.nf))
             for term, points, R_jc in geometry:
                 J = pin.getJointJacobian(model, data, term.joint_id, pin.ReferenceFrame.LOCAL)
-                for k, point in enumerate(points):
-                    col = term.force_start + 3 * k
-                    D_f[:, col : col + 3] = -self.weight * (J[:3] - skew(point) @ J[3:]).T @ R_jc
+                # vertex velocity J_v - [p]x J_w for every vertex at once: (N, 3, nv)
+                J_points = J[None, :3] - np.einsum("nij,jk->nik", skew_matrices(points), J[3:])
+                block = -self.weight * np.einsum("nik,ij->knj", J_points, R_jc)
+                D_f[:, term.force_start : term.force_start + term.force_size] = block.reshape(
+                    nv, -1
+                )
             jacobian = np.hstack([pin.computeStaticTorqueDerivatives(model, data, q, fext), D_f])
         rows.equality(
             tau[:6] / self.weight, None if jacobian is None else jacobian[:6] / self.weight
@@ -208,13 +223,9 @@ class IKStaticsProblem:
             block = phi[term.force_start : term.force_start + term.force_size].reshape(-1, 3)
             values = (block @ face.T).ravel()
             violation = max(violation, float(values.max(initial=0.0)))
-            jacobian = None
-            if rows.with_jacobians:
-                jacobian = np.zeros((len(values), self.nv + self.nf))
-                for k in range(len(block)):
-                    col = self.nv + term.force_start + 3 * k
-                    jacobian[k * len(face) : (k + 1) * len(face), col : col + 3] = face
-            rows.inequality(values, jacobian)
+            rows.inequality(
+                values, self.friction_jacobians[id(term)] if rows.with_jacobians else None
+            )
         return violation
 
     def _objective(self, q: np.ndarray, phi: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
