@@ -21,11 +21,12 @@ normal once the contact is made: the friction pyramid is then fixed in C.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import pinocchio as pin
 
-from mc_gym.contact.spatial import skew
+from mc_gym.contact.spatial import skew, skew_matrices
 from mc_gym.robots import Robot
 from mc_gym.scenes import EnvSurface
 from mc_gym.stance import Contact, ContactKind
@@ -140,12 +141,21 @@ class ContactTerm:
 
     # --- forces -------------------------------------------------------------------------
 
-    def vertex_points(self) -> tuple[np.ndarray, np.ndarray]:
-        """Vertices in the parent joint frame (N, 3) and the contact frame's rotation there."""
-        points = (
-            self.vertices @ self.surface_in_joint.rotation.T + self.surface_in_joint.translation
-        )
-        return points, self.surface_in_joint.rotation @ FLIP
+    @cached_property
+    def joint_points(self) -> np.ndarray:
+        """Vertices in the parent joint frame (N, 3)."""
+        T = self.surface_in_joint
+        return self.vertices @ T.rotation.T + T.translation
+
+    @cached_property
+    def joint_skews(self) -> np.ndarray:
+        """Cross-product matrices (N, 3, 3) of :attr:`joint_points`."""
+        return skew_matrices(self.joint_points)
+
+    @cached_property
+    def contact_rotation(self) -> np.ndarray:
+        """Rotation of the contact frame in the parent joint frame."""
+        return self.surface_in_joint.rotation @ FLIP
 
     def world_forces(self, data: pin.Data, forces: np.ndarray) -> np.ndarray:
         """Vertex forces (N, 3) in the world frame from their contact-frame values."""

@@ -12,7 +12,6 @@ import numpy as np
 import pinocchio as pin
 
 from mc_gym.contact import friction_cone_face
-from mc_gym.contact.spatial import skew_matrices
 from mc_gym.planning.collision_constraints import CollisionConstraints
 from mc_gym.planning.contact_terms import ContactTerm
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
@@ -133,21 +132,17 @@ class IKStaticsProblem:
                 jacobian[:, start : start + 3 * count] = block
                 self.friction_jacobians[id(term)] = jacobian
 
-    def fext(
-        self, phi: np.ndarray
-    ) -> tuple[list[pin.Force], list[tuple[ContactTerm, np.ndarray, np.ndarray]]]:
+    def fext(self, phi: np.ndarray) -> list[pin.Force]:
         """Vertex forces summed into one spatial force per joint, in the joint frames."""
         forces = [pin.Force.Zero() for _ in range(self.model.njoints)]
-        geometry = []
         for term in self.terms:
             if not term.bears_force:
                 continue
-            points, R_jc = term.vertex_points()
             local = phi[term.force_start : term.force_start + term.force_size].reshape(-1, 3)
-            f = self.weight * local @ R_jc.T
-            forces[term.joint_id] += pin.Force(f.sum(axis=0), np.cross(points, f).sum(axis=0))
-            geometry.append((term, points, R_jc))
-        return forces, geometry
+            f = self.weight * local @ term.contact_rotation.T
+            moment = np.einsum("nij,nj->i", term.joint_skews, f)  # Σ p × f
+            forces[term.joint_id] += pin.Force(f.sum(axis=0), moment)
+        return forces
 
     def evaluate(self, q: np.ndarray, phi: np.ndarray, with_jacobians: bool = True) -> Evaluation:
         """Constraints (and, with ``with_jacobians``, their Jacobians) and the objective."""
@@ -189,16 +184,18 @@ class IKStaticsProblem:
     def _statics(self, rows: ConstraintRows, q: np.ndarray, phi: np.ndarray) -> dict[str, float]:
         """Newton-Euler balance (free-flyer rows) and torque limits (joint rows)."""
         model, data, nv = self.model, self.data, self.nv
-        fext, geometry = self.fext(phi)
+        fext = self.fext(phi)
         tau = pin.computeStaticTorque(model, data, q, fext)
         jacobian = None
         if rows.with_jacobians:
             D_f = np.zeros((nv, self.nf))
-            for term, points, R_jc in geometry:
+            for term in self.terms:
+                if not term.bears_force:
+                    continue
                 J = pin.getJointJacobian(model, data, term.joint_id, pin.ReferenceFrame.LOCAL)
                 # vertex velocity J_v - [p]x J_w for every vertex at once: (N, 3, nv)
-                J_points = J[None, :3] - np.einsum("nij,jk->nik", skew_matrices(points), J[3:])
-                block = -self.weight * np.einsum("nik,ij->knj", J_points, R_jc)
+                J_points = J[None, :3] - np.einsum("nij,jk->nik", term.joint_skews, J[3:])
+                block = -self.weight * np.einsum("nik,ij->knj", J_points, term.contact_rotation)
                 D_f[:, term.force_start : term.force_start + term.force_size] = block.reshape(
                     nv, -1
                 )
