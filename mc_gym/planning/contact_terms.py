@@ -110,11 +110,7 @@ class ContactTerm:
         T = self.pose(data)
         J = self.jacobian(model, data)
         e = self.surface
-        polygon = e.patch.local_vertices()
-        edges = np.roll(polygon, -1, axis=0) - polygon
-        outward = np.column_stack([edges[:, 1], -edges[:, 0]])
-        outward /= np.linalg.norm(outward, axis=1, keepdims=True)
-        offsets = np.einsum("ij,ij->i", outward, polygon)
+        outward, offsets = e.halfplanes
         E = e.rotation[:, :2]
         points = np.zeros((1, 3)) if self.bilateral else self.vertices
         values, rows = [], []

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -83,16 +84,21 @@ class EnvSurface:
         tilt = float(np.arccos(np.clip(-Rr[:, 2] @ self.normal, -1.0, 1.0)))
         return (float(p @ R[:, 0]), float(p @ R[:, 1]), yaw), float(p @ self.normal), tilt
 
+    @cached_property
+    def halfplanes(self) -> tuple[np.ndarray, np.ndarray]:
+        """The polygon as ``outward @ xy <= offsets`` in the surface frame: (K, 2), (K,)."""
+        polygon = self.patch.local_vertices()
+        edges = np.roll(polygon, -1, axis=0) - polygon
+        outward = np.column_stack([edges[:, 1], -edges[:, 0]])
+        outward /= np.linalg.norm(outward, axis=1, keepdims=True)
+        return outward, np.einsum("ij,ij->i", outward, polygon)
+
     def contains(self, points: ArrayLike, margin: float = 0.0) -> bool:
         """Whether points (M, 3) project inside the polygon, ``margin`` [m] from its edges."""
         local = (np.asarray(points, dtype=float).reshape(-1, 3) - self.center) @ self.rotation[
             :, :2
         ]
-        polygon = self.patch.local_vertices()
-        edges = np.roll(polygon, -1, axis=0) - polygon
-        outward = np.column_stack([edges[:, 1], -edges[:, 0]])
-        outward /= np.linalg.norm(outward, axis=1, keepdims=True)
-        offsets = np.einsum("ij,ij->i", outward, polygon)
+        outward, offsets = self.halfplanes
         return bool(np.all(local @ outward.T <= offsets - margin + 1e-9))
 
 
