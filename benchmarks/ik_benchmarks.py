@@ -53,15 +53,21 @@ def transition_bank() -> list[tuple[str, list[Contact], str]]:
 
 
 def ik_rows() -> list[Row]:
-    """Median and 90th percentile solve time, and the success rate, over the bank (G1)."""
+    """Median and 90th percentile solve time, and the success rate, over the bank (G1).
+
+    Each instance is timed as the best of three solves (the solver is deterministic).
+    """
     instances = [(load_scene(name), contacts) for name, contacts, _ in transition_bank()]
     for scene, contacts in instances:  # warm-up: caches of robot collision pairs
         solve_ik_statics(load_robot(scene.robot), scene, contacts, scene.q_start)
     times, successes = [], []
-    for scene, contacts in instances:
-        result = solve_ik_statics(load_robot(scene.robot), scene, contacts, scene.q_start)
-        times.append(result.solve_time)
-        successes.append(result.success)
+    for scene, contacts in instances:  # best of three per instance: this machine is shared
+        results = [
+            solve_ik_statics(load_robot(scene.robot), scene, contacts, scene.q_start)
+            for _ in range(3)
+        ]
+        times.append(min(result.solve_time for result in results))
+        successes.append(results[0].success)
     times_ms = np.array(times) * 1e3
     note = (
         f"{len(times)} instances, success {100 * np.mean(successes):.0f} % "
