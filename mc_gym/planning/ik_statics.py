@@ -172,7 +172,9 @@ def solve_ik_statics(
                 q_new[7:], model.lowerPositionLimit[7:], model.upperPositionLimit[7:]
             )
             phi_new = phi + scale * step[nv:]
-            if problem.merit(problem.evaluate(q_new, phi_new, with_jacobians=False)) < merit:
+            # Most full steps are accepted: evaluate those with Jacobians, ready for the next QP.
+            trial = problem.evaluate(q_new, phi_new, with_jacobians=scale == 1.0)
+            if problem.merit(trial) < merit:
                 break
         else:
             if radius > _MIN_RADIUS:  # the model is poor at this scale: shrink the region
@@ -183,7 +185,7 @@ def solve_ik_statics(
             )
             break
         q, phi = q_new, phi_new
-        evaluation = problem.evaluate(q, phi)
+        evaluation = trial if scale == 1.0 else problem.evaluate(q, phi)
         radius = min(config.trust_radius, 2.0 * radius) if scale == 1.0 else 0.5 * radius
         small = scale * np.linalg.norm(step[:nv]) < config.step_tol
         if small and not problem.feasible(evaluation.violations):
