@@ -6,6 +6,7 @@ at a point (q, φ), with φ the vertex forces in units of the weight m g.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import NamedTuple
 
 import numpy as np
@@ -88,7 +89,7 @@ class IKStaticsProblem:
         config: IKStaticsConfig,
     ) -> None:
         self.robot, self.model, self.config = robot, robot.model, config
-        self.data = robot.model.createData()
+        self.data = _workspace(robot)
         self.weight = robot.mass * GRAVITY
         self.terms = [
             ContactTerm.build(robot, scene.surfaces[c.env_surface], c, config.statics)
@@ -112,9 +113,7 @@ class IKStaticsProblem:
         )
         self.W = np.full(self.nv, config.alpha)
         self.W[:6] *= config.base_weight
-        face = friction_cone_face(
-            [0, 0, 1], 1.0, config.friction_edges, config.inner_friction, tangent=[1, 0, 0]
-        )
+        face = _unit_friction_face(config.friction_edges, config.inner_friction)
         self.faces = {}  # friction faces in the contact frame, per unilateral contact
         for term in self.terms:
             if term.bears_force and not term.bilateral:
@@ -284,3 +283,20 @@ class IKStaticsProblem:
             else:
                 result[term.contact.robot_surface] = np.zeros((len(term.vertices), 3))
         return result
+
+
+@lru_cache(maxsize=8)
+def _workspace(robot: Robot) -> pin.Data:
+    """One pinocchio Data per robot, reused by every solve (creating one costs ~0.3 ms).
+
+    Solves of one robot must therefore not run concurrently in threads; processes are fine.
+    """
+    return robot.model.createData()
+
+
+@lru_cache(maxsize=8)
+def _unit_friction_face(edges: int, inner: bool) -> np.ndarray:
+    """Faces of the μ = 1 pyramid about +z, t = +x; scale the z column by μ."""
+    face = friction_cone_face([0, 0, 1], 1.0, edges, inner, tangent=[1, 0, 0])
+    face.setflags(write=False)
+    return face
