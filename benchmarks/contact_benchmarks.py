@@ -65,7 +65,10 @@ def polygon_rows() -> list[Row]:
         f"({100 * abs(area_ours - area_theirs) / area_theirs:.3f} %)"
     )
     ours_time, theirs_time = interleaved(
-        lambda: static_equilibrium_polygon(patches), lambda: _pypoman_polygon(patches), 15, 5
+        lambda: static_equilibrium_polygon(patches),
+        lambda: _pypoman_polygon(patches),
+        rounds=15,
+        number=5,
     )
     return [
         Row(

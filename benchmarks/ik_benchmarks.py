@@ -95,7 +95,7 @@ def pure_ik_rows() -> list[Row]:
     import pinocchio as pin
     from pink.tasks import FrameTask, PostureTask
 
-    from benchmarks.timing import median_time
+    from benchmarks.timing import interleaved
     from mc_gym.planning import IKStaticsConfig
 
     scene = load_scene("walk")
@@ -106,10 +106,11 @@ def pure_ik_rows() -> list[Row]:
     contacts = list(scene.start)
 
     result = solve_ik_statics(robot, scene, contacts, q0, q_guide=scene.q_start, config=config)
-    per_iteration = median_time(
-        lambda: solve_ik_statics(robot, scene, contacts, q0, q_guide=scene.q_start, config=config),
-        10,
-    ) / max(result.iterations, 1)
+    iterations = max(result.iterations, 2)
+
+    def solve(count: int) -> None:
+        capped = IKStaticsConfig(statics=False, collisions=False, max_iterations=count)
+        solve_ik_statics(robot, scene, contacts, q0, q_guide=scene.q_start, config=capped)
 
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, scene.q_start)
@@ -123,8 +124,19 @@ def pure_ik_rows() -> list[Row]:
     posture.set_target(scene.q_start)
     tasks.append(posture)
     configuration = pink.Configuration(robot.model, robot.model.createData(), q0)
-    theirs = median_time(lambda: pink.solve_ik(configuration, tasks, 1e-2, solver="daqp"), 30, 10)
-    note = f"{result.iterations} SQP iterations to converge ({'success' if result.success else result.reason})"
+    # Marginal cost of our iteration (a solve's set-up counted once), pink's call alongside.
+    full, single, theirs = interleaved(
+        lambda: solve(iterations),
+        lambda: solve(1),
+        lambda: pink.solve_ik(configuration, tasks, 1e-2, solver="daqp"),
+        rounds=20,
+        number=20,
+    )
+    per_iteration = (full - single) / (iterations - 1)
+    note = (
+        f"{result.iterations} SQP iterations to converge "
+        f"({'success' if result.success else result.reason}); set-up of a solve {(single - per_iteration) * 1e6:.0f} µs"
+    )
     return [
         Row(
             "pure IK (statics=False), per iteration, G1 two feet",

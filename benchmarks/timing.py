@@ -29,20 +29,18 @@ def median_time(
     return samples[len(samples) // 2]
 
 
-def interleaved(
-    first: Callable[[], Any], second: Callable[[], Any], rounds: int = 30, number: int = 100
-) -> tuple[float, float]:
-    """Median times [s] of two functions measured in alternating blocks (drift cancels)."""
-    median_time(first, 1, number)
-    median_time(second, 1, number)
-    times: tuple[list[float], list[float]] = ([], [])
+def interleaved(*functions: Callable[[], Any], rounds: int = 30, number: int = 100) -> list[float]:
+    """Median times [s] of functions measured in alternating blocks (machine drift cancels)."""
+    for function in functions:
+        median_time(function, 1, number)
+    samples: list[list[float]] = [[] for _ in functions]
     for _ in range(rounds):
-        for function, samples in zip((first, second), times, strict=True):
+        for function, times in zip(functions, samples, strict=True):
             start = time.perf_counter()
             for _ in range(number):
                 function()
-            samples.append((time.perf_counter() - start) / number)
-    return float(np.median(times[0])), float(np.median(times[1]))
+            times.append((time.perf_counter() - start) / number)
+    return [float(np.median(times)) for times in samples]
 
 
 class Row(NamedTuple):

@@ -83,7 +83,12 @@ class ContactTerm:
     def jacobian(self, model: pin.Model, data: pin.Data) -> np.ndarray:
         """Local 6D Jacobian of the robot surface frame (after computeJointJacobians)."""
         J = pin.getJointJacobian(model, data, self.joint_id, pin.ReferenceFrame.LOCAL)
-        return self.surface_in_joint.inverse().action @ J
+        return self.joint_to_surface @ J
+
+    @cached_property
+    def joint_to_surface(self) -> np.ndarray:
+        """Twist transform (6, 6) from the parent joint frame to the surface frame."""
+        return self.surface_in_joint.inverse().action
 
     # --- geometry ---------------------------------------------------------------------
 

@@ -113,6 +113,8 @@ class IKStaticsProblem:
         )
         self.W = np.full(self.nv, config.alpha)
         self.W[:6] *= config.base_weight
+        diagonal = np.concatenate([2 * self.W + config.damping, np.full(self.nf, 2 * config.gamma)])
+        self.base_hessian = np.diag(diagonal)  # of α‖q ⊖ q_guide‖²_W + γ‖φ‖², constant
         face = _unit_friction_face(config.friction_edges, config.inner_friction)
         self.faces = {}  # friction faces in the contact frame, per unilateral contact
         for term in self.terms:
@@ -212,6 +214,8 @@ class IKStaticsProblem:
     def _friction(self, rows: ConstraintRows, phi: np.ndarray) -> float:
         """Friction pyramids, linear in φ."""
         violation = 0.0
+        if not self.faces:
+            return violation
         for term in self.terms:
             face = self.faces.get(id(term))
             if face is None:
@@ -230,7 +234,7 @@ class IKStaticsProblem:
         r_guide = pin.difference(self.model, self.q_guide, q)
         cost = float(r_guide @ (self.W * r_guide)) + cfg.gamma * float(phi @ phi)
         grad = np.concatenate([2 * self.W * r_guide, 2 * cfg.gamma * phi])
-        hess = np.diag(np.concatenate([2 * self.W + cfg.damping, np.full(nf, 2 * cfg.gamma)]))
+        hess = self.base_hessian.copy()  # QP backends may write into their matrices
         if self.target_term is not None and self.target is not None:
             pose, J_pose = self.target_term.pose_on_surface(self.model, self.data)
             error = pose - self.target
