@@ -180,6 +180,30 @@ def test_unreachable_contact_fails_with_a_reason(walk) -> None:
     assert "contact geometry" in result.reason
 
 
+def test_foot_placed_off_its_surface_fails(walk) -> None:
+    """A fixed contact whose polygon leaves its surface is no contact: 'contact area'."""
+    robot, scene = walk
+    feet = _feet(scene)
+    x, _, yaw = feet["right_foot"].pose
+    edge = scene.surfaces["floor"].patch.local_vertices()[:, 1].min()  # floor's -y border
+    off = Contact("right_foot", "floor", (x, edge, yaw))  # half the sole over the edge
+    result = solve_ik_statics(robot, scene, [feet["left_foot"], off], scene.q_start)
+    assert not result.success
+    assert "contact area" in result.reason
+
+
+def test_weight_off_a_forearm_while_crawling() -> None:
+    """Crawling on knees and forearms, one forearm turned ĉ: the other three carry the robot."""
+    scene = load_scene("crawl")
+    robot = load_robot(scene.robot)
+    contacts = [
+        c.with_kind("zero_force") if c.robot_surface == "left_forearm" else c for c in scene.start
+    ]
+    result = solve_ik_statics(robot, scene, contacts, scene.q_start)
+    assert result.success, result.reason
+    verify(robot, scene, contacts, result)
+
+
 def test_standing_on_one_zero_force_foot_fails(walk) -> None:
     """Every contact ĉ: nothing can carry the weight, static equilibrium is the reason."""
     robot, scene = walk

@@ -108,6 +108,18 @@ class ContactTerm:
         jacobian = np.vstack([n @ R @ J[:3], t @ d_normal, b @ d_normal])
         return residual, jacobian
 
+    @cached_property
+    def placed_area_violation(self) -> float:
+        """For a placed unilateral contact: how far [m] its polygon at the target pose
+        leaves the environment polygon (0 when inside). A constant of the request."""
+        if self.target is None or self.bilateral:
+            return 0.0
+        e = self.surface
+        world = self.vertices @ self.target.rotation.T + self.target.translation
+        outward, offsets = e.halfplanes
+        local = (world - e.center) @ e.rotation[:, :2]
+        return float(np.maximum(local @ outward.T - offsets, 0.0).max(initial=0.0))
+
     def containment(self, model: pin.Model, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
         """For a free contact: ``g + G dq <= 0`` keeps the polygon inside the surface, facing it."""
         if self.target is not None:

@@ -171,7 +171,8 @@ class IKStaticsProblem:
 
     def _geometry(self, rows: ConstraintRows) -> dict[str, float]:
         """Contact placement equalities and free-contact inequalities."""
-        geometry, area = 0.0, 0.0
+        geometry = 0.0
+        area = max((term.placed_area_violation for term in self.terms), default=0.0)
         for term in self.terms:
             r, J = term.equality(self.model, self.data)
             rows.equality(r, np.hstack([J, np.zeros((len(r), self.nf))]))
