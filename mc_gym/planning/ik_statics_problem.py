@@ -157,7 +157,7 @@ class IKStaticsProblem:
             # Only at linearisation points: the QP keeps the step out of collision, the
             # success test checks the result, and line-search points skip the narrow phase.
             g, G = self.collisions.evaluate(data, with_jacobians)
-            rows.inequality(g, np.hstack([G, np.zeros((len(G), self.nf))]), in_merit=False)
+            rows.inequality(g, self._padded(G), in_merit=False)
             violations["collisions"] = float(g.max(initial=0.0))
         if self.config.statics:
             violations |= self._statics(rows, q, phi)
@@ -175,13 +175,17 @@ class IKStaticsProblem:
         area = max((term.placed_area_violation for term in self.terms), default=0.0)
         for term in self.terms:
             r, J = term.equality(self.model, self.data)
-            rows.equality(r, np.hstack([J, np.zeros((len(r), self.nf))]))
+            rows.equality(r, self._padded(J))
             geometry = max(geometry, float(np.abs(r).max()))
-            g, G = term.containment(self.model, self.data)
-            if len(g):
-                rows.inequality(g, np.hstack([G, np.zeros((len(g), self.nf))]))
+            if term.target is None:  # free contacts: inside the surface, facing it
+                g, G = term.containment(self.model, self.data)
+                rows.inequality(g, self._padded(G))
                 area = max(area, float(g.max(initial=0.0)))
         return {"contact geometry": geometry, "contact area": area}
+
+    def _padded(self, jacobian: np.ndarray) -> np.ndarray:
+        """A configuration Jacobian widened with zero columns for the forces."""
+        return np.hstack([jacobian, np.zeros((len(jacobian), self.nf))]) if self.nf else jacobian
 
     def _statics(self, rows: ConstraintRows, q: np.ndarray, phi: np.ndarray) -> dict[str, float]:
         """Newton-Euler balance (free-flyer rows) and torque limits (joint rows)."""
