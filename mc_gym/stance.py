@@ -22,7 +22,7 @@ class ContactKind(str, Enum):
 
     FIXED = "fixed"  # c: at its pose, bears force in its friction cone
     ZERO_FORCE = "zero_force"  # ĉ: at its pose, carries no force (about to be removed)
-    FREE = "free"  # c̄: on the surface, pose chosen by the solver
+    FREE = "free"  # c̄: on the surface, pose chosen by the solver, no force yet
 
 
 Pose = tuple[float, float, float]
@@ -48,7 +48,8 @@ class Contact:
         env_surface: name of the environment surface.
         pose: (x [m], y [m], yaw [rad]) of the robot surface's frame in the
             environment surface's frame; None only for a ``free`` contact.
-        kind: ``fixed``, ``zero_force`` or ``free`` (plain strings accepted).
+        kind: ``fixed``, ``zero_force`` or ``free`` (plain strings accepted); only
+            ``fixed`` contacts bear force (§3.2: ĉ and c̄ carry none).
     """
 
     robot_surface: str

@@ -5,7 +5,10 @@ The stance data model lives in :mod:`mc_gym.stance` and is re-exported here.
 
 from mc_gym.planning.ik_statics import solve_ik_statics
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
+from mc_gym.planning.plan import Plan
+from mc_gym.planning.stance_search import SearchError, StanceSearch, goal_distance
 from mc_gym.planning.statics_result import StaticsResult
+from mc_gym.planning.transition import Transition, apply_move, moves
 from mc_gym.stance import AddContact, Contact, ContactKind, Move, RemoveContact, Stance
 
 __all__ = [
@@ -14,8 +17,15 @@ __all__ = [
     "ContactKind",
     "IKStaticsConfig",
     "Move",
+    "Plan",
     "RemoveContact",
+    "SearchError",
     "Stance",
+    "StanceSearch",
     "StaticsResult",
+    "Transition",
+    "apply_move",
+    "goal_distance",
+    "moves",
     "solve_ik_statics",
 ]

@@ -70,7 +70,8 @@ class ContactTerm:
 
     @property
     def bears_force(self) -> bool:
-        return self.statics and self.contact.kind is not ContactKind.ZERO_FORCE
+        # c̄ (free) and ĉ (zero_force) are placed without force (§3.2, Fig. 9).
+        return self.statics and self.contact.kind is ContactKind.FIXED
 
     @property
     def force_size(self) -> int:

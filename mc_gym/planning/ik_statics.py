@@ -131,7 +131,8 @@ def solve_ik_statics(
         robot: the robot.
         scene: the scene (surfaces, allowed pairs).
         contacts: the contacts; ``fixed`` bear force at their pose, ``zero_force`` are
-            placed without force, ``free`` are placed by the solver on their surface.
+            placed without force, ``free`` are placed by the solver on their surface,
+            also without force (c̄ of Algorithm 1: the robot balances on the others).
         q_init: warm start (clipped into the joint limits).
         target: desired (x, y, yaw) of the (first) free contact on its surface: the
             β term of obj₁ (eq. 24).

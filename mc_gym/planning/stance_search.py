@@ -1,0 +1,291 @@
+"""Best-first contact-switching search over stances (§3.3, Algorithm 1).
+
+A priority queue of stances, each with the configuration that reached it; expanding a
+stance tries its moves — every allowed contact added as c̄ (free) with obj₁, every
+contact removed through ĉ with obj₂ — and pushes each new stance that a successful
+transition reaches. Stances are revisits when their contacts match to a grid of poses.
+The priority (``heuristic``) and the order of moves (``move_prior``) are pluggable:
+learned policies plug in there.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from mc_gym.exceptions import McGymError
+from mc_gym.planning.ik_statics import solve_ik_statics
+from mc_gym.planning.ik_statics_config import IKStaticsConfig
+from mc_gym.planning.plan import Plan
+from mc_gym.planning.transition import apply_move, moves
+from mc_gym.robots import Robot
+from mc_gym.scenes import EnvSurface, Scene
+from mc_gym.stance import AddContact, Move, Stance
+
+__all__ = ["SearchError", "StanceSearch", "goal_distance"]
+
+Heuristic = Callable[[Stance, np.ndarray], float]
+MovePrior = Callable[[Stance, np.ndarray, list[Move]], Sequence[Move]]
+
+
+class SearchError(McGymError, ValueError):
+    """A search request that cannot be planned: bad start, unreachable goal, bad limit."""
+
+
+@dataclass(order=True)
+class _Node:
+    priority: float
+    order: int
+    stance: Stance = field(compare=False)
+    q: np.ndarray = field(compare=False)
+    parent: _Node | None = field(compare=False, default=None)
+    depth: int = field(compare=False, default=0)
+
+
+def _goal_point(scene: Scene) -> np.ndarray:
+    if scene.goal.com_center is not None:
+        return np.asarray(scene.goal.com_center, dtype=float)
+    return np.mean([scene.surfaces[s].center[:2] for s in scene.goal.surfaces], axis=0)
+
+
+def goal_distance(robot: Robot, scene: Scene, stance: Stance, q: np.ndarray) -> float:
+    """Default priority: how far [m] the stance at q is from the goal.
+
+    The horizontal COM distance to the goal point, plus, for each goal robot surface
+    not yet on a goal surface, its distance to the nearest goal surface centre, plus
+    the COM height still missing.
+    """
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    com = robot.com(q)
+    goal = scene.goal
+    distance = float(np.linalg.norm(com[:2] - _goal_point(scene)))
+    on_goal = {c.robot_surface for c in stance if c.env_surface in goal.surfaces}
+    for name in goal.robot_surfaces:
+        if name not in on_goal:
+            position = robot.surface_placement(data, name).translation
+            distance += min(
+                float(np.linalg.norm(position - scene.surfaces[s].center)) for s in goal.surfaces
+            )
+    if goal.exclusive:
+        distance += 0.5 * len(set(stance.robot_surfaces) - set(goal.robot_surfaces))
+    if goal.com_min_height is not None:
+        distance += max(0.0, goal.com_min_height - float(com[2]))
+    return distance
+
+
+def _heading(q: np.ndarray) -> float:
+    """Yaw [rad] of the base's forward axis."""
+    forward = pin.Quaternion(q[6], q[3], q[4], q[5]).matrix()[:, 0]
+    return float(np.arctan2(forward[1], forward[0]))
+
+
+def _clamp_into(surface: EnvSurface, xy: np.ndarray, margin: float) -> np.ndarray:
+    """A point of the polygon (shrunk by ``margin``) near ``xy``, in the surface frame."""
+    outward, offsets = surface.halfplanes
+    point = xy.copy()
+    for _ in range(8):  # alternating projections on the violated half-planes
+        excess = outward @ point - (offsets - margin)
+        worst = int(np.argmax(excess))
+        if excess[worst] <= 0.0:
+            break
+        point = point - excess[worst] * outward[worst]
+    return point
+
+
+class StanceSearch:
+    """Algorithm 1 on the IK-and-statics solver.
+
+    Args:
+        robot: the robot.
+        scene: the scene (start, goal, allowed pairs).
+        heuristic: priority of a stance at a configuration (lower first); default
+            :func:`goal_distance`.
+        move_prior: orders (or prunes) the moves of a stance before they are tried.
+        config: IK-and-statics settings.
+        step_length: how far [m] an added contact's target lies from where its robot
+            surface is, towards the goal.
+        reach: moves onto surfaces farther than this [m] from the robot surface are
+            not tried.
+        pose_grid: (position [m], yaw [rad]) cells that make two stances the same.
+
+    Attributes:
+        stats: ``ik_calls``, ``expanded``, ``time`` [s], ``best_distance`` [m], readable
+            after a search, found or not.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        scene: Scene,
+        heuristic: Heuristic | None = None,
+        move_prior: MovePrior | None = None,
+        config: IKStaticsConfig | None = None,
+        step_length: float = 0.25,
+        reach: float = 0.8,
+        pose_grid: tuple[float, float] = (0.05, 0.3),
+    ) -> None:
+        self.robot, self.scene, self.config = robot, scene, config or IKStaticsConfig()
+        self.heuristic = heuristic or (lambda stance, q: goal_distance(robot, scene, stance, q))
+        self.move_prior = move_prior
+        self.step_length, self.reach, self.pose_grid = step_length, reach, pose_grid
+        self.stats: dict[str, float] = {
+            "ik_calls": 0,
+            "expanded": 0,
+            "time": 0.0,
+            "best_distance": float("inf"),
+        }
+        reachable = {s for r, s in scene.allowed_pairs if r in scene.goal.robot_surfaces}
+        for name in scene.goal.robot_surfaces:
+            if not any(s in reachable for s in scene.goal.surfaces):
+                raise SearchError(
+                    f"goal: no allowed pair puts {name} on {', '.join(scene.goal.surfaces)}"
+                )
+        start = solve_ik_statics(robot, scene, list(scene.start), scene.q_start, config=self.config)
+        if not start.success:
+            raise SearchError(f"the start stance is not in static equilibrium: {start.reason}")
+        self._nominal = self._offsets(scene.q_start)
+
+    def _offsets(self, q: np.ndarray) -> dict[str, np.ndarray]:
+        """Horizontal position of every robot surface relative to the COM, in the base's
+        heading frame: where a body sits in the start posture."""
+        data = self.robot.model.createData()
+        pin.framesForwardKinematics(self.robot.model, data, q)
+        com, yaw = self.robot.com(q)[:2], _heading(q)
+        c, s = np.cos(yaw), np.sin(yaw)
+        to_base = np.array([[c, s], [-s, c]])
+        return {
+            name: to_base @ (self.robot.surface_placement(data, name).translation[:2] - com)
+            for name in self.robot.surfaces
+        }
+
+    def _key(self, stance: Stance) -> tuple:
+        step, turn = self.pose_grid
+        return tuple(
+            (
+                c.robot_surface,
+                c.env_surface,
+                round(c.pose[0] / step),
+                round(c.pose[1] / step),
+                round(c.pose[2] / turn),
+            )
+            for c in stance
+            if c.pose is not None
+        )
+
+    def _targets(self, q: np.ndarray, move: AddContact) -> list[tuple[float, float, float]]:
+        """Where to aim an added contact: steps of decreasing length towards the goal,
+        on its surface (the first the longest)."""
+        data = self.robot.model.createData()
+        pin.framesForwardKinematics(self.robot.model, data, q)
+        placement = self.robot.surface_placement(data, move.robot_surface)
+        surface = self.scene.surfaces[move.env_surface]
+        (x, y, yaw), distance, _ = surface.from_world(placement.translation, placement.rotation)
+        if abs(distance) > self.reach:
+            return []
+        com = self.robot.com(q)[:2]
+        heading = _goal_point(self.scene) - com
+        norm = float(np.linalg.norm(heading))
+        direction = np.zeros(2) if norm < 1e-9 else heading / norm
+        c, s = np.cos(_heading(q)), np.sin(_heading(q))
+        # Keep the body where the start posture has it about the COM, a step further on.
+        nominal = com + np.array([[c, -s], [s, c]]) @ self._nominal[move.robot_surface]
+        E = surface.rotation[:, :2]
+        # The whole polygon must fit, unless a gripper holds it (then its centre is enough).
+        robot_surface = self.robot.surfaces[move.robot_surface]
+        grasp = robot_surface.bilateral and surface.graspable
+        margin = (
+            0.005 if grasp else float(np.linalg.norm(robot_surface.local_polygon(), axis=1).max())
+        )
+        targets = []
+        for fraction in (1.0, 0.5, 0.0):
+            desired = np.append(
+                nominal + fraction * self.step_length * direction, placement.translation[2]
+            )
+            xy = _clamp_into(surface, E.T @ (desired - surface.center), margin)
+            if np.linalg.norm(xy - [x, y]) <= self.reach:
+                targets.append((float(xy[0]), float(xy[1]), float(yaw)))
+        return targets
+
+    def plan(self, time_limit: float = 60.0) -> Plan | None:
+        """Search until the goal is reached or ``time_limit`` [s] passes.
+
+        Returns:
+            The plan, or None when no plan is found in time (``stats`` stay readable).
+        """
+        if not time_limit > 0:
+            raise SearchError(f"time_limit must be positive, got {time_limit}")
+        started = time.perf_counter()
+        counter = itertools.count()
+        scene, robot = self.scene, self.robot
+        root = _Node(
+            self.heuristic(scene.start, scene.q_start), next(counter), scene.start, scene.q_start
+        )
+        queue = [root]
+        visited = {self._key(scene.start)}
+        self.stats.update(ik_calls=0, expanded=0, best_distance=root.priority)
+        while queue and time.perf_counter() - started < time_limit:
+            node = heapq.heappop(queue)
+            if scene.goal_reached(node.stance, node.q):
+                self.stats["time"] = time.perf_counter() - started
+                return self._plan(node)
+            self.stats["expanded"] += 1
+            candidates = moves(node.stance, scene)
+            if self.move_prior is not None:
+                candidates = list(self.move_prior(node.stance, node.q, candidates))
+            expanded: list[Move] = []
+            for move in candidates:
+                if isinstance(move, AddContact) and move.target is None:
+                    expanded += [
+                        AddContact(move.robot_surface, move.env_surface, t)
+                        for t in self._targets(node.q, move)
+                    ]
+                else:
+                    expanded.append(move)
+            for move in expanded:
+                if time.perf_counter() - started >= time_limit:
+                    break
+                transition = apply_move(robot, scene, node.stance, node.q, move, config=self.config)
+                self.stats["ik_calls"] += 1
+                if not transition.success:
+                    continue
+                key = self._key(transition.stance)
+                if key in visited:
+                    continue
+                visited.add(key)
+                distance = self.heuristic(transition.stance, transition.q)
+                self.stats["best_distance"] = min(self.stats["best_distance"], distance)
+                heapq.heappush(
+                    queue,
+                    _Node(
+                        distance,
+                        next(counter),
+                        transition.stance,
+                        transition.q,
+                        node,
+                        node.depth + 1,
+                    ),
+                )
+        self.stats["time"] = time.perf_counter() - started
+        return None
+
+    def _plan(self, node: _Node) -> Plan:
+        chain = []
+        while node is not None:
+            chain.append(node)
+            node = node.parent  # type: ignore[assignment]
+        chain.reverse()
+        return Plan(
+            self.scene.name,
+            self.scene.seed,
+            self.robot.name,
+            [n.stance for n in chain],
+            [n.q for n in chain],
+            dict(self.stats),
+        )

@@ -1,0 +1,121 @@
+"""Moves, transitions, plans and the best-first stance search (Algorithm 1)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from mc_gym.contact import ContactPatch, in_static_equilibrium
+from mc_gym.exceptions import InvalidStanceError
+from mc_gym.planning import (
+    AddContact,
+    Plan,
+    RemoveContact,
+    SearchError,
+    StanceSearch,
+    apply_move,
+    moves,
+)
+from mc_gym.robots import load_robot
+from mc_gym.scenes import load_scene
+
+
+@pytest.fixture(scope="module")
+def short_walk():
+    scene = load_scene("walk", distance=1.0)
+    return load_robot(scene.robot), scene
+
+
+def test_moves_follow_the_allowed_pairs(short_walk) -> None:
+    """No add for a surface in contact, a remove per contact, none when one contact is left."""
+    _, scene = short_walk
+    both = moves(scene.start, scene)
+    assert sorted(m.robot_surface for m in both if isinstance(m, RemoveContact)) == [
+        "left_foot",
+        "right_foot",
+    ]
+    assert not any(isinstance(m, AddContact) for m in both)  # both feet are down already
+    one = scene.start.removed("left_foot")
+    assert moves(one, scene) == [AddContact("left_foot", "floor")]
+
+
+def test_apply_move_removes_then_adds(short_walk) -> None:
+    """Removing a foot gives a one-foot stance; adding it back places it on the floor."""
+    robot, scene = short_walk
+    removed = apply_move(robot, scene, scene.start, scene.q_start, RemoveContact("left_foot"))
+    assert removed.success, removed.reason
+    assert removed.stance.robot_surfaces == ("right_foot",)
+    added = apply_move(robot, scene, removed.stance, removed.q, AddContact("left_foot", "floor"))
+    assert added.success, added.reason
+    assert added.stance.robot_surfaces == ("left_foot", "right_foot")
+    with pytest.raises(
+        InvalidStanceError, match="^left_foot is already in contact: it cannot be added$"
+    ):
+        apply_move(robot, scene, scene.start, scene.q_start, AddContact("left_foot", "floor"))
+    with pytest.raises(InvalidStanceError, match="^the last contact cannot be removed$"):
+        apply_move(robot, scene, removed.stance, removed.q, RemoveContact("right_foot"))
+
+
+def verify_plan(robot, scene, plan: Plan) -> None:
+    """Independently of the planner: one contact changes per step, each transition
+    configuration makes both stances' contacts and balances on the shared ones."""
+    assert plan.stances[0] == scene.start
+    assert scene.goal_reached(plan.stances[-1], plan.configurations[-1])
+    data = robot.model.createData()
+    for before, after, q in zip(
+        plan.stances, plan.stances[1:], plan.configurations[1:], strict=False
+    ):
+        assert abs(len(after) - len(before)) == 1
+        assert len(set(before.contacts) ^ set(after.contacts)) == 1
+        pin.framesForwardKinematics(robot.model, data, q)
+        for contact in before.contacts | after.contacts:
+            surface = scene.surfaces[contact.env_surface]
+            vertices = robot.surface_vertices(data, contact.robot_surface)
+            assert np.abs((vertices - surface.center) @ surface.normal).max() < 2e-3
+        shared = before.contacts & after.contacts
+        patches = []
+        for contact in shared:
+            surface = scene.surfaces[contact.env_surface]
+            vertices = robot.surface_vertices(data, contact.robot_surface)
+            flat = vertices - np.outer((vertices - surface.center) @ surface.normal, surface.normal)
+            patches.append(ContactPatch(flat, surface.normal, surface.mu))
+        assert in_static_equilibrium(patches, robot.com(q))
+
+
+def test_search_plans_a_short_walk(short_walk, tmp_path: Path) -> None:
+    """Algorithm 1 walks 1 m; the plan passes the verifier and survives a JSON round trip."""
+    robot, scene = short_walk
+    search = StanceSearch(robot, scene)
+    plan = search.plan(time_limit=60.0)
+    assert plan is not None, search.stats
+    verify_plan(robot, scene, plan)
+    assert plan.stats["ik_calls"] >= len(plan) and plan.stats["expanded"] >= 1
+    path = tmp_path / "plan.json"
+    plan.save(path)
+    loaded = Plan.load(path)
+    assert loaded.stances == plan.stances
+    assert np.allclose(np.array(loaded.configurations), np.array(plan.configurations), atol=1e-8)
+    assert '"robot_surface": "left_foot"' in path.read_text()
+
+
+def test_out_of_time_returns_none_with_stats(short_walk) -> None:
+    """A search that runs out of time returns None; its statistics stay readable."""
+    robot, scene = short_walk
+    search = StanceSearch(robot, scene)
+    assert search.plan(time_limit=1e-3) is None
+    assert search.stats["time"] > 0 and search.stats["expanded"] <= 1
+
+
+def test_bad_search_requests(short_walk) -> None:
+    """Non-positive time limits and goals no allowed pair can reach are SearchErrors."""
+    from dataclasses import replace
+
+    robot, scene = short_walk
+    with pytest.raises(SearchError, match="^time_limit must be positive, got 0$"):
+        StanceSearch(robot, scene).plan(time_limit=0)
+    unreachable = replace(scene, goal=replace(scene.goal, robot_surfaces=("seat",)))
+    with pytest.raises(SearchError, match="^goal: no allowed pair puts seat on floor$"):
+        StanceSearch(robot, unreachable)
