@@ -52,10 +52,10 @@ def test_apply_move_removes_then_adds(short_walk) -> None:
     assert added.success, added.reason
     assert added.stance.robot_surfaces == ("left_foot", "right_foot")
     with pytest.raises(
-        InvalidStanceError, match="^left_foot is already in contact: it cannot be added$"
+        InvalidStanceError, match=r"^left_foot is already in contact: it cannot be added$"
     ):
         apply_move(robot, scene, scene.start, scene.q_start, AddContact("left_foot", "floor"))
-    with pytest.raises(InvalidStanceError, match="^the last contact cannot be removed$"):
+    with pytest.raises(InvalidStanceError, match=r"^the last contact cannot be removed$"):
         apply_move(robot, scene, removed.stance, removed.q, RemoveContact("right_foot"))
 
 
@@ -114,8 +114,8 @@ def test_bad_search_requests(short_walk) -> None:
     from dataclasses import replace
 
     robot, scene = short_walk
-    with pytest.raises(SearchError, match="^time_limit must be positive, got 0$"):
+    with pytest.raises(SearchError, match=r"^time_limit must be positive, got 0$"):
         StanceSearch(robot, scene).plan(time_limit=0)
     unreachable = replace(scene, goal=replace(scene.goal, robot_surfaces=("seat",)))
-    with pytest.raises(SearchError, match="^goal: no allowed pair puts seat on floor$"):
+    with pytest.raises(SearchError, match=r"^goal: no allowed pair puts seat on floor$"):
         StanceSearch(robot, unreachable)
