@@ -64,6 +64,44 @@ def _show(args: argparse.Namespace) -> int:
     return 0
 
 
+def _plan(args: argparse.Namespace) -> int:
+    import os
+
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from pathlib import Path
+
+    from mc_gym.planning import StanceSearch
+    from mc_gym.robots import load_robot
+    from mc_gym.scenes import load_scene
+    from mc_gym.sim.plan_figure import plan_figure
+
+    scene = load_scene(args.scene, seed=args.seed, robot=args.robot)
+    robot = load_robot(scene.robot)
+    search = StanceSearch(robot, scene)
+
+    def progress(stats: dict[str, float]) -> None:
+        print(
+            f"\r{stats['time']:6.1f} s  expanded {stats['expanded']:5.0f}  IK calls "
+            f"{stats['ik_calls']:6.0f}  best distance {stats['best_distance']:6.3f} m",
+            end="",
+            flush=True,
+        )
+
+    plan = search.plan(time_limit=args.time_limit, progress=progress)
+    print()
+    if plan is None:
+        print(f"no plan for {scene.name} in {args.time_limit:g} s", file=sys.stderr)
+        return 1
+    output = Path(args.output)
+    plan.save(output)
+    figure = plan_figure(robot, scene, plan, output.with_suffix(".png"))
+    print(
+        f"plan of {len(plan)} transitions in {plan.stats['time']:.1f} s "
+        f"({plan.stats['ik_calls']:.0f} IK calls): wrote {output} and {figure}"
+    )
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``mc-gym``."""
     parser = argparse.ArgumentParser(
@@ -83,6 +121,13 @@ def build_parser() -> argparse.ArgumentParser:
     show.add_argument("--width", type=int, default=960)
     show.add_argument("--height", type=int, default=720)
     show.set_defaults(func=_show)
+    plan = commands.add_parser("plan", help="plan a contact sequence with the stance search")
+    plan.add_argument("scene", help="scenario name or scene file")
+    plan.add_argument("--seed", type=int, default=None, help="seed of the procedural parameters")
+    plan.add_argument("--robot", default=None, help="robot (default: the scene's)")
+    plan.add_argument("--time-limit", type=float, default=60.0, help="search budget [s]")
+    plan.add_argument("-o", "--output", default="out/plan.json", help="plan file (and .png beside)")
+    plan.set_defaults(func=_plan)
     return parser
 
 

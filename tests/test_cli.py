@@ -64,3 +64,15 @@ def test_show_reports_bad_input_without_a_traceback(capsys: pytest.CaptureFixtur
     """An unknown scene is a one-line error and exit status 1."""
     assert main(["show", "moon"]) == 1
     assert capsys.readouterr().err.startswith("mc-gym show: unknown scene 'moon'")
+
+
+def test_plan_writes_a_plan_and_its_picture(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """`mc-gym plan walk -o plan.json` plans, saves the JSON and a PNG beside it."""
+    from mc_gym.planning import Plan
+
+    output = tmp_path / "plan.json"
+    assert main(["plan", "walk", "--time-limit", "60", "-o", str(output)]) == 0
+    plan = Plan.load(output)
+    assert plan.scene == "walk" and len(plan) >= 2
+    assert output.with_suffix(".png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "IK calls" in capsys.readouterr().out

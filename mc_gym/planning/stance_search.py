@@ -213,8 +213,14 @@ class StanceSearch:
                 targets.append((float(xy[0]), float(xy[1]), float(yaw)))
         return targets
 
-    def plan(self, time_limit: float = 60.0) -> Plan | None:
+    def plan(
+        self, time_limit: float = 60.0, progress: Callable[[dict[str, float]], None] | None = None
+    ) -> Plan | None:
         """Search until the goal is reached or ``time_limit`` [s] passes.
+
+        Args:
+            time_limit: wall-time budget [s].
+            progress: called with :attr:`stats` after each expansion.
 
         Returns:
             The plan, or None when no plan is found in time (``stats`` stay readable).
@@ -236,6 +242,9 @@ class StanceSearch:
                 self.stats["time"] = time.perf_counter() - started
                 return self._plan(node)
             self.stats["expanded"] += 1
+            self.stats["time"] = time.perf_counter() - started
+            if progress is not None:
+                progress(self.stats)
             candidates = moves(node.stance, scene)
             if self.move_prior is not None:
                 candidates = list(self.move_prior(node.stance, node.q, candidates))
