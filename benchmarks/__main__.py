@@ -7,6 +7,7 @@ import sys
 
 from benchmarks.contact_benchmarks import polygon_rows, query_rows, wrench_cone_rows
 from benchmarks.ik_benchmarks import ik_rows, pure_ik_rows
+from benchmarks.search_benchmarks import search_rows
 from benchmarks.sim_benchmarks import step_overhead_rows, steps_per_second_rows
 from benchmarks.timing import print_table
 
@@ -24,6 +25,7 @@ def main() -> int:
         *ik_rows(),
         *pure_ik_rows(),
         *steps_per_second_rows(),
+        *search_rows(),
     ]
     print_table(rows)
     return 0

@@ -66,7 +66,9 @@ def test_show_reports_bad_input_without_a_traceback(capsys: pytest.CaptureFixtur
     assert capsys.readouterr().err.startswith("mc-gym show: unknown scene 'moon'")
 
 
-def test_plan_writes_a_plan_and_its_picture(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_plan_writes_a_plan_and_its_picture(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     """`mc-gym plan walk -o plan.json` plans, saves the JSON and a PNG beside it."""
     from mc_gym.planning import Plan
 
