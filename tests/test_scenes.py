@@ -198,3 +198,14 @@ def test_each_scene_renders(name: str) -> None:
     picture = sim.render(96, 72, camera=sim.overview_camera())
     sim.close()
     assert picture.std() > 10
+
+
+def test_stairs_carry_a_guide_path() -> None:
+    """Milestones (§3.1): the standing posture above each step, climbing, then on top."""
+    scene = load_scene("stairs", seed=2)
+    steps = [n for n in scene.surfaces if n.startswith("step_")]
+    assert len(scene.milestones) == len(steps) + 1
+    heights = [q[2] for q in scene.milestones]
+    assert heights == sorted(heights) and heights[-1] > scene.q_start[2]
+    robot = load_robot(scene.robot)
+    assert all(np.allclose(q[7:], robot.postures["stand"][7:]) for q in scene.milestones)

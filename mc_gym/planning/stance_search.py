@@ -46,6 +46,7 @@ class _Node:
     q: np.ndarray = field(compare=False)
     parent: _Node | None = field(compare=False, default=None)
     depth: int = field(compare=False, default=0)
+    milestone: int = field(compare=False, default=0)  # κ: the milestone aimed at
 
 
 def _goal_point(scene: Scene) -> np.ndarray:
@@ -114,6 +115,8 @@ class StanceSearch:
         reach: moves onto surfaces farther than this [m] from the robot surface are
             not tried.
         pose_grid: (position [m], yaw [rad]) cells that make two stances the same.
+        milestone_radius: the COM this close [m] to a milestone's reaches it; the
+            scene's milestones (§3.1) are then the guide of the α term, one by one.
 
     Attributes:
         stats: ``ik_calls``, ``expanded``, ``time`` [s], ``best_distance`` [m], readable
@@ -130,11 +133,13 @@ class StanceSearch:
         step_length: float = 0.25,
         reach: float = 0.8,
         pose_grid: tuple[float, float] = (0.05, 0.3),
+        milestone_radius: float = 0.2,
     ) -> None:
         self.robot, self.scene, self.config = robot, scene, config or IKStaticsConfig()
         self.heuristic = heuristic or (lambda stance, q: goal_distance(robot, scene, stance, q))
         self.move_prior = move_prior
         self.step_length, self.reach, self.pose_grid = step_length, reach, pose_grid
+        self.milestone_radius = milestone_radius
         self.stats: dict[str, float] = {
             "ik_calls": 0,
             "expanded": 0,
@@ -151,6 +156,7 @@ class StanceSearch:
         if not start.success:
             raise SearchError(f"the start stance is not in static equilibrium: {start.reason}")
         self._nominal = self._offsets(scene.q_start)
+        self._milestone_coms = [robot.com(q) for q in scene.milestones]
 
     def _offsets(self, q: np.ndarray) -> dict[str, np.ndarray]:
         """Horizontal position of every robot surface relative to the COM, in the base's
@@ -179,9 +185,27 @@ class StanceSearch:
             if c.pose is not None
         )
 
-    def _targets(self, q: np.ndarray, move: AddContact) -> list[tuple[float, float, float]]:
-        """Where to aim an added contact: steps of decreasing length towards the goal,
-        on its surface (the first the longest)."""
+    def _aim(self, milestone: int) -> np.ndarray:
+        """Where the COM heads for: milestone κ's COM, then the goal."""
+        if milestone < len(self._milestone_coms):
+            return self._milestone_coms[milestone][:2]
+        return _goal_point(self.scene)
+
+    def _next_milestone(self, milestone: int, q: np.ndarray) -> int:
+        """κ advances once the COM is within ``milestone_radius`` of milestone κ's (eq. 24)."""
+        if milestone < len(self._milestone_coms):
+            if (
+                np.linalg.norm(self.robot.com(q)[:2] - self._milestone_coms[milestone][:2])
+                < self.milestone_radius
+            ):
+                return milestone + 1
+        return milestone
+
+    def _targets(
+        self, q: np.ndarray, move: AddContact, milestone: int = 0
+    ) -> list[tuple[float, float, float]]:
+        """Where to aim an added contact: steps of decreasing length towards the current
+        milestone (then the goal), on its surface (the first the longest)."""
         data = self.robot.model.createData()
         pin.framesForwardKinematics(self.robot.model, data, q)
         placement = self.robot.surface_placement(data, move.robot_surface)
@@ -190,7 +214,7 @@ class StanceSearch:
         if abs(distance) > self.reach:
             return []
         com = self.robot.com(q)[:2]
-        heading = _goal_point(self.scene) - com
+        heading = self._aim(milestone) - com
         norm = float(np.linalg.norm(heading))
         direction = np.zeros(2) if norm < 1e-9 else heading / norm
         c, s = np.cos(_heading(q)), np.sin(_heading(q))
@@ -253,14 +277,21 @@ class StanceSearch:
                 if isinstance(move, AddContact) and move.target is None:
                     expanded += [
                         AddContact(move.robot_surface, move.env_surface, t)
-                        for t in self._targets(node.q, move)
+                        for t in self._targets(node.q, move, node.milestone)
                     ]
                 else:
                     expanded.append(move)
             for move in expanded:
                 if time.perf_counter() - started >= time_limit:
                     break
-                transition = apply_move(robot, scene, node.stance, node.q, move, config=self.config)
+                guide = (
+                    scene.milestones[node.milestone]
+                    if node.milestone < len(scene.milestones)
+                    else None
+                )
+                transition = apply_move(
+                    robot, scene, node.stance, node.q, move, q_guide=guide, config=self.config
+                )
                 self.stats["ik_calls"] += 1
                 if not transition.success:
                     continue
@@ -270,6 +301,7 @@ class StanceSearch:
                 visited.add(key)
                 distance = self.heuristic(transition.stance, transition.q)
                 self.stats["best_distance"] = min(self.stats["best_distance"], distance)
+                milestone = self._next_milestone(node.milestone, transition.q)
                 heapq.heappush(
                     queue,
                     _Node(
@@ -279,6 +311,7 @@ class StanceSearch:
                         transition.q,
                         node,
                         node.depth + 1,
+                        milestone,
                     ),
                 )
         self.stats["time"] = time.perf_counter() - started

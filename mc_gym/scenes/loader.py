@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 import yaml
 from scipy.spatial.transform import Rotation
 
@@ -131,6 +132,30 @@ def _goal(reader: SceneFileReader, spec: Any, surfaces: dict[str, EnvSurface]) -
     )
 
 
+def _milestones(
+    reader: SceneFileReader, items: Any, robot: Robot, q_start: np.ndarray
+) -> tuple[np.ndarray, ...]:
+    """Guide configurations: a posture with the start base moved by ``offset`` [m] and
+    turned to ``heading`` [rad] (world yaw)."""
+    milestones = []
+    start = pin.XYZQUATToSE3(q_start[:7])
+    forward = start.rotation[:, 0]
+    start_heading = float(np.arctan2(forward[1], forward[0]))
+    for index, item in enumerate(items):
+        where = f"milestones[{index}]"
+        posture = reader.get(item, "posture", where)
+        if posture not in robot.postures:
+            raise reader.error(f"{where}.posture", f"unknown posture {posture!r} of {robot.name}")
+        offset = reader.vector(item.get("offset", [0.0, 0.0, 0.0]), 3, f"{where}.offset")
+        turn = float(item.get("heading", start_heading)) - start_heading
+        rotation = pin.AngleAxis(turn, np.array([0.0, 0.0, 1.0])).matrix()
+        base = pin.SE3(rotation @ start.rotation, start.translation + offset)
+        q = robot.postures[posture].copy()
+        q[:7] = pin.SE3ToXYZQUAT(base)
+        milestones.append(q)
+    return tuple(milestones)
+
+
 def _generated(
     reader: SceneFileReader, config: dict, seed: int | None, params: dict
 ) -> tuple[dict, dict]:
@@ -222,4 +247,5 @@ def load_scene(
         seed=seed,
         parameters=used,
         source=str(path),
+        milestones=_milestones(reader, config.get("milestones", ()) or (), robot_model, q_start),
     )

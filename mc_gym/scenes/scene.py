@@ -55,6 +55,8 @@ class Scene:
         seed: the seed procedural parameters were drawn with (None: defaults).
         parameters: the scenario parameters used.
         source: the scene file.
+        milestones: guide configurations along the route (§3.1), in order; empty when
+            the scene gives none.
     """
 
     name: str
@@ -69,6 +71,7 @@ class Scene:
     seed: int | None = None
     parameters: dict[str, Any] = field(default_factory=dict)
     source: str = ""
+    milestones: tuple[np.ndarray, ...] = ()
 
     def goal_reached(
         self, stance: Stance, q: np.ndarray | None = None, com: np.ndarray | None = None

@@ -31,8 +31,10 @@ def stairs(
     start_x = 0.4
     surfaces = [floor((-1.0, start_x), (-1.0, 1.0))]
     height = 0.0
+    tops = []
     for k in range(count):
         height += uniform(rng, rise)
+        tops.append(height)
         x = start_x + (k + 0.5) * tread
         surfaces.append(
             box_top(
@@ -68,9 +70,16 @@ def stairs(
             "size": [0.04, 0.04, rail_height],
         },
     ]
+    # Guide path (§3.1): standing above each step, then on the top platform.
+    milestones = [
+        {"posture": "stand", "offset": [start_x + (k + 0.5) * tread, 0.0, float(tops[k])]}
+        for k in range(count)
+    ]
+    milestones.append({"posture": "stand", "offset": [top_x + 0.3, 0.0, height]})
     return {
         "surfaces": surfaces,
         "obstacles": posts,
+        "milestones": milestones,
         "start": standing_start("floor", 0.0),
         "goal": {"robot_surfaces": FEET, "surfaces": ["top"]},
         "allowed_pairs": [
