@@ -119,3 +119,8 @@ def test_bad_search_requests(short_walk) -> None:
     unreachable = replace(scene, goal=replace(scene.goal, robot_surfaces=("seat",)))
     with pytest.raises(SearchError, match=r"^goal: no allowed pair puts seat on floor$"):
         StanceSearch(robot, unreachable)
+    from mc_gym.stance import Stance
+
+    unsupported = replace(scene, start=Stance(c.with_kind("zero_force") for c in scene.start))
+    with pytest.raises(SearchError, match=r"^the start stance is not in static equilibrium: "):
+        StanceSearch(robot, unsupported)
