@@ -89,7 +89,7 @@ class IKStaticsProblem:
         config: IKStaticsConfig,
     ) -> None:
         self.robot, self.model, self.config = robot, robot.model, config
-        self.data = _workspace(robot)
+        self.data = robot.scratch_data
         self.weight = robot.mass * GRAVITY
         self.terms = [
             ContactTerm.build(robot, scene.surfaces[c.env_surface], c, config.statics)
@@ -292,15 +292,6 @@ class IKStaticsProblem:
             else:
                 result[term.contact.robot_surface] = np.zeros((len(term.vertices), 3))
         return result
-
-
-@lru_cache(maxsize=8)
-def _workspace(robot: Robot) -> pin.Data:
-    """One pinocchio Data per robot, reused by every solve (creating one costs ~0.3 ms).
-
-    Solves of one robot must therefore not run concurrently in threads; processes are fine.
-    """
-    return robot.model.createData()
 
 
 @lru_cache(maxsize=8)

@@ -62,9 +62,9 @@ def goal_distance(robot: Robot, scene: Scene, stance: Stance, q: np.ndarray) -> 
     not yet on a goal surface, its distance to the nearest goal surface centre, plus
     the COM height still missing.
     """
-    data = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, data, q)
     com = robot.com(q)
+    data = robot.scratch_data
+    pin.framesForwardKinematics(robot.model, data, q)
     goal = scene.goal
     distance = float(np.linalg.norm(com[:2] - _goal_point(scene)))
     on_goal = {c.robot_surface for c in stance if c.env_surface in goal.surfaces}
@@ -161,7 +161,7 @@ class StanceSearch:
     def _offsets(self, q: np.ndarray) -> dict[str, np.ndarray]:
         """Horizontal position of every robot surface relative to the COM, in the base's
         heading frame: where a body sits in the start posture."""
-        data = self.robot.model.createData()
+        data = self.robot.scratch_data
         pin.framesForwardKinematics(self.robot.model, data, q)
         com, yaw = self.robot.com(q)[:2], _heading(q)
         c, s = np.cos(yaw), np.sin(yaw)
@@ -206,7 +206,7 @@ class StanceSearch:
     ) -> list[tuple[float, float, float]]:
         """Where to aim an added contact: steps of decreasing length towards the current
         milestone (then the goal), on its surface (the first the longest)."""
-        data = self.robot.model.createData()
+        data = self.robot.scratch_data
         pin.framesForwardKinematics(self.robot.model, data, q)
         placement = self.robot.surface_placement(data, move.robot_surface)
         surface = self.scene.surfaces[move.env_surface]

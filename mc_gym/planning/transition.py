@@ -139,7 +139,7 @@ def apply_move(
 
 def _placed_contact(robot: Robot, scene: Scene, q: np.ndarray, move: AddContact) -> Contact:
     """The contact a free contact became: its pose read off the solved configuration."""
-    data = robot.model.createData()
+    data = robot.scratch_data
     pin.framesForwardKinematics(robot.model, data, q)
     placement = robot.surface_placement(data, move.robot_surface)
     pose, _, _ = scene.surfaces[move.env_surface].from_world(

@@ -109,9 +109,16 @@ class Robot:
         oMf = data.oMf[self.model.getFrameId(surface.frame)]
         return surface.vertices @ oMf.rotation.T + oMf.translation
 
+    @cached_property
+    def scratch_data(self) -> pin.Data:
+        """A pinocchio Data reused by the library's computations (one costs ~0.3 ms to
+        create). Calls that use it run one after the other: do not share a robot between
+        threads (processes are fine)."""
+        return self.model.createData()
+
     def com(self, q: np.ndarray) -> np.ndarray:
         """Centre of mass [m] at configuration q."""
-        return np.array(pin.centerOfMass(self.model, self.model.createData(), q))
+        return np.array(pin.centerOfMass(self.model, self.scratch_data, q))
 
 
 def list_robots() -> list[str]:
