@@ -99,10 +99,6 @@ class Scene:
                 return False
         return self.goal.com_min_height is None or float(com[2]) >= self.goal.com_min_height
 
-    def surfaces_tagged(self, tag: str) -> list[str]:
-        """Names of the surfaces carrying a tag."""
-        return [name for name, surface in self.surfaces.items() if tag in surface.tags]
-
 
 def contact_patches(
     robot: Robot, surfaces: Mapping[str, EnvSurface], stance: Stance, data: pin.Data
