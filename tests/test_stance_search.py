@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from mc_gym.contact import ContactPatch, in_static_equilibrium
+from mc_gym.contact import ContactPatch, StaticEquilibriumRegion
 from mc_gym.exceptions import InvalidStanceError
 from mc_gym.planning import (
     AddContact,
@@ -82,7 +82,8 @@ def verify_plan(robot, scene, plan: Plan) -> None:
             vertices = robot.surface_vertices(data, contact.robot_surface)
             flat = vertices - np.outer((vertices - surface.center) @ surface.normal, surface.normal)
             patches.append(ContactPatch(flat, surface.normal, surface.mu))
-        assert in_static_equilibrium(patches, robot.com(q))
+        # within 0.1 mm: the solver's balance tolerance (1e-5 m g) allows that much
+        assert StaticEquilibriumRegion(patches, tol=1e-4).contains(robot.com(q))
 
 
 def test_search_plans_a_short_walk(short_walk, tmp_path: Path) -> None:

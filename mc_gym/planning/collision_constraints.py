@@ -28,7 +28,6 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from mc_gym.contact.spatial import skew
 from mc_gym.robots import Robot
 from mc_gym.scenes import Scene
 from mc_gym.stance import Contact
@@ -190,13 +189,17 @@ class CollisionConstraints:
         r"""``g + G dq <= 0`` for the active pairs, after kinematics and joint Jacobians.
 
         Returns:
-            (g, G) with :math:`g = d_{\min} - d` and :math:`G = -\partial d / \partial q`.
+            (g, G) with :math:`g = d_{\min} - d` and :math:`G = -\partial d / \partial q`,
+            for the pairs closer than ``activation``.
         """
         placements = self._placements(data)
         pairs = self.active_pairs(data, placements)
-        g, G = self.evaluate_pairs(data, pairs, with_jacobians, placements)
-        near = g > self.margin - self.activation  # pairs closer than the activation distance
-        return g[near], G[near] if with_jacobians else G
+        g, results = self._distances(pairs, placements)
+        near = np.flatnonzero(g > self.margin - self.activation)
+        if not with_jacobians:
+            return g[near], np.zeros((0, self.model.nv))
+        G = self._jacobians(data, [pairs[k] for k in near], [results[k] for k in near])
+        return g[near], G
 
     def _placements(self, data: pin.Data) -> list[pin.SE3]:
         return [data.oMi[b.joint] * b.placement for b in self.robot_bodies]
@@ -225,17 +228,19 @@ class CollisionConstraints:
         return active
 
     def evaluate_pairs(
-        self,
-        data: pin.Data,
-        pairs: list[tuple[int, int, bool]],
-        with_jacobians: bool,
-        placements: list[pin.SE3] | None = None,
+        self, data: pin.Data, pairs: list[tuple[int, int, bool]], with_jacobians: bool
     ) -> tuple[np.ndarray, np.ndarray]:
         """Narrow phase on given pairs: one row per pair (see :meth:`evaluate`)."""
-        model = self.model
-        placements = placements or self._placements(data)
+        g, results = self._distances(pairs, self._placements(data))
+        if not with_jacobians:
+            return g, np.zeros((0, self.model.nv))
+        return g, self._jacobians(data, pairs, results)
+
+    def _distances(
+        self, pairs: list[tuple[int, int, bool]], placements: list[pin.SE3]
+    ) -> tuple[np.ndarray, list[coal.DistanceResult]]:
+        r""":math:`d_{\min} - d` per pair, and coal's results (witness points, normal)."""
         transforms: dict[int, coal.Transform3s] = {}
-        jacobians: dict[int, np.ndarray] = {}
 
         def transform(index: int) -> coal.Transform3s:
             if index not in transforms:
@@ -243,31 +248,39 @@ class CollisionConstraints:
                 transforms[index] = coal.Transform3s(T.rotation, T.translation)
             return transforms[index]
 
-        def point_jacobian(joint: int, point: np.ndarray) -> np.ndarray:
-            if joint not in jacobians:
-                frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-                jacobians[joint] = pin.getJointJacobian(model, data, joint, frame)
-            J = jacobians[joint]
-            return J[:3] - skew(point - data.oMi[joint].translation) @ J[3:]
-
-        values, rows = [], []
-        for first, second, is_self in pairs:
-            a = self.robot_bodies[first]
-            b = self.robot_bodies[second] if is_self else self.env_bodies[second]
+        values, results = np.empty(len(pairs)), []
+        for k, (first, second, is_self) in enumerate(pairs):
             functor = self._functors.get((first, second, is_self))
             if functor is None:  # one per pair: it keeps GJK's guess between calls
-                functor = coal.ComputeDistance(a.geometry, b.geometry)
+                other = self.robot_bodies[second] if is_self else self.env_bodies[second]
+                functor = coal.ComputeDistance(self.robot_bodies[first].geometry, other.geometry)
                 self._functors[(first, second, is_self)] = functor
             result = coal.DistanceResult()
             Tb = transform(second) if is_self else self._env_transforms[second]
-            distance = functor(transform(first), Tb, _REQUEST, result)
-            values.append(self.margin - distance)
-            if with_jacobians:
-                normal = result.normal
-                gradient = -normal @ point_jacobian(a.joint, result.getNearestPoint1())
-                if b.joint:
-                    gradient += normal @ point_jacobian(b.joint, result.getNearestPoint2())
-                rows.append(-gradient)
-        g = np.array(values)
-        G = np.array(rows).reshape(-1, model.nv) if with_jacobians else np.zeros((0, model.nv))
-        return g, G
+            values[k] = self.margin - functor(transform(first), Tb, _REQUEST, result)
+            results.append(result)
+        return values, results
+
+    def _jacobians(
+        self,
+        data: pin.Data,
+        pairs: list[tuple[int, int, bool]],
+        results: list[coal.DistanceResult],
+    ) -> np.ndarray:
+        r"""Rows :math:`n^\top (J_{p_1} - J_{p_2})`, with
+        :math:`n^\top J_p = [n;\ (p - o) \times n]^\top J` for the joint's world-aligned
+        Jacobian :math:`J` at its origin :math:`o`."""
+        frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        jacobians: dict[int, np.ndarray] = {}
+        G = np.zeros((len(pairs), self.model.nv))
+        for k, ((first, second, is_self), result) in enumerate(zip(pairs, results, strict=True)):
+            normal = np.asarray(result.normal)
+            ends = [(self.robot_bodies[first].joint, result.getNearestPoint1(), 1.0)]
+            if is_self:
+                ends.append((self.robot_bodies[second].joint, result.getNearestPoint2(), -1.0))
+            for joint, point, sign in ends:
+                if joint not in jacobians:
+                    jacobians[joint] = pin.getJointJacobian(self.model, data, joint, frame)
+                lever = np.cross(point - data.oMi[joint].translation, normal)
+                G[k] += sign * (normal @ jacobians[joint][:3] + lever @ jacobians[joint][3:])
+        return G

@@ -104,6 +104,18 @@ def _qp_step(
     return None
 
 
+def _converged(
+    problem: IKStaticsProblem, evaluation: Evaluation, step: np.ndarray, cost_tol: float
+) -> bool:
+    r"""A feasible iterate whose QP step predicts an objective decrease
+    :math:`-(\nabla c^\top d + \tfrac12 d^\top H d)` below ``cost_tol``: a KKT point of
+    the problem within the tolerances, further iterations only polish digits."""
+    if problem.feasible(evaluation.violations):
+        return False
+    predicted = evaluation.cost_grad @ step + 0.5 * step @ evaluation.cost_hess @ step
+    return bool(-predicted < cost_tol)
+
+
 def _step_bounds(
     model: pin.Model, q: np.ndarray, radius: float, nf: int
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -164,6 +176,8 @@ def solve_ik_statics(
             reason = "the QP subproblem failed: " + (
                 problem.feasible(evaluation.violations) or "unknown"
             )
+            break
+        if _converged(problem, evaluation, step, config.cost_tol):
             break
         merit = problem.merit(evaluation)
         for scale in _BACKTRACKING:

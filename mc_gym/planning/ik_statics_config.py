@@ -25,6 +25,8 @@ class IKStaticsConfig:
         friction_tol: friction-pyramid tolerance, relative to m g.
         joint_limit_tol: joint-limit tolerance [rad].
         step_tol: a configuration step below this norm ends the iterations.
+        cost_tol: a feasible iterate whose QP step predicts a smaller decrease of the
+            objective ends the iterations.
         friction_edges: sides of the linearized friction pyramid.
         inner_friction: inner (True) or outer pyramid (eq. 2-5).
         solver: qpsolvers backend for the QP subproblems.
@@ -46,6 +48,7 @@ class IKStaticsConfig:
     friction_tol: float = 1e-6
     joint_limit_tol: float = 1e-8
     step_tol: float = 1e-6
+    cost_tol: float = 1e-6
     friction_edges: int = 4
     inner_friction: bool = True
     solver: str = "daqp"
