@@ -70,14 +70,23 @@ def _plan(args: argparse.Namespace) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")
     from pathlib import Path
 
-    from mc_gym.planning import StanceSearch
+    from mc_gym.planning import GuidePathError, StanceSearch, plan_guide_path
     from mc_gym.robots import load_robot
     from mc_gym.scenes import load_scene
     from mc_gym.sim.plan_figure import plan_figure
 
     scene = load_scene(args.scene, seed=args.seed, robot=args.robot)
     robot = load_robot(scene.robot)
-    search = StanceSearch(robot, scene)
+    milestones = scene.milestones if args.guide in ("auto", "scene") else ()
+    if args.guide == "rrt" or (args.guide == "auto" and not milestones):
+        try:
+            milestones = plan_guide_path(robot, scene, seed=args.seed or 0)
+            print(f"guide path: {len(milestones)} milestones (RRT)")
+        except GuidePathError as error:
+            if args.guide == "rrt":
+                raise
+            print(f"guide path: none ({error})")
+    search = StanceSearch(robot, scene, milestones=milestones)
 
     def progress(stats: dict[str, float]) -> None:
         print(
@@ -126,6 +135,12 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--seed", type=int, default=None, help="seed of the procedural parameters")
     plan.add_argument("--robot", default=None, help="robot (default: the scene's)")
     plan.add_argument("--time-limit", type=float, default=60.0, help="search budget [s]")
+    plan.add_argument(
+        "--guide",
+        choices=["auto", "scene", "rrt", "none"],
+        default="auto",
+        help="milestones: the scene's, an RRT's, none; auto: the scene's, else an RRT's",
+    )
     plan.add_argument("-o", "--output", default="out/plan.json", help="plan file (and .png beside)")
     plan.set_defaults(func=_plan)
     return parser

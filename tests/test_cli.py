@@ -69,7 +69,8 @@ def test_show_reports_bad_input_without_a_traceback(capsys: pytest.CaptureFixtur
 def test_plan_writes_a_plan_and_its_picture(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """`mc-gym plan walk -o plan.json` plans, saves the JSON and a PNG beside it."""
+    """`mc-gym plan walk -o plan.json` plans on an RRT guide (walk gives no milestones),
+    saves the JSON and a PNG beside it."""
     from mc_gym.planning import Plan
 
     output = tmp_path / "plan.json"
@@ -77,4 +78,5 @@ def test_plan_writes_a_plan_and_its_picture(
     plan = Plan.load(output)
     assert plan.scene == "walk" and len(plan) >= 2
     assert output.with_suffix(".png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "IK calls" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "milestones (RRT)" in out and "IK calls" in out

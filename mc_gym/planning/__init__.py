@@ -3,6 +3,7 @@
 The stance data model lives in :mod:`mc_gym.stance` and is re-exported here.
 """
 
+from mc_gym.planning.guide_path import GuidePathConfig, GuidePathError, plan_guide_path
 from mc_gym.planning.ik_statics import solve_ik_statics
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.planning.plan import Plan
@@ -15,6 +16,8 @@ __all__ = [
     "AddContact",
     "Contact",
     "ContactKind",
+    "GuidePathConfig",
+    "GuidePathError",
     "IKStaticsConfig",
     "Move",
     "Plan",
@@ -27,5 +30,6 @@ __all__ = [
     "apply_move",
     "goal_distance",
     "moves",
+    "plan_guide_path",
     "solve_ik_statics",
 ]

@@ -147,6 +147,7 @@ class CollisionConstraints:
         contacts: the contacts; each robot surface's link may touch its surface.
         margin: :math:`d_{\min}` [m].
         activation: pairs farther apart than this (bounding spheres) are ignored [m].
+        self_collisions: also keep robot pieces apart (off for a frozen posture).
     """
 
     def __init__(
@@ -156,6 +157,7 @@ class CollisionConstraints:
         contacts: list[Contact],
         margin: float = 0.0,
         activation: float = 0.02,
+        self_collisions: bool = True,
     ) -> None:
         self.model, self.margin, self.activation = robot.model, margin, activation
         self.robot_bodies = _robot_bodies(robot)
@@ -175,7 +177,7 @@ class CollisionConstraints:
             for j, eb in enumerate(self.env_bodies)
             if (rb.joint, eb.name) not in touching
         ]
-        self.self_pairs = _self_pairs(robot)
+        self.self_pairs = _self_pairs(robot) if self_collisions else []
         self._env = np.array(self.env_pairs, dtype=int).reshape(-1, 2)
         self._self = np.array(self.self_pairs, dtype=int).reshape(-1, 2)
         self._robot_corners = np.array([_local_corners(b.geometry) for b in self.robot_bodies])

@@ -116,7 +116,9 @@ class StanceSearch:
             not tried.
         pose_grid: (position [m], yaw [rad]) cells that make two stances the same.
         milestone_radius: the COM this close [m] to a milestone's reaches it; the
-            scene's milestones (§3.1) are then the guide of the α term, one by one.
+            milestones (§3.1) are the guide of the α term, one by one.
+        milestones: guide configurations, in order (default: the scene's; see
+            :func:`~mc_gym.planning.plan_guide_path` for an RRT's).
 
     Attributes:
         stats: ``ik_calls``, ``expanded``, ``time`` [s], ``best_distance`` [m], readable
@@ -134,6 +136,7 @@ class StanceSearch:
         reach: float = 0.8,
         pose_grid: tuple[float, float] = (0.05, 0.3),
         milestone_radius: float = 0.2,
+        milestones: Sequence[np.ndarray] | None = None,
     ) -> None:
         self.robot, self.scene, self.config = robot, scene, config or IKStaticsConfig()
         self.heuristic = heuristic or (lambda stance, q: goal_distance(robot, scene, stance, q))
@@ -156,7 +159,12 @@ class StanceSearch:
         if not start.success:
             raise SearchError(f"the start stance is not in static equilibrium: {start.reason}")
         self._nominal = self._offsets(scene.q_start)
-        self._milestone_coms = [robot.com(q) for q in scene.milestones]
+        self.milestones = tuple(
+            scene.milestones
+            if milestones is None
+            else (robot.check_configuration(q, "milestone") for q in milestones)
+        )
+        self._milestone_coms = [robot.com(q) for q in self.milestones]
 
     def _offsets(self, q: np.ndarray) -> dict[str, np.ndarray]:
         """Horizontal position of every robot surface relative to the COM, in the base's
@@ -285,8 +293,8 @@ class StanceSearch:
                 if time.perf_counter() - started >= time_limit:
                     break
                 guide = (
-                    scene.milestones[node.milestone]
-                    if node.milestone < len(scene.milestones)
+                    self.milestones[node.milestone]
+                    if node.milestone < len(self.milestones)
                     else None
                 )
                 transition = apply_move(
