@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import time
+
 from benchmarks.timing import Row
 from mc_gym.exceptions import McGymError
-from mc_gym.planning import StanceSearch
+from mc_gym.planning import GuidePathError, StanceSearch, plan_guide_path
 from mc_gym.robots import load_robot
 from mc_gym.scenes import load_scene
 
@@ -24,14 +26,27 @@ GOALS = {"walk", "stairs", "tilted_spiral", "ladder"}
 
 
 def search_rows(scenes: list[str] | None = None) -> list[Row]:
-    """Plan found or not, wall time, IK calls, expansions and plan length per scenario."""
+    """Plan found or not, wall time, IK calls, expansions and plan length per scenario.
+
+    The guide is the scene's milestones, else an RRT's (as ``mc-gym plan``); the RRT's
+    time is reported in the note, not counted in the search time.
+    """
     rows = []
     for name in scenes or list(TIME_LIMITS):
         limit = TIME_LIMITS[name]
         scene = load_scene(name)
         goal = f"≤ {limit:.0f} s" if name in GOALS else "attempted"
+        robot = load_robot(scene.robot)
+        milestones, guide = scene.milestones, "scene milestones"
+        if not milestones:
+            started = time.perf_counter()
+            try:
+                milestones = plan_guide_path(robot, scene)
+                guide = f"RRT guide ({time.perf_counter() - started:.1f} s)"
+            except GuidePathError:
+                guide = f"no RRT guide ({time.perf_counter() - started:.1f} s)"
         try:
-            search = StanceSearch(load_robot(scene.robot), scene)
+            search = StanceSearch(robot, scene, milestones=milestones)
             plan = search.plan(time_limit=limit)
         except McGymError as error:
             rows.append(Row(f"plan {name}", float("nan"), None, "", goal, f"not searched: {error}"))
@@ -40,7 +55,7 @@ def search_rows(scenes: list[str] | None = None) -> list[Row]:
         found = f"plan of {len(plan)} transitions" if plan is not None else "no plan"
         note = (
             f"{found}; {stats['ik_calls']:.0f} IK calls, {stats['expanded']:.0f} expanded, "
-            f"best distance {stats['best_distance']:.2f} m"
+            f"best distance {stats['best_distance']:.2f} m; {guide}"
         )
         rows.append(
             Row(
