@@ -203,6 +203,18 @@ class CollisionConstraints:
         G = self._jacobians(data, [pairs[k] for k in near], [results[k] for k in near])
         return g[near], G
 
+    def witnesses(self, data: pin.Data) -> list[tuple[int, int, bool, float, coal.DistanceResult]]:
+        """Pairs closer than ``activation`` (after kinematics): (robot piece, other piece,
+        other is a robot piece, distance [m], coal's result with witness points and the
+        normal from the first to the second)."""
+        placements = self._placements(data)
+        pairs = self.active_pairs(data, placements)
+        g, results = self._distances(pairs, placements)
+        return [
+            (*pairs[k], self.margin - float(g[k]), results[k])
+            for k in np.flatnonzero(g > self.margin - self.activation)
+        ]
+
     def _placements(self, data: pin.Data) -> list[pin.SE3]:
         return [data.oMi[b.joint] * b.placement for b in self.robot_bodies]
 

@@ -13,7 +13,8 @@ For a robot surface with world pose :math:`T_r(q)` (frame at the polygon's centr
   (only its centre for a bilateral grasp, whose polygons need not nest), and facing
   it, :math:`n_e^\top z_r \leq 0`, which rules out the back-to-back solution.
 
-Forces act at the robot polygon's vertices, expressed in the contact frame
+Forces act at the robot polygon's vertices (shrunk towards their mean by the support
+scale, a margin for the controller; reported at the true vertices), expressed in the contact frame
 :math:`C = T_r \operatorname{diag}(1, -1, -1)`, whose z axis is the environment
 normal once the contact is made: the friction pyramid is then fixed in C.
 """
@@ -49,10 +50,16 @@ class ContactTerm:
     target: pin.SE3 | None  # placed contacts: the surface frame's world pose
     force_start: int = 0  # first index of this contact's forces in the force vector
     statics: bool = True  # False: pure kinematics, no contact forces at all
+    support_scale: float = 1.0  # force points: the polygon shrunk about its vertex mean
 
     @classmethod
     def build(
-        cls, robot: Robot, surface: EnvSurface, contact: Contact, statics: bool = True
+        cls,
+        robot: Robot,
+        surface: EnvSurface,
+        contact: Contact,
+        statics: bool = True,
+        support_scale: float = 1.0,
     ) -> ContactTerm:
         rs = robot.surfaces[contact.robot_surface]
         frame = robot.model.frames[robot.model.getFrameId(rs.frame)]
@@ -64,9 +71,11 @@ class ContactTerm:
             position, rotation = surface.to_world(contact.pose)
             target = pin.SE3(rotation, position)
         bilateral = rs.bilateral and surface.graspable
-        return cls(
+        term = cls(
             contact, surface, frame.parentJoint, surface_in_joint, vertices, bilateral, target
         )
+        term.statics, term.support_scale = statics, support_scale
+        return term
 
     @property
     def bears_force(self) -> bool:
@@ -156,10 +165,18 @@ class ContactTerm:
     # --- forces -------------------------------------------------------------------------
 
     @cached_property
+    def force_points(self) -> np.ndarray:
+        r"""Where the forces act, in the surface frame: :math:`v'_i = \lambda v_i + (1 - \lambda)\bar v`
+        with :math:`\lambda` the support scale and :math:`\bar v` the vertex mean, so
+        that the centre of pressure keeps away from the polygon's edges."""
+        mean = self.vertices.mean(axis=0)
+        return self.support_scale * self.vertices + (1.0 - self.support_scale) * mean
+
+    @cached_property
     def joint_points(self) -> np.ndarray:
-        """Vertices in the parent joint frame (N, 3)."""
+        """Force points in the parent joint frame (N, 3)."""
         T = self.surface_in_joint
-        return self.vertices @ T.rotation.T + T.translation
+        return self.force_points @ T.rotation.T + T.translation
 
     @cached_property
     def joint_skews(self) -> np.ndarray:
@@ -172,6 +189,11 @@ class ContactTerm:
         return self.surface_in_joint.rotation @ FLIP
 
     def world_forces(self, data: pin.Data, forces: np.ndarray) -> np.ndarray:
-        """Vertex forces (N, 3) in the world frame from their contact-frame values."""
+        r"""Vertex forces (N, 3) in the world frame from the contact-frame forces at the
+        force points. A force at :math:`v'_i` is the same wrench as the forces
+        :math:`\lambda f_i` at :math:`v_i` and :math:`(1 - \lambda) f_i / N` at every vertex
+        (convex weights, same direction: the friction cones hold too)."""
         rotation = self.pose(data).rotation @ FLIP
-        return forces.reshape(-1, 3) @ rotation.T
+        local = forces.reshape(-1, 3)
+        spread = (1.0 - self.support_scale) * local.mean(axis=0)
+        return (self.support_scale * local + spread) @ rotation.T

@@ -104,6 +104,31 @@ def _qp_step(
     return None
 
 
+def _restoration(
+    problem: IKStaticsProblem,
+    evaluation: Evaluation,
+    q: np.ndarray,
+    phi: np.ndarray,
+    bounds: tuple[np.ndarray, np.ndarray],
+    solver: str,
+) -> tuple[np.ndarray, np.ndarray, Evaluation] | None:
+    """The least-norm step onto the linearised constraints (the objective dropped),
+    kept when it lowers the constraint violation: the way out when the objective's
+    pull stalls the merit a hair from feasibility."""
+    restoring = evaluation._replace(cost_grad=np.zeros_like(evaluation.cost_grad))
+    step = _qp_step(restoring, bounds, solver)
+    if step is None:
+        return None
+    model = problem.model
+    q_new = pin.integrate(model, q, step[: model.nv])
+    q_new[7:] = np.clip(q_new[7:], model.lowerPositionLimit[7:], model.upperPositionLimit[7:])
+    phi_new = phi + step[model.nv :]
+    trial = problem.evaluate(q_new, phi_new)
+    if trial.merit_violation < evaluation.merit_violation:
+        return q_new, phi_new, trial
+    return None
+
+
 def _converged(
     problem: IKStaticsProblem, evaluation: Evaluation, step: np.ndarray, cost_tol: float
 ) -> bool:
@@ -171,7 +196,8 @@ def solve_ik_statics(
     iterations = 0
     while iterations < config.max_iterations:
         iterations += 1
-        step = _qp_step(evaluation, _step_bounds(model, q, radius, problem.nf), config.solver)
+        bounds = _step_bounds(model, q, radius, problem.nf)
+        step = _qp_step(evaluation, bounds, config.solver)
         if step is None:
             reason = "the QP subproblem failed: " + (
                 problem.feasible(evaluation.violations) or "unknown"
@@ -192,6 +218,10 @@ def solve_ik_statics(
             if problem.merit(trial) < merit:
                 break
         else:
+            restored = _restoration(problem, evaluation, q, phi, bounds, config.solver)
+            if restored is not None:  # the cost blocked the merit: a pure feasibility step
+                q, phi, evaluation = restored
+                continue
             if radius > _MIN_RADIUS:  # the model is poor at this scale: shrink the region
                 radius *= 0.25
                 continue

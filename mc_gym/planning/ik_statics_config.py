@@ -27,6 +27,9 @@ class IKStaticsConfig:
         step_tol: a configuration step below this norm ends the iterations.
         cost_tol: a feasible iterate whose QP step predicts a smaller decrease of the
             objective ends the iterations.
+        support_scale: force-bearing polygons shrunk about their vertex mean by this
+            factor for the balance (constraint 1): the centre of pressure, and the COM of
+            a stance, keep a margin from the edges that a controller needs.
         friction_edges: sides of the linearized friction pyramid.
         inner_friction: inner (True) or outer pyramid (eq. 2-5).
         solver: qpsolvers backend for the QP subproblems.
@@ -49,6 +52,7 @@ class IKStaticsConfig:
     joint_limit_tol: float = 1e-8
     step_tol: float = 1e-6
     cost_tol: float = 1e-6
+    support_scale: float = 0.6
     friction_edges: int = 4
     inner_friction: bool = True
     solver: str = "daqp"

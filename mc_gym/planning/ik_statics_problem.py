@@ -92,7 +92,9 @@ class IKStaticsProblem:
         self.data = robot.scratch_data
         self.weight = robot.mass * GRAVITY
         self.terms = [
-            ContactTerm.build(robot, scene.surfaces[c.env_surface], c, config.statics)
+            ContactTerm.build(
+                robot, scene.surfaces[c.env_surface], c, config.statics, config.support_scale
+            )
             for c in contacts
         ]
         start = 0

@@ -27,6 +27,7 @@ __all__ = ["MujocoSim"]
 _SURFACE_RGBA = [0.62, 0.66, 0.72, 1.0]
 _GRASP_RGBA = [0.85, 0.55, 0.2, 1.0]
 _OBSTACLE_RGBA = [0.55, 0.45, 0.38, 1.0]
+_PAD = 0.001  # [m] half thickness of a robot surface's contact pad
 
 
 def _robot_spec(robot: Robot) -> mujoco.MjSpec:
@@ -130,7 +131,8 @@ class MujocoSim:
     # --- model assembly ------------------------------------------------------------
 
     def _add_surface_sites(self, spec: mujoco.MjSpec) -> None:
-        """A site per robot surface, at its frame, to read surface poses from MuJoCo.
+        """A site per robot surface, at its frame, to read surface poses from MuJoCo,
+        and a contact pad (a thin box on the polygon's rectangle, just inside it).
 
         The site hangs on the link that the surface frame's parent joint moves; that
         link's body frame sits at ``link_placement`` in the pinocchio joint frame.
@@ -146,11 +148,26 @@ class MujocoSim:
             local = link.placement.inverse() * frame.placement * surface.placement
             quat = np.zeros(4)
             mujoco.mju_mat2Quat(quat, local.rotation.ravel())
-            spec.body(link.name).add_site(
+            body = spec.body(link.name)
+            body.add_site(
                 name=f"robot_surface_{name}",
                 pos=local.translation.tolist(),
                 quat=quat.tolist(),
                 size=[0.01] * 3,
+            )
+            # The contact polygon as a thin box pad under the surface plane: the pad's
+            # corners are where MuJoCo's contacts arise, the polygon the planner and the
+            # controller balance on (a convex hull's rounded sole touches nearer its middle).
+            polygon = surface.local_polygon()
+            half = 0.5 * np.ptp(polygon, axis=0)
+            centre = local.act(np.append(polygon.min(axis=0) + half, -_PAD))
+            body.add_geom(
+                name=f"pad_{name}",
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                size=[half[0], half[1], _PAD],
+                pos=centre.tolist(),
+                quat=quat.tolist(),
+                rgba=[0.2, 0.2, 0.2, 1.0],
             )
 
     @staticmethod
@@ -207,6 +224,12 @@ class MujocoSim:
         self._pin_q_index = np.array([model.joints[model.getJointId(n)].idx_q for n in names])
         self._pin_v_index = np.array([model.joints[model.getJointId(n)].idx_v for n in names])
         self._actuator_index = np.array([self.model.actuator(n).id for n in names])
+        # Pinocchio joint moving each geom's body; -1 for the scene's geoms.
+        self._geom_joint = np.full(self.model.ngeom, -1, dtype=int)
+        for geom in range(self.model.ngeom):
+            body = self.model.body(self.model.geom_bodyid[geom]).name
+            if model.existFrame(body) and self.model.geom_bodyid[geom] != 0:
+                self._geom_joint[geom] = model.frames[model.getFrameId(body)].parentJoint
         self._ctrl_range = self.model.actuator_ctrlrange[self._actuator_index]
         self._ctrl_low = self._ctrl_range[:, 0] - 1e-9
         self._ctrl_high = self._ctrl_range[:, 1] + 1e-9
@@ -263,6 +286,40 @@ class MujocoSim:
         """World position and rotation of a robot surface frame, read from MuJoCo."""
         site = self.data.site(f"robot_surface_{name}")
         return site.xpos.copy(), site.xmat.reshape(3, 3).copy()
+
+    def scene_contacts(self) -> list[tuple[int, str, np.ndarray]]:
+        """Contacts between the robot and the scene: (pinocchio joint moving the robot
+        body, scene surface or obstacle name, world force the scene exerts on the robot
+        [N])."""
+        contacts = []
+        wrench = np.zeros(6)
+        for k in range(self.data.ncon):
+            contact = self.data.contact[k]
+            joints = [self._geom_joint[g] for g in (contact.geom1, contact.geom2)]
+            if (joints[0] < 0) == (joints[1] < 0):  # robot-robot or scene-scene
+                continue
+            mujoco.mj_contactForce(self.model, self.data, k, wrench)
+            frame = contact.frame.reshape(3, 3)  # rows: normal (geom1 -> geom2), tangents
+            force = frame.T @ wrench[:3]  # on geom2, from geom1
+            robot_side = 1 if joints[1] >= 0 else 0
+            scene_geom = (contact.geom1, contact.geom2)[1 - robot_side]
+            name = self.model.geom(scene_geom).name.split("_", 1)[1]
+            contacts.append((joints[robot_side], name, force if robot_side == 1 else -force))
+        return contacts
+
+    def surface_forces(self) -> dict[str, np.ndarray]:
+        """Per robot surface: the summed world force [N] the scene exerts on the links
+        its frame's joint moves."""
+        model = self.robot.model
+        by_joint: dict[int, np.ndarray] = {}
+        for joint, _, force in self.scene_contacts():
+            by_joint[joint] = by_joint.get(joint, np.zeros(3)) + force
+        return {
+            name: by_joint.get(
+                model.frames[model.getFrameId(surface.frame)].parentJoint, np.zeros(3)
+            )
+            for name, surface in self.robot.surfaces.items()
+        }
 
     def step(self, torques: Any, steps: int = 1) -> None:
         """Apply joint torques (pinocchio joint order, [N m]) for ``steps`` steps.

@@ -1,0 +1,272 @@
+r"""The contact finite-state machine (§4.1, §4.2.2, §4.2.3) that drives the whole-body QP.
+
+Step :math:`i` goes from stance :math:`\sigma_{i-1}` to :math:`\sigma_i` through the
+transition configuration :math:`q_i`. Its meta-state follows the step's nature:
+
+* **move the COM** (a contact is removed): the COM task tracks :math:`c(q_i)` along a
+  minimum-jerk profile while the removed contact's normal-force bound ramps down to
+  zero; the contact is released once the COM is there and the force is gone;
+* **move the contact body** (a contact is added): "go to waypoint" — a 6D task takes
+  the body to a waypoint lifted ``step_height`` over the higher of its start and
+  target, collision dampers on — then "go to contact", the damper between the body
+  and its target surface off, until the simulator's contact force reports the
+  touchdown; the contact is then held where it landed.
+
+A gripper on a graspable surface adds "close gripper" after its touchdown and
+"open gripper" before its release (the rubber hands of G1 have no fingers: these are
+dwell states). Every step ends with a short settle; every state has a time-out.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from mc_gym.controllers.control_contact import ControlContact
+from mc_gym.controllers.control_state import ControlState
+from mc_gym.controllers.fsm_config import FSMConfig
+from mc_gym.controllers.min_jerk import min_jerk
+from mc_gym.controllers.tasks import AngularMomentumTask, BodyTask, ComTask, PostureTask, Task
+from mc_gym.controllers.whole_body_controller import WholeBodyController
+from mc_gym.exceptions import InvalidStanceError
+from mc_gym.planning.plan import Plan
+from mc_gym.scenes import Scene
+from mc_gym.stance import Contact, ContactKind, Stance
+
+__all__ = ["ContactFSM"]
+
+_GRAVITY = 9.81
+
+
+def check_chain(plan: Plan) -> None:
+    """Consecutive stances differ by exactly one contact."""
+    for i, (before, after) in enumerate(zip(plan.stances, plan.stances[1:], strict=False)):
+        changed = set(before.contacts) ^ set(after.contacts)
+        if len(changed) != 1:
+            raise InvalidStanceError(
+                f"plan stances {i} and {i + 1} differ by {len(changed)} contacts, expected 1"
+            )
+
+
+class ContactFSM:
+    """Steps through a plan, setting the controller's tasks and contacts.
+
+    Args:
+        controller: the whole-body controller it drives.
+        scene: the scene (target surfaces, their normals).
+        plan: the plan (stances and transition configurations).
+        config: timings and thresholds.
+
+    Attributes:
+        step: the current step i (1 … N); N + 1 once done.
+        state: the current state's name.
+        done: every step executed.
+        failure: why the execution stopped, or "".
+    """
+
+    def __init__(
+        self,
+        controller: WholeBodyController,
+        scene: Scene,
+        plan: Plan,
+        config: FSMConfig | None = None,
+    ) -> None:
+        check_chain(plan)
+        self.controller, self.scene, self.plan = controller, scene, plan
+        self.config = config or FSMConfig()
+        robot = controller.robot
+        self.robot, self.weight = robot, robot.mass * _GRAVITY
+        self.com_task = ComTask(robot.com(plan.configurations[0]))
+        self.posture_task = PostureTask(plan.configurations[0])
+        self.momentum_task = AngularMomentumTask()
+        self.body_task: BodyTask | None = None
+        self._holds: dict[str, BodyTask] = {}  # released bodies, holding their pose
+        self.step, self.state, self.done, self.failure = 0, "start", False, ""
+        self._entered = 0.0
+        self._held = [self._control_contact(c) for c in plan.stances[0]]
+        controller.set_contacts(self._held)
+        self._tasks()
+
+    # --- helpers --------------------------------------------------------------------
+
+    def _control_contact(self, contact: Contact) -> ControlContact:
+        surface = self.scene.surfaces[contact.env_surface]
+        bilateral = self.robot.surfaces[contact.robot_surface].bilateral and surface.graspable
+        return ControlContact(contact.robot_surface, surface, bilateral)
+
+    def _tasks(self) -> None:
+        tasks: list[Task] = [self.com_task, self.posture_task, self.momentum_task]
+        tasks += [hold for name, hold in self._holds.items() if name != self._moving]
+        self.controller.tasks = tasks + ([self.body_task] if self.body_task else [])
+
+    @property
+    def _moving(self) -> str | None:
+        return None if self.body_task is None else self.body_task.surface
+
+    def _change(self) -> tuple[Contact | None, Contact | None]:
+        """(added, removed) contact of the current step."""
+        before = set(self.plan.stances[self.step - 1].contacts)
+        after = set(self.plan.stances[self.step].contacts)
+        added = next(iter(after - before), None)
+        removed = next(iter(before - after), None)
+        return added, removed
+
+    def _enter(self, state: str, t: float) -> None:
+        self.state, self._entered = state, t
+
+    def _timed_out(self, t: float, duration: float) -> bool:
+        return t - self._entered > self.config.timeout_factor * duration + 1.0
+
+    def describe(self) -> str:
+        """The current step in words."""
+        if not 0 < self.step < len(self.plan.stances):
+            return f"step {self.step}"
+        added, removed = self._change()
+        if added is not None:
+            return f"step {self.step} (add {added.robot_surface} on {added.env_surface})"
+        assert removed is not None
+        return f"step {self.step} (remove {removed.robot_surface})"
+
+    # --- the machine ----------------------------------------------------------------
+
+    def update(self, t: float, state: ControlState, surface_forces: dict[str, np.ndarray]) -> None:
+        """Advance the machine at time t [s] with the measured state and contact forces
+        (world force [N] the scene exerts on each robot surface's link)."""
+        if self.done or self.failure:
+            return
+        cfg = self.config
+        if self.state in ("start", "settle"):
+            if self.state == "settle" and t - self._entered < cfg.settle_duration:
+                return
+            self._next_step(t, state)
+            return
+        added, removed = self._change()
+        elapsed = t - self._entered
+        if self.state == "move_com":
+            s, _, _ = self._track_com(elapsed, cfg.com_duration)
+            assert removed is not None
+            contact = self.controller.contact(removed.robot_surface)
+            floor = cfg.release_force * self.weight
+            contact.max_normal_force = floor + (1.0 - s) * (2.0 * self.weight - floor)
+            com_error = np.linalg.norm(state.data.com[0] - self.com_task.target)
+            if elapsed >= cfg.com_duration and com_error < cfg.com_tolerance:
+                if contact.bilateral:
+                    self._enter("open_gripper", t)
+                else:
+                    self._release(removed, t, state)
+            elif self._timed_out(t, cfg.com_duration):
+                self.failure = (
+                    f"{self.describe()}: the COM stayed {com_error:.3f} m from its target"
+                )
+        elif self.state == "open_gripper":
+            if elapsed >= cfg.grip_duration:
+                assert removed is not None
+                self._release(removed, t, state)
+        elif self.state in ("go_to_waypoint", "go_to_contact"):
+            assert added is not None and self.body_task is not None
+            half = 0.5 * cfg.swing_duration
+            self._track_body(elapsed, half)
+            if self.state == "go_to_waypoint":
+                self._track_com(elapsed, half)  # then held while the body lands
+                if elapsed >= half:
+                    self._leg = (self.body_task.target, self._landing)
+                    self.controller.set_contacts(
+                        self._held,
+                        [Contact(added.robot_surface, added.env_surface, None, ContactKind.FREE)],
+                    )
+                    self._enter("go_to_contact", t)
+                return
+            normal = self.scene.surfaces[added.env_surface].normal
+            pressed = float(surface_forces[added.robot_surface] @ normal)
+            if pressed > cfg.touchdown_force * self.weight:
+                self._held.append(self._control_contact(added))
+                self.controller.set_contacts(self._held)
+                self._holds.pop(added.robot_surface, None)
+                self.body_task = None
+                self._tasks()
+                bilateral = self._held[-1].bilateral
+                self._enter("close_gripper" if bilateral else "settle", t)
+            elif self._timed_out(t, half):
+                self.failure = f"{self.describe()}: no touchdown (normal force {pressed:.1f} N)"
+        elif self.state == "close_gripper" and elapsed >= cfg.grip_duration:
+            self._enter("settle", t)
+
+    def _next_step(self, t: float, state: ControlState) -> None:
+        self.step += 1
+        if self.step >= len(self.plan.stances):
+            self.done = True
+            self._enter("done", t)
+            return
+        q_i = self.plan.configurations[self.step]
+        self.posture_task.target = q_i.copy()
+        self._com_start = state.data.com[0].copy()
+        self._com_goal = self.robot.com(q_i)
+        added, removed = self._change()
+        if added is None:
+            assert removed is not None
+            self.controller.contact(removed.robot_surface).support_scale = self.config.unload_scale
+            self.controller.set_contacts(self._held)
+            self._enter("move_com", t)
+            return
+        start = self._surface_pose(state, added.robot_surface)
+        surface = self.scene.surfaces[added.env_surface]
+        position, rotation = surface.to_world(added.pose)  # type: ignore[arg-type]
+        target = pin.SE3(rotation, position)
+        rise = max(0.0, float((target.translation - start.translation) @ surface.normal))
+        waypoint = pin.SE3(
+            pin.exp3(0.5 * pin.log3(start.rotation.T @ target.rotation)),
+            0.5 * (start.translation + target.translation),
+        )
+        waypoint.rotation = start.rotation @ waypoint.rotation
+        waypoint.translation = (
+            waypoint.translation + (0.5 * rise + self.config.step_height) * surface.normal
+        )
+        self._landing = pin.SE3(
+            target.rotation, target.translation - self.config.approach_depth * surface.normal
+        )
+        self._leg = (start, waypoint)
+        self.body_task = BodyTask(self.robot, added.robot_surface, start)
+        self._tasks()
+        self._enter("go_to_waypoint", t)
+
+    def _release(self, removed: Contact, t: float, state: ControlState) -> None:
+        """Let go of a contact; its body then holds its pose, lifted ``release_lift``
+        off the surface, until a step moves it."""
+        self._held = [c for c in self._held if c.robot_surface != removed.robot_surface]
+        self.controller.set_contacts(self._held, [removed])  # it rests there: no damper
+        pose = self._surface_pose(state, removed.robot_surface)
+        normal = self.scene.surfaces[removed.env_surface].normal
+        lifted = pin.SE3(pose.rotation, pose.translation + self.config.release_lift * normal)
+        self._holds[removed.robot_surface] = BodyTask(self.robot, removed.robot_surface, lifted)
+        self._tasks()
+        self._enter("settle", t)
+
+    def _surface_pose(self, state: ControlState, name: str) -> pin.SE3:
+        return BodyTask(self.robot, name, pin.SE3.Identity()).pose(state)
+
+    def _track_com(self, elapsed: float, duration: float) -> tuple[float, float, float]:
+        s, ds, dds = min_jerk(elapsed, duration)
+        delta = self._com_goal - self._com_start
+        self.com_task.target = self._com_start + s * delta
+        self.com_task.target_velocity = ds * delta
+        self.com_task.target_acceleration = dds * delta
+        return s, ds, dds
+
+    def _track_body(self, elapsed: float, duration: float) -> None:
+        assert self.body_task is not None
+        s, ds, dds = min_jerk(elapsed, duration)
+        start, goal = self._leg
+        delta = goal.translation - start.translation
+        turn = pin.log3(start.rotation.T @ goal.rotation)
+        target = pin.SE3(start.rotation @ pin.exp3(s * turn), start.translation + s * delta)
+        spin = start.rotation @ turn
+        self.body_task.set_reference(
+            target,
+            np.concatenate([ds * delta, ds * spin]),
+            np.concatenate([dds * delta, dds * spin]),
+        )
+
+    @property
+    def stance(self) -> Stance:
+        """The stance being executed towards."""
+        return self.plan.stances[min(self.step, len(self.plan.stances) - 1)]

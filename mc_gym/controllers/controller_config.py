@@ -1,0 +1,62 @@
+"""Settings of the whole-body QP controller (§4.2)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from mc_gym.exceptions import McGymError
+
+__all__ = ["ControllerConfig"]
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Whole-body QP settings.
+
+    Attributes:
+        period: control period :math:`\\bar t` [s] (500 Hz by default).
+        solver: qpsolvers backend.
+        friction_form: ``"H"`` (faces, eq. 31) or ``"V"`` (edges, eq. 30).
+        friction_edges: sides of the linearized friction pyramid.
+        contact_damping: damping of a contact's residual velocity [1/s] (eq. 28).
+        force_weight: weight of the force regularisation, forces in units of m g.
+        regularization: Tikhonov weight on the joint accelerations.
+        joint_influence: joint-limit damper influence distance [rad].
+        joint_security: joint-limit damper security distance [rad].
+        joint_damping: joint-limit damper coefficient ξ [rad/s].
+        collisions: collision-avoidance dampers on.
+        collision_influence: collision damper influence distance :math:`d_i` [m].
+        collision_security: collision damper security distance :math:`d_s` [m].
+        collision_damping: collision damper coefficient ξ [m/s].
+        support_scale: contact polygons shrunk about their vertex mean by this factor:
+            a centre-of-pressure margin (contacts in the simulator are soft).
+        min_normal_force: smallest summed normal force per fixed unilateral contact [N].
+    """
+
+    period: float = 0.002
+    solver: str = "daqp"
+    friction_form: str = "H"
+    friction_edges: int = 4
+    contact_damping: float = 20.0
+    force_weight: float = 1e-3
+    regularization: float = 1e-6
+    joint_influence: float = 0.1
+    joint_security: float = 0.01
+    joint_damping: float = 1.0
+    collisions: bool = True
+    collision_influence: float = 0.05
+    collision_security: float = 0.005
+    collision_damping: float = 0.5
+    support_scale: float = 0.8
+    min_normal_force: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.friction_form not in ("H", "V"):
+            raise McGymError(f"friction_form must be 'H' or 'V', got {self.friction_form!r}")
+        if not self.period > 0:
+            raise McGymError(f"period must be positive, got {self.period}")
+        if not self.collision_influence > self.collision_security >= 0:
+            raise McGymError(
+                "collision dampers need influence > security >= 0, got "
+                f"{self.collision_influence} and {self.collision_security}"
+            )

@@ -1,0 +1,196 @@
+"""Execute a plan in MuJoCo: FSM + whole-body QP at the control rate, judged by the simulator."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mc_gym.controllers.contact_fsm import ContactFSM
+from mc_gym.controllers.controller_config import ControllerConfig
+from mc_gym.controllers.fsm_config import FSMConfig
+from mc_gym.controllers.whole_body_controller import WholeBodyController
+from mc_gym.exceptions import InvalidConfigurationError, InvalidStanceError
+from mc_gym.planning.plan import Plan
+from mc_gym.sim import MujocoSim
+
+__all__ = ["ExecutionResult", "execute_plan"]
+
+_GRAVITY = 9.81
+_SLIP = 0.02  # [m] a held contact moving more than this has slipped
+_FALL = 0.25  # [m] the COM this far below its step's target: a fall
+_BUMP = 0.2  # relative to m g: a scene force this large on a body not in contact
+
+
+@dataclass
+class ExecutionResult:
+    """What the simulator showed.
+
+    Attributes:
+        success: every step executed, no fall, slip, bump or controller failure, and
+            the final stance's bodies on their surfaces in MuJoCo.
+        reason: why not, or "".
+        sim_time: simulated time [s].
+        wall_time: wall-clock time [s].
+        steps: plan steps completed.
+        log: per control tick, ``t``, ``com`` (MuJoCo's), ``forces`` (normal force per
+            robot surface from MuJoCo's contacts [N]), ``qp_ok``, ``tau``, ``state``;
+            and the controller's ``qp_forces`` (world vertex forces per held contact).
+    """
+
+    success: bool
+    reason: str
+    sim_time: float
+    wall_time: float
+    steps: int
+    log: dict[str, list] = field(default_factory=dict)
+
+
+def _check(sim: MujocoSim, plan: Plan) -> None:
+    if plan.robot != sim.robot.name:
+        raise InvalidStanceError(
+            f"the plan is for robot {plan.robot!r}, the simulation has {sim.robot.name!r}"
+        )
+    scene = sim.scene
+    if scene is None:
+        raise InvalidStanceError("the simulation has no scene to execute a plan in")
+    if plan.scene not in (scene.name, scene.source) or plan.seed != scene.seed:
+        raise InvalidStanceError(
+            f"the plan is for scene {plan.scene!r} (seed {plan.seed}), the simulation has "
+            f"{scene.name!r} (seed {scene.seed})"
+        )
+    q, v = sim.configuration(), sim.velocity()
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+        raise InvalidConfigurationError("the simulation state holds NaN or inf")
+
+
+def execute_plan(
+    sim: MujocoSim,
+    plan: Plan,
+    controller_config: ControllerConfig | None = None,
+    fsm_config: FSMConfig | None = None,
+    on_tick: Callable[[MujocoSim, float], None] | None = None,
+) -> ExecutionResult:
+    """Run the plan from its start configuration until done or failed.
+
+    Args:
+        sim: the simulation of the plan's robot and scene.
+        plan: the plan.
+        controller_config: whole-body QP settings (its ``period`` is the control period).
+        fsm_config: FSM timings.
+        on_tick: called after each control tick (e.g. to record video frames).
+
+    Raises:
+        InvalidStanceError: a plan for another robot or scene, or stances that do not chain.
+        InvalidConfigurationError: NaN in the simulation state.
+    """
+    _check(sim, plan)
+    scene, robot = sim.scene, sim.robot
+    assert scene is not None
+    controller = WholeBodyController(robot, scene, controller_config)
+    fsm = ContactFSM(controller, scene, plan, fsm_config)
+    sim.set_configuration(plan.configurations[0])
+    period = controller.config.period
+    substeps = max(1, round(period / sim.model.opt.timestep))
+    weight = robot.mass * _GRAVITY
+    log: dict[str, list] = {
+        k: [] for k in ("t", "com", "forces", "qp_ok", "tau", "state", "qp_forces")
+    }
+    anchors: dict[str, np.ndarray] = {}
+    reason, t = "", 0.0
+    started = time.perf_counter()
+    model = robot.model
+    surface_joint = {
+        name: model.frames[model.getFrameId(s.frame)].parentJoint
+        for name, s in robot.surfaces.items()
+    }
+    budget = sum(
+        fsm.config.com_duration + fsm.config.swing_duration + fsm.config.settle_duration + 1.0
+        for _ in plan.stances
+    ) * (fsm.config.timeout_factor + 1)
+    while not fsm.done and t < budget:
+        q, v = sim.configuration(), sim.velocity()
+        state = controller.state(q, v)
+        forces = sim.surface_forces()
+        fsm.update(t, state, forces)
+        if fsm.failure:
+            reason = fsm.failure
+            break
+        output = controller.solve(q, v)
+        log["t"].append(t)
+        log["com"].append(sim.com())
+        log["forces"].append({n: float(np.linalg.norm(f)) for n, f in forces.items() if np.any(f)})
+        log["qp_ok"].append(output.success)
+        log["tau"].append(output.tau)
+        log["state"].append(fsm.state)
+        log["qp_forces"].append(output.forces)
+        if not output.success:
+            reason = f"controller: {output.status} in {fsm.describe()}, {fsm.state}"
+            break
+        sim.step(output.tau, substeps)
+        t += substeps * sim.model.opt.timestep
+        if on_tick is not None:
+            on_tick(sim, t)
+        reason = _judge(sim, controller, fsm, anchors, surface_joint, weight)
+        if reason:
+            break
+    else:
+        if not fsm.done:
+            reason = f"time budget of {budget:.0f} s spent in {fsm.describe()}"
+    if not reason and fsm.done:
+        reason = _final_check(sim, plan)
+    return ExecutionResult(
+        success=not reason,
+        reason=reason,
+        sim_time=t,
+        wall_time=time.perf_counter() - started,
+        steps=max(0, min(fsm.step, len(plan.stances)) - 1),
+        log=log,
+    )
+
+
+def _judge(
+    sim: MujocoSim,
+    controller: WholeBodyController,
+    fsm: ContactFSM,
+    anchors: dict[str, np.ndarray],
+    surface_joint: dict[str, int],
+    weight: float,
+) -> str:
+    """Fall, slip or bump, read from MuJoCo."""
+    held = {c.robot_surface for c in controller.contacts}
+    for name in list(anchors):
+        if name not in held:
+            del anchors[name]
+    for name in held:
+        position, _ = sim.surface_pose(name)
+        anchor = anchors.setdefault(name, position)
+        if np.linalg.norm(position - anchor) > _SLIP:
+            return f"{fsm.describe()}: {name} slipped {np.linalg.norm(position - anchor):.3f} m"
+    com_goal = sim.robot.com(fsm.plan.configurations[min(fsm.step, len(fsm.plan.stances) - 1)])
+    if sim.com()[2] < com_goal[2] - _FALL:
+        return f"{fsm.describe()}: fell (COM {sim.com()[2]:.2f} m high)"
+    model = sim.robot.model
+    allowed = set()
+    for name in held | ({fsm.body_task.surface} if fsm.body_task is not None else set()):
+        joint = surface_joint[name]
+        allowed |= {joint, model.parents[joint]}
+    for joint, other, force in sim.scene_contacts():
+        if joint not in allowed and np.linalg.norm(force) > _BUMP * weight:
+            return f"{fsm.describe()}: {model.names[int(joint)]} hit {other} ({np.linalg.norm(force):.0f} N)"
+    return ""
+
+
+def _final_check(sim: MujocoSim, plan: Plan) -> str:
+    """Every contact of the last stance touches its surface in MuJoCo."""
+    model = sim.robot.model
+    touching = {(joint, name) for joint, name, _ in sim.scene_contacts()}
+    for contact in plan.stances[-1]:
+        joint = model.frames[
+            model.getFrameId(sim.robot.surfaces[contact.robot_surface].frame)
+        ].parentJoint
+        if (joint, contact.env_surface) not in touching:
+            return f"at the end, {contact.robot_surface} does not touch {contact.env_surface}"
+    return ""

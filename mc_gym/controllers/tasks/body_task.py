@@ -1,0 +1,80 @@
+"""6D pose task of a robot surface frame (a foot, a hand going to make contact)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from mc_gym.controllers.control_state import ControlState
+from mc_gym.controllers.tasks.task import Task, TaskRows
+from mc_gym.robots import Robot
+
+__all__ = ["BodyTask"]
+
+
+class BodyTask(Task):
+    r"""A robot surface frame at a target pose :math:`T^*`, in the frame's local axes:
+
+    .. math::
+
+        e = \log_6(T^{*-1} T(q)), \qquad J = {}^{s}X_{j} J_j^{\text{local}}, \qquad
+        \text{drift} = {}^{s}X_{j}\, a_j|_{\ddot q = 0},
+
+    with :math:`{}^{s}X_{j}` the twist transform from the link's joint frame to the
+    surface frame (the small-error form: :math:`J_{\log_6} \approx I`).
+
+    Args:
+        robot: the robot.
+        surface: robot surface name.
+        target: :math:`T^*`.
+        weight: task weight.
+        stiffness: task stiffness [1/s²].
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        surface: str,
+        target: pin.SE3,
+        weight: float = 50.0,
+        stiffness: float = 100.0,
+    ) -> None:
+        super().__init__(weight, stiffness)
+        rs = robot.surfaces[surface]
+        frame = robot.model.frames[robot.model.getFrameId(rs.frame)]
+        self.surface, self.joint = surface, frame.parentJoint
+        self.in_joint = frame.placement * rs.placement
+        self.to_surface = self.in_joint.inverse().action
+        self.target = target
+
+    def set_reference(
+        self,
+        target: pin.SE3,
+        velocity: np.ndarray | None = None,
+        acceleration: np.ndarray | None = None,
+    ) -> None:
+        """Target pose with optional world-frame feed-forward twist and acceleration
+        (linear, angular), expressed in the target frame's axes."""
+        self.target = target
+        rotate = np.kron(np.eye(2), target.rotation.T)
+        self.target_velocity = None if velocity is None else rotate @ velocity
+        self.target_acceleration = None if acceleration is None else rotate @ acceleration
+
+    def pose(self, state: ControlState) -> pin.SE3:
+        """World pose of the surface frame."""
+        return state.data.oMi[self.joint] * self.in_joint
+
+    def rows(self, state: ControlState) -> TaskRows:
+        data = state.data
+        J_local = pin.getJointJacobian(
+            state.robot.model, data, self.joint, pin.ReferenceFrame.LOCAL
+        )
+        J = self.to_surface @ J_local
+        drift = self.to_surface @ data.a[self.joint].vector
+        error = pin.log6(self.target.inverse() * self.pose(state)).vector
+        return TaskRows(J, drift, error, self.to_surface @ data.v[self.joint].vector)
+
+    def distance(self, state: ControlState) -> tuple[float, float]:
+        """Position [m] and orientation [rad] errors."""
+        error = pin.log6(self.target.inverse() * self.pose(state)).vector
+        return float(np.linalg.norm(error[:3])), float(np.linalg.norm(error[3:]))
