@@ -143,18 +143,21 @@ class ContactFSM:
         added, removed = self._change()
         elapsed = t - self._entered
         if self.state == "move_com":
-            s, _, _ = self._track_com(elapsed, cfg.com_duration)
-            assert removed is not None
-            contact = self.controller.contact(removed.robot_surface)
-            floor = cfg.release_force * self.weight
-            contact.max_normal_force = floor + (1.0 - s) * (2.0 * self.weight - floor)
+            s, _, _ = self._track_com(elapsed, self._com_time)
+            if removed is not None:
+                contact = self.controller.contact(removed.robot_surface)
+                floor = cfg.release_force * self.weight
+                contact.max_normal_force = floor + (1.0 - s) * (2.0 * self.weight - floor)
             com_error = np.linalg.norm(state.data.com[0] - self.com_task.target)
-            if elapsed >= cfg.com_duration and com_error < cfg.com_tolerance:
-                if contact.bilateral:
+            if elapsed >= self._com_time and com_error < cfg.com_tolerance:
+                if added is not None:
+                    self._start_swing(added, t, state)
+                elif self.controller.contact(removed.robot_surface).bilateral:  # type: ignore[union-attr]
                     self._enter("open_gripper", t)
                 else:
+                    assert removed is not None
                     self._release(removed, t, state)
-            elif self._timed_out(t, cfg.com_duration):
+            elif self._timed_out(t, self._com_time):
                 self.failure = (
                     f"{self.describe()}: the COM stayed {com_error:.3f} m from its target"
                 )
@@ -167,7 +170,6 @@ class ContactFSM:
             half = 0.5 * cfg.swing_duration
             self._track_body(elapsed, half)
             if self.state == "go_to_waypoint":
-                self._track_com(elapsed, half)  # then held while the body lands
                 if elapsed >= half:
                     self._leg = (self.body_task.target, self._landing)
                     self.controller.set_contacts(
@@ -198,34 +200,37 @@ class ContactFSM:
             self._enter("done", t)
             return
         q_i = self.plan.configurations[self.step]
-        self.posture_task.target = q_i.copy()
+        added, _ = self._change()
+        # Before a swing the moving body holds its old place, as in q_{i-1}.
+        reference = self.plan.configurations[self.step - 1] if added is not None else q_i
+        self.posture_task.target = reference.copy()
         self._com_start = state.data.com[0].copy()
         self._com_goal = self.robot.com(q_i)
-        added, removed = self._change()
-        if added is None:
-            assert removed is not None
-            self.controller.contact(removed.robot_surface).support_scale = self.config.unload_scale
-            self.controller.set_contacts(self._held)
-            self._enter("move_com", t)
-            return
+        # Quasi-static: the min-jerk peak acceleration 5.77 D / T² stays below the bound.
+        distance = float(np.linalg.norm(self._com_goal - self._com_start))
+        self._com_time = max(
+            self.config.com_duration, float(np.sqrt(5.77 * distance / self.config.com_acceleration))
+        )
+        self._enter("move_com", t)
+
+    def _start_swing(self, added: Contact, t: float, state: ControlState) -> None:
+        """From where the body is, through a waypoint over its target, to the target."""
         start = self._surface_pose(state, added.robot_surface)
         surface = self.scene.surfaces[added.env_surface]
         position, rotation = surface.to_world(added.pose)  # type: ignore[arg-type]
         target = pin.SE3(rotation, position)
         rise = max(0.0, float((target.translation - start.translation) @ surface.normal))
         waypoint = pin.SE3(
-            pin.exp3(0.5 * pin.log3(start.rotation.T @ target.rotation)),
-            0.5 * (start.translation + target.translation),
-        )
-        waypoint.rotation = start.rotation @ waypoint.rotation
-        waypoint.translation = (
-            waypoint.translation + (0.5 * rise + self.config.step_height) * surface.normal
+            start.rotation @ pin.exp3(0.5 * pin.log3(start.rotation.T @ target.rotation)),
+            0.5 * (start.translation + target.translation)
+            + (0.5 * rise + self.config.step_height) * surface.normal,
         )
         self._landing = pin.SE3(
             target.rotation, target.translation - self.config.approach_depth * surface.normal
         )
         self._leg = (start, waypoint)
         self.body_task = BodyTask(self.robot, added.robot_surface, start)
+        self.posture_task.target = self.plan.configurations[self.step].copy()
         self._tasks()
         self._enter("go_to_waypoint", t)
 

@@ -38,16 +38,12 @@ class ControlContact:
         bilateral: a gripper holding a graspable surface (no friction cone).
         max_normal_force: upper bound on the summed normal force [N] (lowered to
             unload a contact before removing it).
-        support_scale: force points shrunk about the vertex mean by this factor (None:
-            the controller's); small while unloading, so that the contact leaving
-            carries no moment that would roll it.
     """
 
     robot_surface: str
     surface: EnvSurface
     bilateral: bool = False
     max_normal_force: float = float("inf")
-    support_scale: float | None = None  # None: the controller's
     joint: int = field(init=False)
     force_map: np.ndarray = field(init=False)  # T (3N, nz): world vertex forces from z
     friction: np.ndarray = field(init=False)  # F with F z <= 0 (H-form, unilateral)
@@ -67,8 +63,7 @@ class ControlContact:
         self.in_joint = frame.placement * rs.placement
         vertices = rs.vertices @ frame.placement.rotation.T + frame.placement.translation
         mean = vertices.mean(axis=0)
-        scale = support_scale if self.support_scale is None else self.support_scale
-        self.vertices = scale * vertices + (1.0 - scale) * mean
+        self.vertices = support_scale * vertices + (1.0 - support_scale) * mean
         self.to_surface = self.in_joint.inverse().action
         self.form, self.edges = form, edges
         self.force_map = self._force_map()

@@ -12,15 +12,16 @@ class FSMConfig:
     """FSM settings.
 
     Attributes:
-        com_duration: time to move the COM and unload a contact [s].
+        com_duration: shortest time to move the COM (and unload a contact) [s].
+        com_acceleration: bound on the COM reference's acceleration [m/s²]: COM motions
+            are quasi-static, their centre of pressure near the COM's projection
+            (an acceleration a moves it by a h / g).
         swing_duration: time of a contact body's motion, waypoint included [s].
         step_height: lift of a waypoint over the higher of start and target [m].
         approach_depth: how far past the surface the landing reference ends [m],
             so that the body touches down even a little off its plan.
         release_force: the normal-force bound a removed contact is unloaded to before
             its release, relative to m g.
-        unload_scale: support scale of a contact being unloaded (see
-            :class:`~mc_gym.controllers.ControlContact`).
         release_lift: how far a released body is held off its surface [m].
         touchdown_force: normal force that detects a touchdown, relative to m g.
         com_tolerance: COM error that ends a "move the COM" state [m].
@@ -31,11 +32,11 @@ class FSMConfig:
     """
 
     com_duration: float = 1.2
+    com_acceleration: float = 0.3
     swing_duration: float = 1.4
     step_height: float = 0.06
     approach_depth: float = 0.01
     release_force: float = 0.02
-    unload_scale: float = 0.2
     release_lift: float = 0.005
     touchdown_force: float = 0.05
     com_tolerance: float = 0.02

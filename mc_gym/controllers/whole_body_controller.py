@@ -28,9 +28,9 @@ import qpsolvers
 
 from mc_gym.controllers.collision_damper import collision_rows
 from mc_gym.controllers.control_contact import ControlContact
-from mc_gym.controllers.control_state import ControlState
+from mc_gym.controllers.control_state import ControlState, Objective
 from mc_gym.controllers.controller_config import ControllerConfig
-from mc_gym.controllers.joint_limit_damper import joint_limit_rows
+from mc_gym.controllers.joint_limit_damper import Constraint, joint_limit_rows
 from mc_gym.controllers.tasks import ForceTask, Task
 from mc_gym.exceptions import InvalidConfigurationError
 from mc_gym.planning.collision_constraints import CollisionConstraints
@@ -133,104 +133,28 @@ class WholeBodyController:
         return ControlState.compute(self.robot, self.data, q, v)
 
     def solve(self, q: np.ndarray, v: np.ndarray) -> ControlOutput:
-        """One tick: the QP at (q, v); on failure the last safe torques, flagged."""
-        cfg = self.config
+        """One tick: the QP at (q, v); on failure the last safe torques, flagged with
+        the constraint families that make the QP infeasible."""
         state = self.state(q, v)
-        nv, data = state.nv, state.data
-        form = cfg.friction_form
-        sizes = [c.variable_count for c in self.contacts]
-        nz = int(sum(sizes))
-        n = nv + nz
-        T = _block_diag([c.force_map for c in self.contacts], nz)
-        J_f = (
-            np.vstack([c.vertex_jacobians(state) for c in self.contacts])
-            if self.contacts
-            else np.zeros((0, nv))
-        )
+        nv = state.nv
+        T = _block_diag([c.force_map for c in self.contacts])
+        J_f = np.vstack([np.zeros((0, nv))] + [c.vertex_jacobians(state) for c in self.contacts])
         JtT = J_f.T @ T  # (nv, nz): generalized forces of z
-        # Objective
-        H = np.zeros((n, n))
-        g = np.zeros(n)
-        for task in self.tasks:
-            J, b = task.least_squares(state)
-            H[:nv, :nv] += 2.0 * task.weight * J.T @ J
-            g[:nv] -= 2.0 * task.weight * J.T @ b
-        H[:nv, :nv] += 2.0 * cfg.regularization * np.eye(nv)
-        if nz:
-            H[nv:, nv:] += self.force_task.objective(T, self.weight).H + 1e-9 * np.eye(nz)
-        # Equalities: floating-base dynamics (27), fixed contacts (28).
-        M, nle = data.M, data.nle
-        A_rows = [np.hstack([M[:6], -JtT[:6]])]
-        b_rows = [-nle[:6]]
-        for contact in self.contacts:
-            Jc, bc = contact.acceleration_rows(state, cfg.contact_damping)
-            A_rows.append(np.hstack([Jc, np.zeros((6, nz))]))
-            b_rows.append(bc)
-        # Inequalities: torque limits (29), friction (31), normal-force bounds, dampers.
-        torque = np.hstack([M[6:], -JtT[6:]])
-        G_rows = [torque, -torque]
-        h_rows = [self._tau_max - nle[6:], self._tau_max + nle[6:]]
-        start = nv
-        for contact, size in zip(self.contacts, sizes, strict=True):
-            block = slice(start, start + size)
-            F = contact.friction
-            if len(F):
-                rows = np.zeros((len(F), n))
-                rows[:, block] = F
-                G_rows.append(rows)
-                h_rows.append(np.zeros(len(F)))
-            normal = np.zeros(n)
-            normal[block] = contact.normal_row
-            if np.isfinite(contact.max_normal_force):
-                G_rows.append(normal[None])
-                h_rows.append(np.array([contact.max_normal_force]))
-            if not contact.bilateral and cfg.min_normal_force > 0:
-                G_rows.append(-normal[None])
-                h_rows.append(np.array([-min(cfg.min_normal_force, contact.max_normal_force)]))
-            start += size
-        dampers = [
-            joint_limit_rows(
-                state, cfg.period, cfg.joint_influence, cfg.joint_security, cfg.joint_damping
-            )
-        ]
-        if self._collisions is not None:
-            dampers.append(
-                collision_rows(
-                    state,
-                    self._collisions,
-                    cfg.period,
-                    cfg.collision_security,
-                    cfg.collision_damping,
-                )
-            )
-        for damper in dampers:
-            G_rows.append(np.hstack([damper.G, np.zeros((len(damper.G), nz))]))
-            h_rows.append(damper.h)
-        lower = np.full(n, -np.inf)
-        upper = np.full(n, np.inf)
-        lower[nv:] = 0.0 if form == "V" else -_FORCE_BOUND
-        upper[nv:] = _FORCE_BOUND
-        if form == "V":  # bilateral contacts keep free forces
-            start = nv
-            for contact, size in zip(self.contacts, sizes, strict=True):
-                if contact.bilateral:
-                    lower[start : start + size] = -_FORCE_BOUND
-                start += size
-        x = qpsolvers.solve_qp(
-            H,
-            g,
-            np.vstack(G_rows),
-            np.concatenate(h_rows),
-            np.vstack(A_rows),
-            np.concatenate(b_rows),
-            lower,
-            upper,
-            solver=cfg.solver,
-        )
-        if x is None or not np.all(np.isfinite(x)):
-            return ControlOutput(self._last_tau.copy(), np.zeros(nv), {}, False, "QP infeasible")
+        objective = self._objective(state, T)
+        A, b = self._equalities(state, JtT)
+        families = self._inequalities(state, JtT)
+        lower, upper = self._bounds(nv, T.shape[1])
+        x = self._qp(objective, families, A, b, lower, upper)
+        if x is None:
+            blocking = [
+                name
+                for name in families
+                if self._qp(objective, _without(families, name), A, b, lower, upper) is not None
+            ]
+            status = "QP infeasible" + (f" ({', '.join(blocking)})" if blocking else "")
+            return ControlOutput(self._last_tau.copy(), np.zeros(nv), {}, False, status)
         qdd, z = x[:nv], x[nv:]
-        tau = M[6:] @ qdd + nle[6:] - JtT[6:] @ z
+        tau = state.data.M[6:] @ qdd + state.data.nle[6:] - JtT[6:] @ z
         tau = np.clip(tau, -self._tau_max, self._tau_max)  # the QP meets limits to its tolerance
         self._last_tau = tau
         forces, f, offset = {}, T @ z, 0
@@ -240,9 +164,118 @@ class WholeBodyController:
             offset += count
         return ControlOutput(tau, qdd, forces, True, "ok")
 
+    def _qp(
+        self,
+        objective: Objective,
+        families: dict[str, Constraint],
+        A: np.ndarray,
+        b: np.ndarray,
+        lower: np.ndarray,
+        upper: np.ndarray,
+    ) -> np.ndarray | None:
+        G = np.vstack([c.G for c in families.values()])
+        h = np.concatenate([c.h for c in families.values()])
+        x = qpsolvers.solve_qp(
+            objective.H, objective.c, G, h, A, b, lower, upper, solver=self.config.solver
+        )
+        return None if x is None or not np.all(np.isfinite(x)) else np.asarray(x)
 
-def _block_diag(blocks: list[np.ndarray], columns: int) -> np.ndarray:
-    rows = sum(b.shape[0] for b in blocks)
+    def _objective(self, state: ControlState, T: np.ndarray) -> Objective:
+        """Eq. 26 over (q̈, z): the weighted tasks, the force regularisation."""
+        nv, nz = state.nv, T.shape[1]
+        H = np.zeros((nv + nz, nv + nz))
+        c = np.zeros(nv + nz)
+        for task in self.tasks:
+            J, b = task.least_squares(state)
+            H[:nv, :nv] += 2.0 * task.weight * J.T @ J
+            c[:nv] -= 2.0 * task.weight * J.T @ b
+        H[:nv, :nv] += 2.0 * self.config.regularization * np.eye(nv)
+        if nz:
+            H[nv:, nv:] += self.force_task.objective(T, self.weight).H + 1e-9 * np.eye(nz)
+        return Objective(H, c)
+
+    def _equalities(self, state: ControlState, JtT: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Floating-base rows of the equations of motion (27), fixed contacts (28)."""
+        nz = JtT.shape[1]
+        M, nle = state.data.M, state.data.nle
+        A_rows, b_rows = [np.hstack([M[:6], -JtT[:6]])], [-nle[:6]]
+        for contact in self.contacts:
+            Jc, bc = contact.acceleration_rows(state, self.config.contact_damping)
+            A_rows.append(np.hstack([Jc, np.zeros((6, nz))]))
+            b_rows.append(bc)
+        return np.vstack(A_rows), np.concatenate(b_rows)
+
+    def _inequalities(self, state: ControlState, JtT: np.ndarray) -> dict[str, Constraint]:
+        """Torque limits (29), friction (31), normal-force bounds and the dampers."""
+        cfg, nv, nz = self.config, state.nv, JtT.shape[1]
+        M, nle = state.data.M, state.data.nle
+        torque = np.hstack([M[6:], -JtT[6:]])
+        families = {
+            "torque limits": Constraint(
+                np.vstack([torque, -torque]),
+                np.concatenate([self._tau_max - nle[6:], self._tau_max + nle[6:]]),
+            )
+        }
+        friction, forces, start = [], [], nv
+        for contact in self.contacts:
+            block = slice(start, start + contact.variable_count)
+            if len(contact.friction):
+                rows = np.zeros((len(contact.friction), nv + nz))
+                rows[:, block] = contact.friction
+                friction.append(Constraint(rows, np.zeros(len(rows))))
+            normal = np.zeros(nv + nz)
+            normal[block] = contact.normal_row
+            if np.isfinite(contact.max_normal_force):
+                forces.append(Constraint(normal[None], np.array([contact.max_normal_force])))
+            if not contact.bilateral and cfg.min_normal_force > 0:
+                least = min(cfg.min_normal_force, contact.max_normal_force)
+                forces.append(Constraint(-normal[None], np.array([-least])))
+            start += contact.variable_count
+        families["friction"] = _stack(friction, nv + nz)
+        families["normal-force bounds"] = _stack(forces, nv + nz)
+        dampers = {
+            "joint-limit dampers": joint_limit_rows(
+                state, cfg.period, cfg.joint_influence, cfg.joint_security, cfg.joint_damping
+            )
+        }
+        if self._collisions is not None:
+            dampers["collision dampers"] = collision_rows(
+                state, self._collisions, cfg.period, cfg.collision_security, cfg.collision_damping
+            )
+        for name, damper in dampers.items():
+            families[name] = Constraint(
+                np.hstack([damper.G, np.zeros((len(damper.G), nz))]), damper.h
+            )
+        return families
+
+    def _bounds(self, nv: int, nz: int) -> tuple[np.ndarray, np.ndarray]:
+        """Box on (q̈, z): λ ≥ 0 in the V-form (bilateral forces free), a large box else."""
+        lower = np.full(nv + nz, -np.inf)
+        upper = np.full(nv + nz, np.inf)
+        lower[nv:], upper[nv:] = -_FORCE_BOUND, _FORCE_BOUND
+        if self.config.friction_form == "V":
+            start = nv
+            for contact in self.contacts:
+                if not contact.bilateral:
+                    lower[start : start + contact.variable_count] = 0.0
+                start += contact.variable_count
+        return lower, upper
+
+
+def _stack(constraints: list[Constraint], n: int) -> Constraint:
+    if not constraints:
+        return Constraint(np.zeros((0, n)), np.zeros(0))
+    return Constraint(
+        np.vstack([c.G for c in constraints]), np.concatenate([c.h for c in constraints])
+    )
+
+
+def _without(families: dict[str, Constraint], name: str) -> dict[str, Constraint]:
+    return {k: c for k, c in families.items() if k != name}
+
+
+def _block_diag(blocks: list[np.ndarray]) -> np.ndarray:
+    rows, columns = sum(b.shape[0] for b in blocks), sum(b.shape[1] for b in blocks)
     out = np.zeros((rows, columns))
     r = c = 0
     for b in blocks:

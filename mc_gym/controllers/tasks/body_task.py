@@ -36,8 +36,8 @@ class BodyTask(Task):
         robot: Robot,
         surface: str,
         target: pin.SE3,
-        weight: float = 50.0,
-        stiffness: float = 100.0,
+        weight: float = 100.0,
+        stiffness: float = 200.0,
     ) -> None:
         super().__init__(weight, stiffness)
         rs = robot.surfaces[surface]

@@ -21,7 +21,7 @@ class ComTask(Task):
         stiffness: task stiffness [1/s²].
     """
 
-    def __init__(self, target: ArrayLike, weight: float = 100.0, stiffness: float = 50.0) -> None:
+    def __init__(self, target: ArrayLike, weight: float = 1000.0, stiffness: float = 50.0) -> None:
         super().__init__(weight, stiffness)
         self.target = np.asarray(target, dtype=float).copy()
 

@@ -1,8 +1,9 @@
-"""Joint posture task: the actuated joints towards a reference configuration."""
+"""Configuration task: the whole configuration, free flyer included, towards a reference."""
 
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from mc_gym.controllers.control_state import ControlState
@@ -12,15 +13,23 @@ __all__ = ["PostureTask"]
 
 
 class PostureTask(Task):
-    r"""Joints at a reference: :math:`e = q_j - q_j^*`, :math:`J = [0\ I]`, no drift.
+    r"""The configuration at a reference q* (§4.1: "a configuration task to track q_i"):
+
+    .. math::
+
+        e = q \ominus q^* \ (\text{pinocchio's difference, in the tangent space}), \qquad
+        J = I, \qquad \text{no drift},
+
+    the small-error form (:math:`J_{\ominus} \approx I`). The free-flyer rows keep the
+    base's orientation, which the joint rows alone leave to the other tasks.
 
     Args:
-        target: reference configuration (full q; its joint part is used).
+        target: reference configuration q*.
         weight: task weight.
         stiffness: task stiffness [1/s²].
     """
 
-    def __init__(self, target: ArrayLike, weight: float = 1.0, stiffness: float = 30.0) -> None:
+    def __init__(self, target: ArrayLike, weight: float = 10.0, stiffness: float = 30.0) -> None:
         super().__init__(weight, stiffness)
         self.target = np.asarray(target, dtype=float).copy()
         self._jacobian: np.ndarray | None = None
@@ -28,6 +37,6 @@ class PostureTask(Task):
     def rows(self, state: ControlState) -> TaskRows:
         nv = state.nv
         if self._jacobian is None or self._jacobian.shape[1] != nv:
-            self._jacobian = np.eye(nv)[6:]
-        error = state.q[7:] - self.target[7:]
-        return TaskRows(self._jacobian, np.zeros(nv - 6), error, state.v[6:])
+            self._jacobian = np.eye(nv)
+        error = pin.difference(state.robot.model, self.target, state.q)
+        return TaskRows(self._jacobian, np.zeros(nv), error, state.v)
