@@ -62,6 +62,7 @@ class ContactFSM:
         state: the current state's name.
         done: every step executed.
         failure: why the execution stopped, or "".
+        grasped: robot surfaces whose gripper is closed (the simulator realises them).
     """
 
     def __init__(
@@ -84,6 +85,7 @@ class ContactFSM:
         self.step, self.state, self.done, self.failure = 0, "start", False, ""
         self._entered = 0.0
         self._held = [self._control_contact(c) for c in plan.stances[0]]
+        self.grasped = {c.robot_surface for c in self._held if c.bilateral}
         controller.set_contacts(self._held)
         self._tasks()
 
@@ -98,6 +100,13 @@ class ContactFSM:
         tasks: list[Task] = [self.com_task, self.posture_task, self.momentum_task]
         tasks += [hold for name, hold in self._holds.items() if name != self._moving]
         self.controller.tasks = tasks + ([self.body_task] if self.body_task else [])
+
+    @property
+    def touching(self) -> set[str]:
+        """Robot surfaces that may touch the scene now: held contacts, released bodies
+        still resting by their surface, and the body landing."""
+        names = {c.robot_surface for c in self._held} | set(self._holds)
+        return names | ({self.body_task.surface} if self.body_task is not None else set())
 
     @property
     def _moving(self) -> str | None:
@@ -153,6 +162,7 @@ class ContactFSM:
                 if added is not None:
                     self._start_swing(added, t, state)
                 elif self.controller.contact(removed.robot_surface).bilateral:  # type: ignore[union-attr]
+                    self.grasped.discard(removed.robot_surface)  # type: ignore[union-attr]
                     self._enter("open_gripper", t)
                 else:
                     assert removed is not None
@@ -180,14 +190,18 @@ class ContactFSM:
                 return
             normal = self.scene.surfaces[added.env_surface].normal
             pressed = float(surface_forces[added.robot_surface] @ normal)
-            if pressed > cfg.touchdown_force * self.weight:
+            grasp = self._control_contact(added).bilateral
+            position, angle = self.body_task.distance(state)
+            reached = position < cfg.grasp_tolerance and angle < 10 * cfg.grasp_tolerance
+            if pressed > cfg.touchdown_force * self.weight or (grasp and reached):
                 self._held.append(self._control_contact(added))
                 self.controller.set_contacts(self._held)
                 self._holds.pop(added.robot_surface, None)
                 self.body_task = None
                 self._tasks()
-                bilateral = self._held[-1].bilateral
-                self._enter("close_gripper" if bilateral else "settle", t)
+                if grasp:
+                    self.grasped.add(added.robot_surface)
+                self._enter("close_gripper" if grasp else "settle", t)
             elif self._timed_out(t, half):
                 self.failure = f"{self.describe()}: no touchdown (normal force {pressed:.1f} N)"
         elif self.state == "close_gripper" and elapsed >= cfg.grip_duration:
@@ -225,9 +239,9 @@ class ContactFSM:
             0.5 * (start.translation + target.translation)
             + (0.5 * rise + self.config.step_height) * surface.normal,
         )
-        self._landing = pin.SE3(
-            target.rotation, target.translation - self.config.approach_depth * surface.normal
-        )
+        depth = 0.0 if self._control_contact(added).bilateral else self.config.approach_depth
+        self._landing = pin.SE3(target.rotation, target.translation - depth * surface.normal)
+        self._landing_normal = surface.normal
         self._leg = (start, waypoint)
         self.body_task = BodyTask(self.robot, added.robot_surface, start)
         self.posture_task.target = self.plan.configurations[self.step].copy()
@@ -265,11 +279,15 @@ class ContactFSM:
         turn = pin.log3(start.rotation.T @ goal.rotation)
         target = pin.SE3(start.rotation @ pin.exp3(s * turn), start.translation + s * delta)
         spin = start.rotation @ turn
-        self.body_task.set_reference(
-            target,
-            np.concatenate([ds * delta, ds * spin]),
-            np.concatenate([dds * delta, dds * spin]),
-        )
+        velocity = np.concatenate([ds * delta, ds * spin])
+        if self.state == "go_to_contact" and elapsed > duration:
+            # Not down yet: keep descending towards the surface until the touchdown.
+            normal = self._landing_normal
+            target.translation = (
+                target.translation - self.config.descent_speed * (elapsed - duration) * normal
+            )
+            velocity[:3] = -self.config.descent_speed * normal
+        self.body_task.set_reference(target, velocity, np.concatenate([dds * delta, dds * spin]))
 
     @property
     def stance(self) -> Stance:

@@ -118,6 +118,10 @@ def execute_plan(
         if fsm.failure:
             reason = fsm.failure
             break
+        for name in fsm.grasped - sim.grasped:
+            sim.grasp(name)
+        for name in sim.grasped - fsm.grasped:
+            sim.release(name)
         output = controller.solve(q, v)
         log["t"].append(t)
         log["com"].append(sim.com())
@@ -174,7 +178,7 @@ def _judge(
         return f"{fsm.describe()}: fell (COM {sim.com()[2]:.2f} m high)"
     model = sim.robot.model
     allowed = set()
-    for name in held | ({fsm.body_task.surface} if fsm.body_task is not None else set()):
+    for name in fsm.touching:
         joint = surface_joint[name]
         allowed |= {joint, model.parents[joint]}
     for joint, other, force in sim.scene_contacts():

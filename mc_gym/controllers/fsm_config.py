@@ -23,9 +23,13 @@ class FSMConfig:
         release_force: the normal-force bound a removed contact is unloaded to before
             its release, relative to m g.
         release_lift: how far a released body is held off its surface [m].
+        descent_speed: how fast [m/s] a landing body keeps descending after its
+            nominal time, until the touchdown.
         touchdown_force: normal force that detects a touchdown, relative to m g.
         com_tolerance: COM error that ends a "move the COM" state [m].
         settle_duration: pause after each step [s].
+        grasp_tolerance: a gripper this close [m] (and ten times this in [rad]) to its
+            target closes.
         grip_duration: time to close or open a gripper [s].
         timeout_factor: a state ends in failure after this many times its duration
             (plus one second).
@@ -38,8 +42,10 @@ class FSMConfig:
     approach_depth: float = 0.01
     release_force: float = 0.02
     release_lift: float = 0.005
+    descent_speed: float = 0.05
     touchdown_force: float = 0.05
     com_tolerance: float = 0.02
     settle_duration: float = 0.3
+    grasp_tolerance: float = 0.015
     grip_duration: float = 0.2
     timeout_factor: float = 2.0

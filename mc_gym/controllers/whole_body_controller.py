@@ -191,7 +191,10 @@ class WholeBodyController:
             c[:nv] -= 2.0 * task.weight * J.T @ b
         H[:nv, :nv] += 2.0 * self.config.regularization * np.eye(nv)
         if nz:
-            H[nv:, nv:] += self.force_task.objective(T, self.weight).H + 1e-9 * np.eye(nz)
+            grasps = np.concatenate(
+                [np.full(3 * c.vertex_count, c.bilateral) for c in self.contacts]
+            )
+            H[nv:, nv:] += self.force_task.objective(T, self.weight, grasps).H + 1e-9 * np.eye(nz)
         return Objective(H, c)
 
     def _equalities(self, state: ControlState, JtT: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -249,16 +252,20 @@ class WholeBodyController:
         return families
 
     def _bounds(self, nv: int, nz: int) -> tuple[np.ndarray, np.ndarray]:
-        """Box on (q̈, z): λ ≥ 0 in the V-form (bilateral forces free), a large box else."""
+        """Box on (q̈, z): λ ≥ 0 in the V-form; a grasp being unloaded has every force
+        component within its bound shared by the vertices (its pull and shear too)."""
         lower = np.full(nv + nz, -np.inf)
         upper = np.full(nv + nz, np.inf)
-        lower[nv:], upper[nv:] = -_FORCE_BOUND, _FORCE_BOUND
-        if self.config.friction_form == "V":
-            start = nv
-            for contact in self.contacts:
-                if not contact.bilateral:
-                    lower[start : start + contact.variable_count] = 0.0
-                start += contact.variable_count
+        start = nv
+        for contact in self.contacts:
+            block = slice(start, start + contact.variable_count)
+            bound = _FORCE_BOUND
+            if contact.bilateral and np.isfinite(contact.max_normal_force):
+                bound = min(bound, contact.max_normal_force / contact.vertex_count)
+            lower[block], upper[block] = -bound, bound
+            if self.config.friction_form == "V" and not contact.bilateral:
+                lower[block] = 0.0
+            start += contact.variable_count
         return lower, upper
 
 

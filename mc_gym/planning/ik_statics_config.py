@@ -30,6 +30,8 @@ class IKStaticsConfig:
         support_scale: force-bearing polygons shrunk about their vertex mean by this
             factor for the balance (constraint 1): the centre of pressure, and the COM of
             a stance, keep a margin from the edges that a controller needs.
+        torque_margin: fraction of each joint's effort limit held in reserve: static
+            torques stay below ``(1 - torque_margin)`` times the limit.
         friction_edges: sides of the linearized friction pyramid.
         inner_friction: inner (True) or outer pyramid (eq. 2-5).
         solver: qpsolvers backend for the QP subproblems.
@@ -53,6 +55,7 @@ class IKStaticsConfig:
     step_tol: float = 1e-6
     cost_tol: float = 1e-6
     support_scale: float = 0.6
+    torque_margin: float = 0.25
     friction_edges: int = 4
     inner_friction: bool = True
     solver: str = "daqp"

@@ -107,7 +107,8 @@ class IKStaticsProblem:
         free = [t for t in self.terms if t.contact.kind is ContactKind.FREE]
         self.target_term = free[0] if target is not None and free else None
         self.target = None if target is None else np.asarray(target, dtype=float)
-        self.tau_max = robot.model.effortLimit[6:]
+        # A reserve of each limit for the controller that will execute the stance.
+        self.tau_max = (1.0 - config.torque_margin) * robot.model.effortLimit[6:]
         self.collisions = (
             CollisionConstraints(robot, scene, contacts, config.collision_margin)
             if config.collisions

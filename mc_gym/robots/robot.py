@@ -179,6 +179,7 @@ def load_robot(name: str = "g1", hands: bool = False) -> Robot:
     key = "urdf_with_hands" if hands and "urdf_with_hands" in config else "urdf"
     urdf = data_dir / config[key]
     model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
+    model.armature[6:] = float(config.get("armature", 0.0))  # in M (CRBA) and in MuJoCo
     # example-robot-data mesh paths read package://example-robot-data/robots/...
     collision = _convex_collision_model(model, urdf, data_dir.parents[1])
     specs = dict(config["surfaces"])

@@ -90,8 +90,13 @@ class MujocoSim:
     def __init__(self, robot: Robot, scene: Scene | None = None, timestep: float = 0.002) -> None:
         self.robot = robot
         self.scene = scene
+        self.timestep = timestep
         spec = _robot_spec(robot)
         spec.option.timestep = timestep
+        # Elliptic cones with a high impedance ratio: MuJoCo's soft friction otherwise
+        # lets loaded feet creep (mm/s) under steady tangential forces.
+        spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+        spec.option.impratio = 10.0
         spec.worldbody.add_light(
             name="sun",
             pos=[0, 0, 4],
@@ -112,6 +117,7 @@ class MujocoSim:
             for box in scene.obstacles:
                 _box(spec, box)
         self._add_surface_sites(spec)
+        self._add_grips(spec)
         self._add_actuators(spec)
         root = spec.worldbody.first_body()
         root.add_camera(
@@ -140,11 +146,7 @@ class MujocoSim:
         model = self.robot.model
         for name, surface in self.robot.surfaces.items():
             frame = model.frames[model.getFrameId(surface.frame)]
-            link = next(
-                f
-                for f in model.frames
-                if f.parentJoint == frame.parentJoint and f.type == pin.FrameType.BODY
-            )
+            link = model.frames[model.getFrameId(self._link_of(name))]
             local = link.placement.inverse() * frame.placement * surface.placement
             quat = np.zeros(4)
             mujoco.mju_mat2Quat(quat, local.rotation.ravel())
@@ -169,6 +171,56 @@ class MujocoSim:
                 quat=quat.tolist(),
                 rgba=[0.2, 0.2, 0.2, 1.0],
             )
+
+    def _add_grips(self, spec: mujoco.MjSpec) -> None:
+        """A simulated grasp per gripper surface: a weld, off until :meth:`grasp`, of its
+        link to a mocap body placed where the link is at the grasp (the rubber hands
+        of G1 have no fingers; the weld stands for a closed gripper)."""
+        for name, surface in self.robot.surfaces.items():
+            if not surface.bilateral:
+                continue
+            spec.worldbody.add_body(name=f"grip_{name}", mocap=True)
+            weld = spec.add_equality(
+                name=f"grip_{name}",
+                type=mujoco.mjtEq.mjEQ_WELD,
+                objtype=mujoco.mjtObj.mjOBJ_BODY,
+                name1=self._link_of(name),
+                name2=f"grip_{name}",
+                active=False,
+            )
+            weld.data = [0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0]  # anchor, relpose = identity
+            weld.solref = [2 * self.timestep, 1.0]  # as stiff as the time step allows
+
+    def _link_of(self, surface: str) -> str:
+        """The link body that carries a robot surface."""
+        model = self.robot.model
+        frame = model.frames[model.getFrameId(self.robot.surfaces[surface].frame)]
+        return next(
+            f.name
+            for f in model.frames
+            if f.parentJoint == frame.parentJoint and f.type == pin.FrameType.BODY
+        )
+
+    def grasp(self, surface: str) -> None:
+        """Close a gripper where its link is: the link is welded to the world."""
+        body = self.data.body(self._link_of(surface))
+        mocap = self.model.body(f"grip_{surface}").mocapid[0]
+        self.data.mocap_pos[mocap] = body.xpos
+        self.data.mocap_quat[mocap] = body.xquat
+        self.data.eq_active[self.model.equality(f"grip_{surface}").id] = 1
+
+    def release(self, surface: str) -> None:
+        """Open a gripper."""
+        self.data.eq_active[self.model.equality(f"grip_{surface}").id] = 0
+
+    @property
+    def grasped(self) -> set[str]:
+        """The robot surfaces whose grippers are closed."""
+        return {
+            name
+            for name, surface in self.robot.surfaces.items()
+            if surface.bilateral and self.data.eq_active[self.model.equality(f"grip_{name}").id]
+        }
 
     @staticmethod
     def _add_backdrop(spec: mujoco.MjSpec) -> None:
@@ -205,6 +257,9 @@ class MujocoSim:
 
     def _add_actuators(self, spec: mujoco.MjSpec) -> None:
         model = self.robot.model
+        for name in self.robot.joint_names:  # the rotor inertia pinocchio's model has
+            joint = model.joints[model.getJointId(name)]
+            spec.joint(name).armature = float(model.armature[joint.idx_v])
         for name in self.robot.joint_names:
             joint = model.joints[model.getJointId(name)]
             effort = float(model.effortLimit[joint.idx_v])
