@@ -28,14 +28,19 @@ from mc_gym.controllers.fsm_config import FSMConfig
 from mc_gym.controllers.min_jerk import min_jerk
 from mc_gym.controllers.tasks import AngularMomentumTask, BodyTask, ComTask, PostureTask, Task
 from mc_gym.controllers.whole_body_controller import WholeBodyController
-from mc_gym.exceptions import InvalidStanceError
+from mc_gym.exceptions import InvalidStanceError, McGymError
+from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.planning.plan import Plan
+from mc_gym.planning.transition import apply_move
 from mc_gym.scenes import Scene
-from mc_gym.stance import Contact, ContactKind, Stance
+from mc_gym.stance import AddContact, Contact, ContactKind, Move, RemoveContact, Stance
 
 __all__ = ["ContactFSM"]
 
 _GRAVITY = 9.81
+# Landed contacts may overhang their surface by a few millimetres: the force points,
+# shrunk by the support scale, stay on it.
+_RETARGET = IKStaticsConfig(area_tol=0.02)
 
 
 def check_chain(plan: Plan) -> None:
@@ -83,6 +88,7 @@ class ContactFSM:
         self.body_task: BodyTask | None = None
         self._holds: dict[str, BodyTask] = {}  # released bodies, holding their pose
         self.step, self.state, self.done, self.failure = 0, "start", False, ""
+        self._q_previous = plan.configurations[0]
         self._entered = 0.0
         self._held = [self._control_contact(c) for c in plan.stances[0]]
         self.grasped = {c.robot_surface for c in self._held if c.bilateral}
@@ -154,6 +160,13 @@ class ContactFSM:
         if self.state == "move_com":
             s, _, _ = self._track_com(elapsed, self._com_time)
             if removed is not None:
+                # Unload as far as the COM has actually come (never faster than the
+                # reference): a lagging COM still needs the contact.
+                delta = self._com_goal - self._com_start
+                progress = float(
+                    (state.data.com[0] - self._com_start) @ delta / max(delta @ delta, 1e-12)
+                )
+                s = min(s, max(progress, 0.0)) if delta @ delta > 1e-8 else s
                 contact = self.controller.contact(removed.robot_surface)
                 floor = cfg.release_force * self.weight
                 contact.max_normal_force = floor + (1.0 - s) * (2.0 * self.weight - floor)
@@ -213,11 +226,13 @@ class ContactFSM:
             self.done = True
             self._enter("done", t)
             return
-        q_i = self.plan.configurations[self.step]
         added, _ = self._change()
+        q_i = self._retarget(state)
+        self._q_i = q_i
         # Before a swing the moving body holds its old place, as in q_{i-1}.
-        reference = self.plan.configurations[self.step - 1] if added is not None else q_i
+        reference = self._q_previous if added is not None else q_i
         self.posture_task.target = reference.copy()
+        self._q_previous = q_i
         self._com_start = state.data.com[0].copy()
         self._com_goal = self.robot.com(q_i)
         # Quasi-static: the min-jerk peak acceleration 5.77 D / T² stays below the bound.
@@ -231,7 +246,8 @@ class ContactFSM:
         """From where the body is, through a waypoint over its target, to the target."""
         start = self._surface_pose(state, added.robot_surface)
         surface = self.scene.surfaces[added.env_surface]
-        position, rotation = surface.to_world(added.pose)  # type: ignore[arg-type]
+        assert self._target_pose is not None
+        position, rotation = surface.to_world(self._target_pose)
         target = pin.SE3(rotation, position)
         rise = max(0.0, float((target.translation - start.translation) @ surface.normal))
         waypoint = pin.SE3(
@@ -244,9 +260,40 @@ class ContactFSM:
         self._landing_normal = surface.normal
         self._leg = (start, waypoint)
         self.body_task = BodyTask(self.robot, added.robot_surface, start)
-        self.posture_task.target = self.plan.configurations[self.step].copy()
+        self.posture_task.target = self._q_i.copy()
         self._tasks()
         self._enter("go_to_waypoint", t)
+
+    def _retarget(self, state: ControlState) -> np.ndarray:
+        """The step's transition configuration re-solved from where the contacts are
+        (Algorithm 1's transition, with the held contacts at their measured poses and
+        the plan's q_i as guide), so that small landing errors do not accumulate; the
+        plan's q_i when that solve fails."""
+        planned = self.plan.configurations[self.step]
+        added, removed = self._change()
+        self._target_pose = added.pose if added is not None else None
+        held = []
+        for contact in self._held:
+            pose = self._surface_pose(state, contact.robot_surface)
+            (x, y, yaw), _, _ = contact.surface.from_world(pose.translation, pose.rotation)
+            held.append(Contact(contact.robot_surface, contact.surface.name, (x, y, yaw)))
+        move: Move = (
+            AddContact(added.robot_surface, added.env_surface, added.pose)
+            if added is not None
+            else RemoveContact(removed.robot_surface)  # type: ignore[union-attr]
+        )
+        try:
+            transition = apply_move(
+                self.robot, self.scene, Stance(held), state.q, move, planned, _RETARGET
+            )
+        except McGymError:
+            return planned
+        if not transition.success:
+            return planned
+        if added is not None:
+            landed = next(c for c in transition.stance if c.robot_surface == added.robot_surface)
+            self._target_pose = landed.pose
+        return transition.q
 
     def _release(self, removed: Contact, t: float, state: ControlState) -> None:
         """Let go of a contact; its body then holds its pose, lifted ``release_lift``

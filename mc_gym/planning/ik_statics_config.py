@@ -20,6 +20,9 @@ class IKStaticsConfig:
         max_iterations: SQP iterations before giving up.
         trust_radius: largest configuration step per iteration [rad or m].
         geometry_tol: contact position and orientation tolerance [m, rad].
+        area_tol: how far [m] a contact polygon may leave its surface's polygon (a
+            placed contact's is given; the controller re-solving from measured contacts
+            tolerates a few millimetres of overhang).
         balance_tol: Newton-Euler residual tolerance, relative to m g.
         torque_tol: torque-limit tolerance [N m].
         friction_tol: friction-pyramid tolerance, relative to m g.
@@ -48,6 +51,7 @@ class IKStaticsConfig:
     max_iterations: int = 60
     trust_radius: float = 0.3
     geometry_tol: float = 1e-4
+    area_tol: float = 1e-4
     balance_tol: float = 1e-5
     torque_tol: float = 1e-3
     friction_tol: float = 1e-6

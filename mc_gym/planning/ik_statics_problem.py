@@ -258,7 +258,7 @@ class IKStaticsProblem:
         cfg = self.config
         tolerances = {
             "contact geometry": cfg.geometry_tol,
-            "contact area": cfg.geometry_tol,
+            "contact area": cfg.area_tol,
             "static equilibrium": cfg.balance_tol,
             "torque limits": cfg.torque_tol,
             "friction": cfg.friction_tol,

@@ -36,7 +36,7 @@ class BodyTask(Task):
         robot: Robot,
         surface: str,
         target: pin.SE3,
-        weight: float = 100.0,
+        weight: float = 300.0,
         stiffness: float = 200.0,
     ) -> None:
         super().__init__(weight, stiffness)
