@@ -6,19 +6,23 @@ unit normal :math:`n` from the first to the second),
 .. math::
 
     \dot d = n^\top (\dot p_2 - \dot p_1), \qquad
-    \ddot d \approx n^\top (J_{p_2} \ddot q + \dot J_{p_2} \dot q - J_{p_1} \ddot q - \dot J_{p_1} \dot q),
+    \ddot d \approx n^\top (J_{p_2} \ddot q + \dot J_{p_2} \dot q - J_{p_1} \ddot q - \dot J_{p_1} \dot q)
 
-and the distance one control period ahead may shrink no faster than the damper:
+(eq. 33-34), and the distance one control period ahead may shrink no faster than
 
 .. math::
 
-    \dot d + \bar t \ddot d \geq -\xi \frac{d - d_s}{d_i - d_s}.
+    \dot d + \bar t \ddot d \geq -\max\Big(\xi \frac{(d - d_s)^+}{d_i - d_s},\
+    \sqrt{2 a (d - d_s)^+}\Big).
 
-The ratio is floored at 0: bodies already inside :math:`d_s` may not approach, but are
-not asked to jump apart within one control period, which would take unbounded
-torques and make the QP infeasible. (The chapter prints eq. 32 without the minus sign; with it, :math:`d \to d_s` makes the
-allowed approach speed vanish, as Fig. 12 describes.) An environment body has
-:math:`J_{p_2} = 0`.
+The first term is eq. 32 (printed in the chapter without its minus sign; with it,
+:math:`d \to d_s` makes the allowed approach speed vanish, as Fig. 12 describes).
+The second, the speed from which the pair can still stop before :math:`d_s` at a
+deceleration :math:`a`, lets a pair enter the influence zone at speed and brake in
+time. A pair that approaches faster than allowed anyway (the simulator is not the
+model) is asked to brake at :math:`a`, not within one period: the bound is relaxed
+to :math:`\dot d + \bar t \ddot d \geq \dot d + a \bar t`, which keeps the QP
+feasible. An environment body has :math:`J_{p_2} = 0`.
 """
 
 from __future__ import annotations
@@ -38,6 +42,7 @@ def collision_rows(
     period: float,
     security: float = 0.005,
     damping: float = 0.5,
+    deceleration: float = 10.0,
 ) -> Constraint:
     """Dampers for every pair within ``pairs.activation`` (:math:`d_i`) of each other.
 
@@ -47,6 +52,7 @@ def collision_rows(
         period: :math:`\\bar t` [s].
         security: :math:`d_s` [m].
         damping: :math:`\\xi` [m/s].
+        deceleration: :math:`a` [m/s²].
     """
     influence = pairs.activation
     witnesses = pairs.witnesses(state.data)
@@ -89,8 +95,14 @@ def collision_rows(
     np.add.at(drift, rows, end_drift)
     distance = np.array([w[3] for w in witnesses])
     # -(t dd/dq) qdd <= d_dot + t drift + xi (d - ds) / (di - ds)
-    gain = np.maximum((distance - security) / (influence - security), 0.0)
-    return Constraint(-period * jacobian, jacobian @ state.v + period * drift + damping * gain)
+    margin = np.maximum(distance - security, 0.0)
+    allowed = np.maximum(
+        damping * margin / (influence - security), np.sqrt(2.0 * deceleration * margin)
+    )
+    rate = jacobian @ state.v
+    # A pair already approaching faster than allowed is asked to brake at a, not at once.
+    allowed = np.maximum(allowed, -rate - deceleration * period)
+    return Constraint(-period * jacobian, rate + period * drift + allowed)
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

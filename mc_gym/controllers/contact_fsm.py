@@ -174,20 +174,19 @@ class ContactFSM:
             if elapsed >= self._com_time and com_error < cfg.com_tolerance:
                 if added is not None:
                     self._start_swing(added, t, state)
-                elif self.controller.contact(removed.robot_surface).bilateral:  # type: ignore[union-attr]
-                    self.grasped.discard(removed.robot_surface)  # type: ignore[union-attr]
-                    self._enter("open_gripper", t)
                 else:
                     assert removed is not None
-                    self._release(removed, t, state)
+                    opening = self.controller.contact(removed.robot_surface).bilateral
+                    self.grasped.discard(removed.robot_surface)
+                    self._release(removed, state)  # the body holds while a gripper opens
+                    self._enter("open_gripper" if opening else "settle", t)
             elif self._timed_out(t, self._com_time):
                 self.failure = (
                     f"{self.describe()}: the COM stayed {com_error:.3f} m from its target"
                 )
         elif self.state == "open_gripper":
             if elapsed >= cfg.grip_duration:
-                assert removed is not None
-                self._release(removed, t, state)
+                self._enter("settle", t)
         elif self.state in ("go_to_waypoint", "go_to_contact"):
             assert added is not None and self.body_task is not None
             half = 0.5 * cfg.swing_duration
@@ -226,6 +225,11 @@ class ContactFSM:
             self.done = True
             self._enter("done", t)
             return
+        # Released bodies held their place through the settle; now the configuration
+        # task moves them, the collision dampers keep them off every surface.
+        self._holds.clear()
+        self.controller.set_contacts(self._held)
+        self._tasks()
         added, _ = self._change()
         q_i = self._retarget(state)
         self._q_i = q_i
@@ -295,9 +299,9 @@ class ContactFSM:
             self._target_pose = landed.pose
         return transition.q
 
-    def _release(self, removed: Contact, t: float, state: ControlState) -> None:
+    def _release(self, removed: Contact, state: ControlState) -> None:
         """Let go of a contact; its body then holds its pose, lifted ``release_lift``
-        off the surface, until a step moves it."""
+        off the surface, until the next step."""
         self._held = [c for c in self._held if c.robot_surface != removed.robot_surface]
         self.controller.set_contacts(self._held, [removed])  # it rests there: no damper
         pose = self._surface_pose(state, removed.robot_surface)
@@ -305,7 +309,6 @@ class ContactFSM:
         lifted = pin.SE3(pose.rotation, pose.translation + self.config.release_lift * normal)
         self._holds[removed.robot_surface] = BodyTask(self.robot, removed.robot_surface, lifted)
         self._tasks()
-        self._enter("settle", t)
 
     def _surface_pose(self, state: ControlState, name: str) -> pin.SE3:
         return BodyTask(self.robot, name, pin.SE3.Identity()).pose(state)

@@ -21,9 +21,8 @@ class ControllerConfig:
         contact_damping: damping of a contact's residual velocity [1/s] (eq. 28).
         force_weight: weight of the force regularisation, forces in units of m g.
         regularization: Tikhonov weight on the joint accelerations.
-        joint_influence: joint-limit damper influence distance [rad].
         joint_security: joint-limit damper security distance [rad].
-        joint_damping: joint-limit damper coefficient ξ [rad/s].
+        joint_deceleration: deceleration the joint-limit damper brakes with [rad/s²].
         collisions: collision-avoidance dampers on.
         collision_influence: collision damper influence distance :math:`d_i` [m].
         collision_security: collision damper security distance :math:`d_s` [m].
@@ -40,9 +39,8 @@ class ControllerConfig:
     contact_damping: float = 20.0
     force_weight: float = 1e-3
     regularization: float = 1e-6
-    joint_influence: float = 0.1
     joint_security: float = 0.01
-    joint_damping: float = 1.0
+    joint_deceleration: float = 20.0
     collisions: bool = True
     collision_influence: float = 0.05
     collision_security: float = 0.005

@@ -1,15 +1,19 @@
 r"""Joint position and velocity limits as velocity dampers (§4.2.1, last paragraph).
 
-For a joint at distance :math:`d = q - q_{\min}` from its limit, inside the influence
-distance :math:`d_i`, the velocity one control period :math:`\bar t` ahead may not
-approach the limit faster than the damper allows:
+The chapter's linear damper :math:`\dot q \geq -\xi (d - d_s)/(d_i - d_s)` asks a joint
+that enters the influence zone fast to brake within one control period, which no
+torque can do. This damper bounds the approach speed by the speed from which the
+joint can still stop before :math:`d_s` at a deceleration :math:`a` — the braking
+law, which stays feasible from one period to the next — one period ahead:
 
 .. math::
 
-    \dot q + \bar t \ddot q \geq -\xi \frac{d - d_s}{d_i - d_s},
+    \dot q + \bar t \ddot q \geq -\sqrt{2 a \max(d - d_s, 0)}, \qquad d = q - q_{\min},
 
-the same at the upper limit (the ratio floored at 0: a joint pushed past :math:`d_s`
-stops there); and :math:`|\dot q + \bar t \ddot q| \leq \dot q_{\max}`.
+the same at the upper limit; and :math:`|\dot q + \bar t \ddot q| \leq \dot q_{\max}`.
+A joint pushed past :math:`d_s` may not go further, but is not asked back at once, and
+one approaching faster than allowed is asked to brake at :math:`a`, not within one
+period (the QP stays feasible).
 """
 
 from __future__ import annotations
@@ -31,40 +35,31 @@ class Constraint(NamedTuple):
 
 
 def joint_limit_rows(
-    state: ControlState,
-    period: float,
-    influence: float = 0.1,
-    security: float = 0.01,
-    damping: float = 1.0,
+    state: ControlState, period: float, security: float = 0.01, deceleration: float = 20.0
 ) -> Constraint:
-    """Dampers for the actuated joints near a limit, and velocity limits.
+    """Braking dampers for the actuated joints near a limit, and velocity limits.
 
     Args:
         state: robot state.
         period: :math:`\\bar t` [s].
-        influence: :math:`d_i` [rad].
         security: :math:`d_s` [rad].
-        damping: :math:`\\xi` [rad/s].
+        deceleration: :math:`a` [rad/s²].
     """
     model, q, v = state.robot.model, state.q[7:], state.v[6:]
-    n, nv = len(q), state.nv
-    lower = q - model.lowerPositionLimit[7:]
-    upper = model.upperPositionLimit[7:] - q
+    nv = state.nv
     speed = model.velocityLimit[6:]
-    G, h = [], []
     eye = np.eye(nv)[6:]
-    # Past the security distance a joint may not go further, but is not asked back
-    # within one period (unbounded torques): the QP stays feasible where the simulator
-    # pushed it.
-    gain_lower = np.maximum((lower - security) / (influence - security), 0.0)
-    gain_upper = np.maximum((upper - security) / (influence - security), 0.0)
-    for k in range(n):
-        if lower[k] < influence:  # -(v + t qdd) <= xi (d - ds) / (di - ds)
-            G.append(-period * eye[k])
-            h.append(v[k] + damping * gain_lower[k])
-        if upper[k] < influence:
-            G.append(period * eye[k])
-            h.append(-v[k] + damping * gain_upper[k])
-    rows = np.vstack([period * eye, -period * eye, *([np.array(G)] if G else [])])
-    limits = np.concatenate([speed - v, speed + v, np.array(h)])
-    return Constraint(rows.reshape(-1, nv), limits)
+    rows, limits = [period * eye, -period * eye], [speed - v, speed + v]
+    for sign, distance in (
+        (-1.0, q - model.lowerPositionLimit[7:]),
+        (1.0, model.upperPositionLimit[7:] - q),
+    ):
+        allowed = np.sqrt(2.0 * deceleration * np.maximum(distance - security, 0.0))
+        near = np.flatnonzero(allowed < speed)  # elsewhere the velocity limit binds first
+        approach = sign * v[near]  # speed towards the limit
+        # Faster than allowed already (the simulator is not the model): brake at a.
+        bound = np.maximum(allowed[near], approach - deceleration * period)
+        # lower: -(v + t qdd) <= bound;  upper: v + t qdd <= bound
+        rows.append(sign * period * eye[near])
+        limits.append(bound - approach)
+    return Constraint(np.vstack(rows), np.concatenate(limits))

@@ -238,7 +238,7 @@ class WholeBodyController:
         families["normal-force bounds"] = _stack(forces, nv + nz)
         dampers = {
             "joint-limit dampers": joint_limit_rows(
-                state, cfg.period, cfg.joint_influence, cfg.joint_security, cfg.joint_damping
+                state, cfg.period, cfg.joint_security, cfg.joint_deceleration
             )
         }
         if self._collisions is not None:
