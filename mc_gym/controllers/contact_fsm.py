@@ -87,6 +87,7 @@ class ContactFSM:
         self.momentum_task = AngularMomentumTask()
         self.body_task: BodyTask | None = None
         self._holds: dict[str, BodyTask] = {}  # released bodies, holding their pose
+        self._resting: set[str] = set()  # released bodies not moved since
         self.step, self.state, self.done, self.failure = 0, "start", False, ""
         self._q_previous = plan.configurations[0]
         self._entered = 0.0
@@ -111,7 +112,7 @@ class ContactFSM:
     def touching(self) -> set[str]:
         """Robot surfaces that may touch the scene now: held contacts, released bodies
         still resting by their surface, and the body landing."""
-        names = {c.robot_surface for c in self._held} | set(self._holds)
+        names = {c.robot_surface for c in self._held} | self._resting
         return names | ({self.body_task.surface} if self.body_task is not None else set())
 
     @property
@@ -264,6 +265,7 @@ class ContactFSM:
         self._landing_normal = surface.normal
         self._leg = (start, waypoint)
         self.body_task = BodyTask(self.robot, added.robot_surface, start)
+        self._resting.discard(added.robot_surface)
         self.posture_task.target = self._q_i.copy()
         self._tasks()
         self._enter("go_to_waypoint", t)
@@ -308,6 +310,7 @@ class ContactFSM:
         normal = self.scene.surfaces[removed.env_surface].normal
         lifted = pin.SE3(pose.rotation, pose.translation + self.config.release_lift * normal)
         self._holds[removed.robot_surface] = BodyTask(self.robot, removed.robot_surface, lifted)
+        self._resting.add(removed.robot_surface)
         self._tasks()
 
     def _surface_pose(self, state: ControlState, name: str) -> pin.SE3:

@@ -7,6 +7,7 @@ from functools import cached_property, lru_cache
 from pathlib import Path
 from typing import Any
 
+import coal
 import numpy as np
 import pinocchio as pin
 import yaml
@@ -148,6 +149,33 @@ def _posture(model: pin.Model, joints: dict[str, float], where: str) -> np.ndarr
     return q
 
 
+PAD_HALF_THICKNESS = 0.001  # [m] of the box pad under each robot surface
+
+
+def surface_pad(surface: RobotSurface) -> tuple[np.ndarray, pin.SE3]:
+    """Half extents and placement (in the surface's frame) of a robot surface's pad:
+    a thin box on its polygon's rectangle, just inside the surface plane. Collision
+    models (coal and MuJoCo's) carry it, so that the polygon the planner and the
+    controller balance on is the one that touches (visual soles are wider than the
+    URDF's collision meshes)."""
+    polygon = surface.local_polygon()
+    half = 0.5 * np.ptp(polygon, axis=0)
+    centre = np.append(polygon.min(axis=0) + half, -PAD_HALF_THICKNESS)
+    return np.append(half, PAD_HALF_THICKNESS), pin.SE3(np.eye(3), centre)
+
+
+def _add_pads(
+    model: pin.Model, geometry: pin.GeometryModel, surfaces: dict[str, RobotSurface]
+) -> None:
+    for name, surface in surfaces.items():
+        frame = model.frames[model.getFrameId(surface.frame)]
+        half, local = surface_pad(surface)
+        placement = frame.placement * surface.placement * local
+        pad = pin.GeometryObject(f"pad_{name}", frame.parentJoint, placement, coal.Box(*(2 * half)))
+        pad.parentFrame = model.getFrameId(surface.frame)
+        geometry.addGeometryObject(pad)
+
+
 def _convex_collision_model(model: pin.Model, urdf: Path, package_dir: Path) -> pin.GeometryModel:
     geometry = pin.buildGeomFromUrdf(
         model, str(urdf), pin.GeometryType.COLLISION, package_dirs=[str(package_dir)]
@@ -197,6 +225,7 @@ def load_robot(name: str = "g1", hands: bool = False) -> Robot:
     missing = sorted(set(ROBOT_SURFACE_NAMES) - set(surfaces))
     if missing:
         raise RobotError(f"{name}.yaml: surfaces: missing {', '.join(missing)}")
+    _add_pads(model, collision, surfaces)
     postures = {
         posture: _posture(model, joints, f"{name}.yaml: postures.{posture}")
         for posture, joints in config["postures"].items()

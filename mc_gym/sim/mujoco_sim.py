@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from mc_gym.exceptions import InvalidConfigurationError
-from mc_gym.robots.robot import Robot, robots_data_dir
+from mc_gym.robots.robot import Robot, robots_data_dir, surface_pad
 from mc_gym.scenes.env_surface import Box, EnvSurface
 from mc_gym.scenes.scene import Scene
 
@@ -27,7 +27,6 @@ __all__ = ["MujocoSim"]
 _SURFACE_RGBA = [0.62, 0.66, 0.72, 1.0]
 _GRASP_RGBA = [0.85, 0.55, 0.2, 1.0]
 _OBSTACLE_RGBA = [0.55, 0.45, 0.38, 1.0]
-_PAD = 0.001  # [m] half thickness of a robot surface's contact pad
 
 
 def _robot_spec(robot: Robot) -> mujoco.MjSpec:
@@ -157,17 +156,12 @@ class MujocoSim:
                 quat=quat.tolist(),
                 size=[0.01] * 3,
             )
-            # The contact polygon as a thin box pad under the surface plane: the pad's
-            # corners are where MuJoCo's contacts arise, the polygon the planner and the
-            # controller balance on (a convex hull's rounded sole touches nearer its middle).
-            polygon = surface.local_polygon()
-            half = 0.5 * np.ptp(polygon, axis=0)
-            centre = local.act(np.append(polygon.min(axis=0) + half, -_PAD))
+            half, pad = surface_pad(surface)  # the pad the collision model has too
             body.add_geom(
                 name=f"pad_{name}",
                 type=mujoco.mjtGeom.mjGEOM_BOX,
-                size=[half[0], half[1], _PAD],
-                pos=centre.tolist(),
+                size=half.tolist(),
+                pos=local.act(pad.translation).tolist(),
                 quat=quat.tolist(),
                 rgba=[0.2, 0.2, 0.2, 1.0],
             )

@@ -17,11 +17,12 @@ class BodyTask(Task):
 
     .. math::
 
-        e = \log_6(T^{*-1} T(q)), \qquad J = {}^{s}X_{j} J_j^{\text{local}}, \qquad
-        \text{drift} = {}^{s}X_{j}\, a_j|_{\ddot q = 0},
+        e = \log_6(T^{*-1} T(q)), \qquad J = J_{\log_6} \, {}^{s}X_{j} J_j^{\text{local}}, \qquad
+        \text{drift} \approx J_{\log_6} \, {}^{s}X_{j}\, a_j|_{\ddot q = 0},
 
     with :math:`{}^{s}X_{j}` the twist transform from the link's joint frame to the
-    surface frame (the small-error form: :math:`J_{\log_6} \approx I`).
+    surface frame; the drift omits :math:`\dot J_{\log_6}`, second order in the
+    error, zero at the target.
 
     Args:
         robot: the robot.
@@ -69,10 +70,12 @@ class BodyTask(Task):
         J_local = pin.getJointJacobian(
             state.robot.model, data, self.joint, pin.ReferenceFrame.LOCAL
         )
-        J = self.to_surface @ J_local
-        drift = self.to_surface @ data.a[self.joint].vector
-        error = pin.log6(self.target.inverse() * self.pose(state)).vector
-        return TaskRows(J, drift, error, self.to_surface @ data.v[self.joint].vector)
+        offset = self.target.inverse() * self.pose(state)
+        J_log = pin.Jlog6(offset)
+        to_log = J_log @ self.to_surface
+        error = pin.log6(offset).vector
+        drift = to_log @ data.a[self.joint].vector
+        return TaskRows(to_log @ J_local, drift, error, to_log @ data.v[self.joint].vector)
 
     def distance(self, state: ControlState) -> tuple[float, float]:
         """Position [m] and orientation [rad] errors."""

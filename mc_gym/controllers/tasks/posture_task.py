@@ -17,11 +17,12 @@ class PostureTask(Task):
 
     .. math::
 
-        e = q \ominus q^* \ (\text{pinocchio's difference, in the tangent space}), \qquad
-        J = I, \qquad \text{no drift},
+        e = q^* \ominus q \ (\text{pinocchio's difference, in the tangent space}), \qquad
+        J = \frac{\partial e}{\partial q}, \qquad \dot J \dot q \approx 0,
 
-    the small-error form (:math:`J_{\ominus} \approx I`). The free-flyer rows keep the
-    base's orientation, which the joint rows alone leave to the other tasks.
+    the drift neglected: it is second order in the error and vanishes with it. The
+    free-flyer rows keep the base's orientation, which the joint rows alone leave to
+    the other tasks.
 
     Args:
         target: reference configuration q*.
@@ -32,11 +33,9 @@ class PostureTask(Task):
     def __init__(self, target: ArrayLike, weight: float = 10.0, stiffness: float = 30.0) -> None:
         super().__init__(weight, stiffness)
         self.target = np.asarray(target, dtype=float).copy()
-        self._jacobian: np.ndarray | None = None
 
     def rows(self, state: ControlState) -> TaskRows:
-        nv = state.nv
-        if self._jacobian is None or self._jacobian.shape[1] != nv:
-            self._jacobian = np.eye(nv)
-        error = pin.difference(state.robot.model, self.target, state.q)
-        return TaskRows(self._jacobian, np.zeros(nv), error, state.v)
+        model = state.robot.model
+        error = pin.difference(model, self.target, state.q)
+        J = pin.dDifference(model, self.target, state.q, pin.ArgumentPosition.ARG1)
+        return TaskRows(J, np.zeros(state.nv), error, J @ state.v)

@@ -1,0 +1,262 @@
+"""Whole-body QP controller, contact FSM and plan execution, judged from MuJoCo's state."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from mc_gym.controllers import (
+    ControlContact,
+    ControllerConfig,
+    ControlState,
+    WholeBodyController,
+    execute_plan,
+)
+from mc_gym.controllers.min_jerk import min_jerk
+from mc_gym.controllers.tasks import AngularMomentumTask, BodyTask, ComTask, PostureTask
+from mc_gym.exceptions import InvalidConfigurationError, InvalidStanceError
+from mc_gym.planning import Plan, StanceSearch
+from mc_gym.robots import load_robot
+from mc_gym.scenes import load_scene
+from mc_gym.sim import MujocoSim
+
+
+@pytest.fixture(scope="module")
+def walk():
+    scene = load_scene("walk", distance=0.5)
+    return load_robot(scene.robot), scene
+
+
+@pytest.fixture(scope="module")
+def walk_plan(walk) -> Plan:
+    robot, scene = walk
+    plan = StanceSearch(robot, scene).plan(time_limit=60.0)
+    assert plan is not None
+    return plan
+
+
+def _standing(robot, scene, config: ControllerConfig | None = None) -> WholeBodyController:
+    controller = WholeBodyController(robot, scene, config)
+    controller.set_contacts(
+        [ControlContact(c.robot_surface, scene.surfaces[c.env_surface]) for c in scene.start]
+    )
+    controller.tasks = [
+        ComTask(robot.com(scene.q_start)),
+        PostureTask(scene.q_start),
+        AngularMomentumTask(),
+    ]
+    return controller
+
+
+def _check_output(robot, scene, output, tol: float = 1e-6) -> None:
+    """Torques inside their limits; vertex forces inside their (inner) friction pyramids."""
+    assert np.all(np.abs(output.tau) <= robot.model.effortLimit[6:] + tol)
+    surface = scene.surfaces["floor"]
+    for forces in output.forces.values():
+        for f in forces:  # the inner pyramid lies inside the circular cone (eq. 1)
+            normal = float(f @ surface.normal)
+            assert normal >= -tol
+            assert np.linalg.norm(f - normal * surface.normal) <= surface.mu * normal + tol
+
+
+@pytest.mark.parametrize("solver", ["daqp", "proxqp"])
+def test_standing_balance_for_five_seconds(walk, solver: str) -> None:
+    """Standing 5 s: the COM stays within 5 mm in MuJoCo, the feet do not move, and
+    every tick's torques and forces respect their limits and cones."""
+    robot, scene = walk
+    sim = MujocoSim(robot, scene)
+    controller = _standing(robot, scene, ControllerConfig(solver=solver))
+    com, feet = sim.com(), {s: sim.surface_pose(s)[0] for s in ("left_foot", "right_foot")}
+    for _ in range(2500):
+        output = controller.solve(sim.configuration(), sim.velocity())
+        assert output.success, output.status
+        _check_output(robot, scene, output)
+        sim.step(output.tau)
+    assert np.linalg.norm(sim.com() - com) < 5e-3
+    for name, position in feet.items():
+        assert np.linalg.norm(sim.surface_pose(name)[0] - position) < 1e-3
+
+
+def test_recovers_from_a_push_at_the_pelvis(walk) -> None:
+    """A 60 N push on the pelvis for 0.1 s: the robot keeps its feet and its COM returns."""
+    robot, scene = walk
+    sim = MujocoSim(robot, scene)
+    controller = _standing(robot, scene)
+    com = sim.com()
+    pelvis = sim.model.body("pelvis").id
+    deviation = 0.0
+    for k in range(1500):
+        sim.data.xfrc_applied[pelvis, :3] = [60.0, 0.0, 0.0] if 100 <= k < 150 else 0.0
+        output = controller.solve(sim.configuration(), sim.velocity())
+        assert output.success, output.status
+        sim.step(output.tau)
+        deviation = max(deviation, float(np.linalg.norm(sim.com() - com)))
+    assert deviation > 2e-3  # the push moved it
+    assert np.linalg.norm(sim.com() - com) < 5e-3
+    assert np.linalg.norm(sim.velocity()) < 0.05
+
+
+def test_h_and_v_friction_forms_agree(walk) -> None:
+    """Eq. 30 and eq. 31 describe the same cones: the same accelerations and wrench."""
+    robot, scene = walk
+    q = scene.q_start
+    v = np.zeros(robot.model.nv)
+    outputs = [
+        _standing(robot, scene, ControllerConfig(friction_form=form)).solve(q, v)
+        for form in ("H", "V")
+    ]
+    np.testing.assert_allclose(outputs[0].qdd, outputs[1].qdd, atol=1e-4)
+    for name in outputs[0].forces:
+        np.testing.assert_allclose(
+            outputs[0].forces[name].sum(axis=0), outputs[1].forces[name].sum(axis=0), atol=1e-2
+        )
+
+
+def _tasks(robot, scene, q0: np.ndarray, at_target: bool):
+    """One task of each kind; ``at_target``: posture and body at their targets (where
+    their neglected drift terms vanish), else 5 cm / a random posture away."""
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q0)
+    hand = robot.surface_placement(data, "left_hand")
+    offset = 0.0 if at_target else 0.05
+    return [
+        ComTask(robot.com(scene.q_start) + np.array([0.02, 0.0, -0.01])),
+        PostureTask(q0 if at_target else robot.q_home),
+        BodyTask(robot, "left_hand", pin.SE3(hand.rotation, hand.translation + offset)),
+        AngularMomentumTask(),
+    ]
+
+
+@pytest.mark.parametrize("index", range(4), ids=["com", "posture", "body", "momentum"])
+def test_task_jacobians_and_drifts_match_finite_differences(walk, index: int) -> None:
+    """For every task, along a motion q(t) with velocity v and acceleration a: J v is
+    the time derivative of the error (away from the target), and J a + drift that of
+    J v (at the target, where every drift term is exact)."""
+    robot, scene = walk
+    rng = np.random.default_rng(index)
+    model = robot.model
+    q0 = pin.integrate(model, scene.q_start, 0.05 * rng.normal(size=model.nv))
+    v, a = rng.normal(size=model.nv), rng.normal(size=model.nv)
+    data = model.createData()
+
+    def rows(task, t: float):
+        # q(t) = q0 ⊕ (v t + a t²/2): its velocity is dIntegrate · (v + a t)
+        step = v * t + 0.5 * a * t**2
+        dq = pin.dIntegrate(model, q0, step, pin.ArgumentPosition.ARG1)
+        q = pin.integrate(model, q0, step)
+        return task.rows(ControlState.compute(robot, data, q, dq @ (v + a * t)))
+
+    h = 1e-5
+    away = _tasks(robot, scene, q0, at_target=False)[index]
+    if not isinstance(away, AngularMomentumTask):  # its "error" is the momentum itself
+        now, ahead, behind = rows(away, 0.0), rows(away, h), rows(away, -h)
+        np.testing.assert_allclose(
+            now.velocity, (ahead.error - behind.error) / (2 * h), rtol=1e-4, atol=1e-5
+        )
+    task = _tasks(robot, scene, q0, at_target=True)[index]
+    now, ahead, behind = rows(task, 0.0), rows(task, h), rows(task, -h)
+    np.testing.assert_allclose(
+        now.jacobian @ a + now.drift, (ahead.velocity - behind.velocity) / (2 * h), atol=1e-3
+    )
+
+
+def test_collision_damper_keeps_a_foot_off_a_stair_edge() -> None:
+    """After a weight shift, a swing foot lifted and driven into a stair's riser stops
+    at the security distance with the dampers on (no penetration in MuJoCo), and runs
+    into the riser without them."""
+    scene = load_scene("stairs", seed=0)
+    robot = load_robot(scene.robot)
+    floor, step = scene.surfaces["floor"], scene.surfaces["step_1"]
+    riser = float(step.vertices[:, 0].min())  # the stairs climb along +x
+    depths = {}
+    for collisions in (True, False):
+        sim = MujocoSim(robot, scene)
+        controller = WholeBodyController(robot, scene, ControllerConfig(collisions=collisions))
+        controller.set_contacts([ControlContact(n, floor) for n in ("left_foot", "right_foot")])
+        foot = BodyTask(robot, "left_foot", pin.SE3.Identity(), stiffness=40.0)
+        start = foot.pose(controller.state(sim.configuration(), sim.velocity()))
+        com_start, shift = robot.com(scene.q_start), np.array([0.0, -0.085, 0.0])
+        com = ComTask(com_start)
+        controller.tasks = [com, PostureTask(scene.q_start), AngularMomentumTask()]
+        deepest = 0.0
+        for k in range(3500):
+            s, ds, dds = min_jerk(k * 0.002, 1.5)  # weight onto the right foot
+            com.target = com_start + s * shift
+            com.target_velocity, com.target_acceleration = ds * shift, dds * shift
+            if k == 800:  # release and lift the left foot...
+                controller.set_contacts([ControlContact("right_foot", floor)])
+                lifted = start.translation + np.array([0.0, 0.0, 0.06])
+                foot.target = pin.SE3(start.rotation, lifted)
+                controller.tasks.append(foot)
+            if k == 1300:  # ...and drive it 5 cm past the riser, below the tread
+                through = np.array([riser + 0.05, start.translation[1], 0.06])
+                foot.target = pin.SE3(start.rotation, through)
+            output = controller.solve(sim.configuration(), sim.velocity())
+            assert output.success, output.status
+            sim.step(output.tau)
+            deepest = max(deepest, _penetration(sim, "step_1"))
+        depths[collisions] = deepest
+        assert step.center[2] > sim.surface_pose("left_foot")[0][2] > 0.03  # still below
+    assert depths[True] < 5e-4
+    assert depths[False] > 1.5e-3
+
+
+def _penetration(sim: MujocoSim, surface: str) -> float:
+    deepest = 0.0
+    for k in range(sim.data.ncon):
+        contact = sim.data.contact[k]
+        names = {sim.model.geom(g).name for g in (contact.geom1, contact.geom2)}
+        if f"surface_{surface}" in names:
+            deepest = max(deepest, -float(contact.dist))
+    return deepest
+
+
+def test_executes_a_weight_shift_and_steps(walk, walk_plan: Plan) -> None:
+    """The planner's short walk (weight shifts and steps) runs in MuJoCo: every step done,
+    the last stance's feet on the floor, torques within limits at every tick."""
+    robot, scene = walk
+    result = execute_plan(MujocoSim(robot, scene), walk_plan)
+    assert result.success, result.reason
+    assert result.steps == len(walk_plan)
+    assert all(result.log["qp_ok"])
+    limits = robot.model.effortLimit[6:]
+    assert all(np.all(np.abs(tau) <= limits + 1e-6) for tau in result.log["tau"])
+    # forces in MuJoCo: the last stance bears the weight
+    final = result.log["forces"][-1]
+    assert sum(final.values()) == pytest.approx(robot.mass * 9.81, rel=0.1)
+
+
+def test_an_infeasible_qp_ends_cleanly(walk, walk_plan: Plan) -> None:
+    """A QP that cannot be solved (every contact must push ten times the weight) ends
+    the execution with the controller's reason, without an exception."""
+    robot, scene = walk
+    config = ControllerConfig(min_normal_force=10 * robot.mass * 9.81)
+    result = execute_plan(MujocoSim(robot, scene), walk_plan, controller_config=config)
+    assert not result.success
+    assert result.reason.startswith("controller: QP infeasible (")
+    assert "normal-force bounds" in result.reason
+
+
+def test_bad_plans_are_refused_before_anything_moves(walk, walk_plan: Plan) -> None:
+    robot, scene = walk
+    sim = MujocoSim(robot, scene)
+    other_robot = dataclasses.replace(walk_plan, robot="talos")
+    with pytest.raises(InvalidStanceError, match="the plan is for robot 'talos'"):
+        execute_plan(sim, other_robot)
+    other_scene = dataclasses.replace(walk_plan, scene="stairs")
+    with pytest.raises(InvalidStanceError, match="the plan is for scene 'stairs'"):
+        execute_plan(sim, other_scene)
+    broken = dataclasses.replace(
+        walk_plan,
+        stances=[walk_plan.stances[0], walk_plan.stances[2], *walk_plan.stances[2:]],
+    )
+    with pytest.raises(InvalidStanceError, match="plan stances 0 and 1 differ by 2 contacts"):
+        execute_plan(sim, broken)
+    sim.data.qvel[0] = np.nan
+    with pytest.raises(InvalidConfigurationError, match="NaN"):
+        execute_plan(sim, walk_plan)
+    mujoco.mj_resetData(sim.model, sim.data)
