@@ -10,17 +10,56 @@ __all__ = ["main"]
 
 
 def _demo(args: argparse.Namespace) -> int:
-    from mc_gym.demo import run_contact_demo
+    import os
 
-    summary = run_contact_demo(args.out)
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from mc_gym.demo import run_demo
+
+    summary = run_demo(args.out, args.scene, args.seed, args.time_limit)
     print(
-        f"static-equilibrium polygon: {summary['static_equilibrium_vertices']} vertices, "
-        f"{summary['static_equilibrium_area']:.4f} m² (feet only {summary['feet_only_area']:.4f} m²)"
+        f"plan of {summary['plan_length']} transitions in {summary['plan_stats']['time']:.1f} s "
+        f"({summary['plan_stats']['ik_calls']:.0f} IK calls)"
     )
-    print(f"multi-contact wrench cone at the COM: {summary['cwc_facets']} facets")
-    print(f"ZMP support area of the whole stance: {summary['whole_stance_zmp_area']}")
-    print(f"wrote {summary['figure']}")
-    return 0
+    _report(summary["success"], summary["reason"], summary["steps"], summary)
+    for key in ("plan_figure", "video", "execution_plot", "contact_regions"):
+        print(f"wrote {summary[key]}")
+    return 0 if summary["success"] else 1
+
+
+def _report(success: bool, reason: str, steps: int, summary: dict) -> None:
+    outcome = "executed" if success else f"stopped after {steps} steps: {reason}"
+    print(
+        f"{outcome} ({summary['sim_time']:.1f} s simulated in {summary['wall_time']:.1f} s, "
+        f"real-time factor {summary['sim_time'] / max(summary['wall_time'], 1e-9):.2f})"
+    )
+
+
+def _execute(args: argparse.Namespace) -> int:
+    import os
+
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from pathlib import Path
+
+    from mc_gym.demo import execute_with_video
+    from mc_gym.planning import Plan
+    from mc_gym.robots import load_robot
+    from mc_gym.scenes import load_scene
+    from mc_gym.sim import MujocoSim
+    from mc_gym.sim.execution_plot import execution_plot
+
+    plan = Plan.load(args.plan)
+    scene = load_scene(plan.scene, seed=plan.seed, robot=plan.robot, **plan.parameters)
+    sim = MujocoSim(load_robot(plan.robot), scene)
+    result = execute_with_video(sim, plan, args.video)
+    sim.close()
+    summary = {"sim_time": result.sim_time, "wall_time": result.wall_time}
+    _report(result.success, result.reason, result.steps, summary)
+    plot = Path(args.video).with_suffix(".png") if args.video else Path("out/execution.png")
+    print(
+        f"wrote {execution_plot(result.log, plot, scene.name)}"
+        + (f" and {args.video}" if args.video else "")
+    )
+    return 0 if result.success else 1
 
 
 def _scenes(args: argparse.Namespace) -> int:
@@ -117,9 +156,18 @@ def build_parser() -> argparse.ArgumentParser:
         prog="mc-gym", description="Humanoid multi-contact planning and learning."
     )
     commands = parser.add_subparsers(dest="command", required=True)
-    demo = commands.add_parser("demo", help="run the main job on the default scenario")
+    demo = commands.add_parser(
+        "demo", help="plan the default scenario (stairs), execute it in MuJoCo, write a video"
+    )
     demo.add_argument("--out", default="out", help="folder for the artefacts (default: out)")
+    demo.add_argument("--scene", default="stairs", help="scenario (default: stairs)")
+    demo.add_argument("--seed", type=int, default=None, help="seed of the procedural parameters")
+    demo.add_argument("--time-limit", type=float, default=120.0, help="search budget [s]")
     demo.set_defaults(func=_demo)
+    execute = commands.add_parser("execute", help="execute a plan in MuJoCo (FSM + whole-body QP)")
+    execute.add_argument("plan", help="plan file (mc-gym plan -o)")
+    execute.add_argument("--video", default=None, help="MP4 file to record")
+    execute.set_defaults(func=_execute)
     scenes = commands.add_parser("scenes", help="list the scenarios, one line each")
     scenes.set_defaults(func=_scenes)
     show = commands.add_parser("show", help="render a scene with the robot at its start")

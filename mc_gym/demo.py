@@ -1,13 +1,15 @@
-"""The main job on the default scenario.
+"""The main job on the default scenario: plan the stairs, execute the plan in MuJoCo.
 
-Until the planner and controller exist, the demo computes the contact-stability
-regions of a built-in multi-contact stance (feet on uneven ground, a hand on a
-wall) and draws them from above.
+:func:`run_demo` plans a contact sequence with the stance search (§3), executes it
+with the contact FSM and the whole-body QP (§4) in MuJoCo, and writes the plan, its
+picture, a video and a plot of the COM and the contact forces. :func:`run_contact_demo`
+draws the contact-stability regions of a built-in multi-contact stance.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -19,7 +21,7 @@ from mc_gym.contact import (
     zmp_support_area,
 )
 
-__all__ = ["demo_stance", "run_contact_demo"]
+__all__ = ["demo_stance", "execute_with_video", "run_contact_demo", "run_demo"]
 
 COM_HEIGHT = 0.75  # [m] above the left foot, for the ZMP support areas
 
@@ -94,3 +96,86 @@ def run_contact_demo(out_dir: str | Path = "out") -> dict[str, object]:
         "zmp_area_vertices": {h: len(a) for h, a in zmp_areas.items()},
         "whole_stance_zmp_area": whole_stance_zmp,
     }
+
+
+def execute_with_video(
+    sim: Any,
+    plan: Any,
+    video: str | Path | None,
+    fps: float = 30.0,
+    size: tuple[int, int] = (640, 480),
+) -> Any:
+    """Execute a plan in ``sim`` (a :class:`~mc_gym.sim.MujocoSim`), recording an MP4
+    from the tracking camera when ``video`` is a path; returns the ExecutionResult."""
+    from mc_gym.controllers import execute_plan
+    from mc_gym.sim import VideoWriter
+
+    if video is None:
+        return execute_plan(sim, plan)
+    frames = {"next": 0.0}
+    with VideoWriter(video, fps=fps) as writer:
+
+        def record(sim: Any, t: float) -> None:
+            if t >= frames["next"]:
+                writer.append(sim.render(*size, camera="track", shadows=False))
+                frames["next"] += 1.0 / fps
+
+        return execute_plan(sim, plan, on_tick=record)
+
+
+def run_demo(
+    out_dir: str | Path = "out",
+    scene_name: str = "stairs",
+    seed: int | None = None,
+    time_limit: float = 120.0,
+) -> dict[str, Any]:
+    """Plan ``scene_name`` and execute the plan in MuJoCo; write the artefacts.
+
+    Writes ``plan.json``, ``plan.png`` (snapshots and stances), ``demo.mp4``,
+    ``execution.png`` (COM and contact forces) and ``contact_regions.png`` in
+    ``out_dir``.
+
+    Returns:
+        A summary: plan length and search statistics, execution success, reason,
+        simulated and wall time, and the paths written.
+    """
+    from mc_gym.planning import GuidePathError, SearchError, StanceSearch, plan_guide_path
+    from mc_gym.robots import load_robot
+    from mc_gym.scenes import load_scene
+    from mc_gym.sim import MujocoSim
+    from mc_gym.sim.execution_plot import execution_plot
+    from mc_gym.sim.plan_figure import plan_figure
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    summary: dict[str, Any] = {"contact_regions": run_contact_demo(out)["figure"]}
+    scene = load_scene(scene_name, seed=seed)
+    robot = load_robot(scene.robot)
+    milestones = scene.milestones
+    if not milestones:
+        try:
+            milestones = plan_guide_path(robot, scene, seed=seed or 0)
+        except GuidePathError:
+            milestones = ()
+    search = StanceSearch(robot, scene, milestones=milestones)
+    plan = search.plan(time_limit=time_limit)
+    if plan is None:
+        raise SearchError(f"no plan for {scene.name} in {time_limit:g} s: {search.stats}")
+    plan.save(out / "plan.json")
+    summary.update(plan_length=len(plan), plan_stats=dict(plan.stats))
+    summary["plan_figure"] = plan_figure(robot, scene, plan, out / "plan.png")
+    sim = MujocoSim(robot, scene)
+    result = execute_with_video(sim, plan, out / "demo.mp4")
+    sim.close()
+    summary.update(
+        success=result.success,
+        reason=result.reason,
+        steps=result.steps,
+        sim_time=result.sim_time,
+        wall_time=result.wall_time,
+        video=out / "demo.mp4",
+        execution_plot=execution_plot(
+            result.log, out / "execution.png", f"{scene.name}: {len(plan)} transitions"
+        ),
+    )
+    return summary

@@ -10,15 +10,26 @@ from mc_gym.cli import main
 from tests.test_scenes import SCENES
 
 
-def test_demo_writes_its_figure(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """`mc-gym demo` computes the demo stance's regions and writes a PNG figure."""
-    assert main(["demo", "--out", str(tmp_path)]) == 0
-    figure = tmp_path / "contact_regions.png"
-    assert figure.stat().st_size > 10_000
-    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+def test_demo_plans_executes_and_records(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`mc-gym demo` (here on a 0.5 m walk) plans, executes in MuJoCo and writes the
+    plan, its picture, a video, the execution plot and the contact regions."""
+    scene_file = tmp_path / "short_walk.yaml"
+    scene_file.write_text(
+        "name: short_walk\ndescription: a short walk\nrobot: g1\ngenerator: walk\n"
+        "parameters: {distance: 0.5}\n"
+    )
+    out = tmp_path / "out"
+    assert main(["demo", "--scene", str(scene_file), "--out", str(out)]) == 0
+    for name in ("plan.png", "execution.png", "contact_regions.png"):
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (out / "demo.mp4").stat().st_size > 10_000
     output = capsys.readouterr().out
-    assert "static-equilibrium polygon" in output
-    assert "ZMP support area of the whole stance: unbounded" in output
+    assert "executed (" in output and "real-time factor" in output
+    # The plan names its scene file: `mc-gym execute` runs it again from the file alone.
+    assert main(["execute", str(out / "plan.json")]) == 0
+    assert "executed (" in capsys.readouterr().out
 
 
 def test_unknown_command_exits_with_usage(capsys: pytest.CaptureFixture[str]) -> None:

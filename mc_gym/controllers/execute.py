@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -48,6 +49,11 @@ class ExecutionResult:
     log: dict[str, list] = field(default_factory=dict)
 
 
+def _plain(parameters: dict) -> object:
+    """Parameters as a plan file holds them (tuples become lists)."""
+    return json.loads(json.dumps(parameters))
+
+
 def _check(sim: MujocoSim, plan: Plan) -> None:
     if plan.robot != sim.robot.name:
         raise InvalidStanceError(
@@ -56,10 +62,11 @@ def _check(sim: MujocoSim, plan: Plan) -> None:
     scene = sim.scene
     if scene is None:
         raise InvalidStanceError("the simulation has no scene to execute a plan in")
-    if plan.scene not in (scene.name, scene.source) or plan.seed != scene.seed:
+    same = plan.scene in (scene.name, scene.source) and plan.seed == scene.seed
+    if not same or _plain(plan.parameters) != _plain(scene.parameters):
         raise InvalidStanceError(
-            f"the plan is for scene {plan.scene!r} (seed {plan.seed}), the simulation has "
-            f"{scene.name!r} (seed {scene.seed})"
+            f"the plan is for scene {plan.scene!r} (seed {plan.seed}, {plan.parameters}), "
+            f"the simulation has {scene.name!r} (seed {scene.seed}, {scene.parameters})"
         )
     q, v = sim.configuration(), sim.velocity()
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):

@@ -51,6 +51,7 @@ class Plan:
         configurations: q₀ … q_N; q₀ the start, q_i the transition configuration
             between σ_{i-1} and σ_i (it makes the contacts of both).
         stats: search statistics (``ik_calls``, ``expanded``, ``time`` at least).
+        parameters: the scenario parameters the scene was generated with.
     """
 
     scene: str
@@ -59,6 +60,7 @@ class Plan:
     stances: list[Stance]
     configurations: list[np.ndarray]
     stats: dict[str, Any] = field(default_factory=dict)
+    parameters: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if len(self.stances) != len(self.configurations) or not self.stances:
@@ -79,6 +81,7 @@ class Plan:
             "stances": [_stance_to_json(s) for s in self.stances],
             "configurations": [np.round(q, 9).tolist() for q in self.configurations],
             "stats": self.stats,
+            "parameters": self.parameters,
         }
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         Path(path).write_text(json.dumps(payload, indent=1))
@@ -95,6 +98,7 @@ class Plan:
                 [_stance_from_json(s) for s in payload["stances"]],
                 [np.asarray(q, dtype=float) for q in payload["configurations"]],
                 payload.get("stats", {}),
+                payload.get("parameters", {}),
             )
         except (OSError, ValueError, KeyError, TypeError) as error:
             raise McGymError(f"{path}: not a plan file: {error}") from None

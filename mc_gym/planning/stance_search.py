@@ -25,7 +25,7 @@ from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.planning.plan import Plan
 from mc_gym.planning.transition import apply_move, moves
 from mc_gym.robots import Robot
-from mc_gym.scenes import EnvSurface, Scene
+from mc_gym.scenes import EnvSurface, Scene, scene_reference
 from mc_gym.stance import AddContact, Move, Stance
 
 __all__ = ["SearchError", "StanceSearch", "goal_distance"]
@@ -332,10 +332,11 @@ class StanceSearch:
             node = node.parent  # type: ignore[assignment]
         chain.reverse()
         return Plan(
-            self.scene.name,
+            scene_reference(self.scene),
             self.scene.seed,
             self.robot.name,
             [n.stance for n in chain],
             [n.q for n in chain],
             dict(self.stats),
+            dict(self.scene.parameters),
         )

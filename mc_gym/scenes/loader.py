@@ -30,6 +30,14 @@ __all__ = ["SCENES_DIR", "list_scenes", "load_scene"]
 SCENES_DIR = Path(__file__).resolve().parents[2] / "configs" / "scenes"
 
 
+def scene_reference(scene: Scene) -> str:
+    """How to load a scene again: its name when it is a built-in scenario, else its file."""
+    built_in = SCENES_DIR / f"{scene.name}.yaml"
+    if scene.source and Path(scene.source).resolve() == built_in.resolve():
+        return scene.name
+    return scene.source or scene.name
+
+
 def list_scenes() -> list[str]:
     """Names of the built-in scenarios."""
     return sorted(path.stem for path in SCENES_DIR.glob("*.yaml"))

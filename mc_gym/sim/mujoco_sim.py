@@ -415,7 +415,11 @@ class MujocoSim:
         return camera
 
     def render(
-        self, width: int = 640, height: int = 480, camera: str | mujoco.MjvCamera = "track"
+        self,
+        width: int = 640,
+        height: int = 480,
+        camera: str | mujoco.MjvCamera = "track",
+        shadows: bool = True,
     ) -> np.ndarray:
         """An RGB picture (height, width, 3) uint8, headless with ``MUJOCO_GL=egl``.
 
@@ -424,7 +428,12 @@ class MujocoSim:
             height: picture height [px].
             camera: a camera name of the model (``track`` follows the COM) or a
                 ``mujoco.MjvCamera`` such as :meth:`overview_camera`.
+            shadows: cast shadows (a software renderer spends most of a frame on
+                them: videos go without).
         """
+        cast = self.model.light_castshadow.copy()
+        if not shadows:
+            self.model.light_castshadow[:] = 0
         if self._renderer is None or (self._renderer.width, self._renderer.height) != (
             width,
             height,
@@ -433,7 +442,9 @@ class MujocoSim:
                 self._renderer.close()
             self._renderer = mujoco.Renderer(self.model, height=height, width=width)
         self._renderer.update_scene(self.data, camera=camera)
-        return self._renderer.render().copy()
+        picture = self._renderer.render().copy()
+        self.model.light_castshadow[:] = cast
+        return picture
 
     def close(self) -> None:
         """Release the renderer."""
