@@ -48,13 +48,13 @@ def collision_rows(
 
     Args:
         state: robot state (joint Jacobians and drift accelerations computed).
-        pairs: the body pairs and their broad phase (its ``activation`` is :math:`d_i`).
+        pairs: the body pairs and their broad phase (its ``activation`` and
+            ``self_activation`` are :math:`d_i`).
         period: :math:`\\bar t` [s].
         security: :math:`d_s` [m].
         damping: :math:`\\xi` [m/s].
         deceleration: :math:`a` [m/s²].
     """
-    influence = pairs.activation
     witnesses = pairs.witnesses(state.data)
     if not witnesses:
         return Constraint(np.zeros((0, state.nv)), np.zeros(0))
@@ -94,6 +94,7 @@ def collision_rows(
     drift = np.zeros(len(witnesses))
     np.add.at(drift, rows, end_drift)
     distance = np.array([w[3] for w in witnesses])
+    influence = np.array([pairs.self_activation if w[2] else pairs.activation for w in witnesses])
     # -(t dd/dq) qdd <= d_dot + t drift + xi (d - ds) / (di - ds)
     margin = np.maximum(distance - security, 0.0)
     allowed = np.maximum(

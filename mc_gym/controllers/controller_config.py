@@ -25,6 +25,8 @@ class ControllerConfig:
         joint_deceleration: deceleration the joint-limit damper brakes with [rad/s²].
         collisions: collision-avoidance dampers on.
         collision_influence: collision damper influence distance :math:`d_i` [m].
+        self_collision_influence: the same between robot bodies (arms move slowly
+            near the body: a short one keeps few pairs active).
         collision_security: collision damper security distance :math:`d_s` [m].
         collision_damping: collision damper coefficient ξ [m/s].
         support_scale: contact polygons shrunk about their vertex mean by this factor:
@@ -43,6 +45,7 @@ class ControllerConfig:
     joint_deceleration: float = 20.0
     collisions: bool = True
     collision_influence: float = 0.05
+    self_collision_influence: float = 0.02
     collision_security: float = 0.005
     collision_damping: float = 0.5
     support_scale: float = 0.8
@@ -53,7 +56,11 @@ class ControllerConfig:
             raise McGymError(f"friction_form must be 'H' or 'V', got {self.friction_form!r}")
         if not self.period > 0:
             raise McGymError(f"period must be positive, got {self.period}")
-        if not self.collision_influence > self.collision_security >= 0:
+        if (
+            not min(self.collision_influence, self.self_collision_influence)
+            > (self.collision_security)
+            >= 0
+        ):
             raise McGymError(
                 "collision dampers need influence > security >= 0, got "
                 f"{self.collision_influence} and {self.collision_security}"

@@ -117,6 +117,7 @@ class WholeBodyController:
                 exempt,
                 margin=0.0,
                 activation=self.config.collision_influence,
+                self_activation=self.config.self_collision_influence,
             )
 
     def contact(self, robot_surface: str) -> ControlContact:

@@ -146,7 +146,9 @@ class CollisionConstraints:
         scene: the scene (surface slabs and obstacles).
         contacts: the contacts; each robot surface's link may touch its surface.
         margin: :math:`d_{\min}` [m].
-        activation: pairs farther apart than this (bounding spheres) are ignored [m].
+        activation: pairs farther apart than this (bounding boxes, then distances) are
+            ignored [m].
+        self_activation: the same for pairs of robot pieces (default: ``activation``).
         self_collisions: also keep robot pieces apart (off for a frozen posture).
     """
 
@@ -158,8 +160,10 @@ class CollisionConstraints:
         margin: float = 0.0,
         activation: float = 0.02,
         self_collisions: bool = True,
+        self_activation: float | None = None,
     ) -> None:
         self.model, self.margin, self.activation = robot.model, margin, activation
+        self.self_activation = activation if self_activation is None else self_activation
         self.robot_bodies = _robot_bodies(robot)
         self.env_bodies = _environment(scene)
         touching = set()
@@ -197,7 +201,7 @@ class CollisionConstraints:
         placements = self._placements(data)
         pairs = self.active_pairs(data, placements)
         g, results = self._distances(pairs, placements)
-        near = np.flatnonzero(g > self.margin - self.activation)
+        near = np.flatnonzero(g > self.margin - self._activations(pairs))
         if not with_jacobians:
             return g[near], np.zeros((0, self.model.nv))
         G = self._jacobians(data, [pairs[k] for k in near], [results[k] for k in near])
@@ -212,8 +216,11 @@ class CollisionConstraints:
         g, results = self._distances(pairs, placements)
         return [
             (*pairs[k], self.margin - float(g[k]), results[k])
-            for k in np.flatnonzero(g > self.margin - self.activation)
+            for k in np.flatnonzero(g > self.margin - self._activations(pairs))
         ]
+
+    def _activations(self, pairs: list[tuple[int, int, bool]]) -> np.ndarray:
+        return np.array([self.self_activation if p[2] else self.activation for p in pairs])
 
     def _placements(self, data: pin.Data) -> list[pin.SE3]:
         return [data.oMi[b.joint] * b.placement for b in self.robot_bodies]
@@ -237,7 +244,7 @@ class CollisionConstraints:
             (int(i[k]), int(j[k]), False) for k in np.flatnonzero(env_gaps <= self.activation)
         ]
         active += [
-            (int(a[k]), int(b[k]), True) for k in np.flatnonzero(self_gaps <= self.activation)
+            (int(a[k]), int(b[k]), True) for k in np.flatnonzero(self_gaps <= self.self_activation)
         ]
         return active
 
