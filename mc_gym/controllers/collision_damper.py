@@ -27,37 +27,87 @@ feasible. An environment body has :math:`J_{p_2} = 0`.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from mc_gym.controllers.control_state import ControlState
 from mc_gym.controllers.joint_limit_damper import Constraint
 from mc_gym.planning.collision_constraints import CollisionConstraints
 
-__all__ = ["collision_rows"]
+__all__ = ["CollisionDamper", "PairRows"]
 
 
-def collision_rows(
-    state: ControlState,
-    pairs: CollisionConstraints,
-    period: float,
-    security: float = 0.005,
-    damping: float = 0.5,
-    deceleration: float = 10.0,
-) -> Constraint:
-    """Dampers for every pair within ``pairs.activation`` (:math:`d_i`) of each other.
+class PairRows(NamedTuple):
+    r"""Distance rows of the active pairs: :math:`\partial d / \partial q` (K, nv), the
+    drift :math:`n^\top \dot J \dot q` (K,), the distance (K,) and :math:`d_i` (K,)."""
+
+    jacobian: np.ndarray
+    drift: np.ndarray
+    distance: np.ndarray
+    influence: np.ndarray
+
+
+class CollisionDamper:
+    r"""Dampers for every pair within its influence distance (eq. 32-34).
+
+    The narrow phase (coal distances, witness points) runs every ``refresh`` ticks; in
+    between, each pair keeps its rows and its distance is carried forward with its
+    rate, :math:`d \leftarrow d + \dot d \, \bar t` (second order in the motion over a
+    few milliseconds).
 
     Args:
-        state: robot state (joint Jacobians and drift accelerations computed).
-        pairs: the body pairs and their broad phase (its ``activation`` and
+        pairs: the body pairs and their broad phase (their ``activation`` and
             ``self_activation`` are :math:`d_i`).
-        period: :math:`\\bar t` [s].
+        period: :math:`\bar t` [s].
         security: :math:`d_s` [m].
-        damping: :math:`\\xi` [m/s].
+        damping: :math:`\xi` [m/s].
         deceleration: :math:`a` [m/s²].
+        refresh: ticks between two narrow phases.
     """
+
+    def __init__(
+        self,
+        pairs: CollisionConstraints,
+        period: float,
+        security: float = 0.005,
+        damping: float = 0.5,
+        deceleration: float = 10.0,
+        refresh: int = 1,
+    ) -> None:
+        self.pairs, self.period, self.security = pairs, period, security
+        self.damping, self.deceleration, self.refresh = damping, deceleration, max(1, refresh)
+        self._rows: PairRows | None = None
+        self._age = 0
+
+    def rows(self, state: ControlState) -> Constraint:
+        r""":math:`G \ddot q \leq h` at the state."""
+        if self._rows is None or self._age >= self.refresh:
+            self._rows, self._age = pair_rows(state, self.pairs), 0
+        else:
+            rows = self._rows
+            carried = rows.distance + self.period * (rows.jacobian @ state.v)
+            self._rows = rows._replace(distance=carried)
+        self._age += 1
+        jacobian, drift, distance, influence = self._rows
+        margin = np.maximum(distance - self.security, 0.0)
+        allowed = np.maximum(
+            self.damping * margin / (influence - self.security),
+            np.sqrt(2.0 * self.deceleration * margin),
+        )
+        rate = jacobian @ state.v
+        # A pair already approaching faster than allowed brakes at a, not at once.
+        allowed = np.maximum(allowed, -rate - self.deceleration * self.period)
+        # -(t dd/dq) qdd <= d_dot + t drift + allowed
+        return Constraint(-self.period * jacobian, rate + self.period * drift + allowed)
+
+
+def pair_rows(state: ControlState, pairs: CollisionConstraints) -> PairRows:
+    """Narrow phase and rows of eq. 33-34 for the pairs within their influence distance."""
     witnesses = pairs.witnesses(state.data)
     if not witnesses:
-        return Constraint(np.zeros((0, state.nv)), np.zeros(0))
+        empty = np.zeros(0)
+        return PairRows(np.zeros((0, state.nv)), empty, empty, empty)
     # One entry per witness point (p1 with sign -1, p2 of a robot piece with sign +1).
     rows, joints, points, normals = [], [], [], []
     for row, (first, second, is_self, _, result) in enumerate(witnesses):
@@ -95,15 +145,7 @@ def collision_rows(
     np.add.at(drift, rows, end_drift)
     distance = np.array([w[3] for w in witnesses])
     influence = np.array([pairs.self_activation if w[2] else pairs.activation for w in witnesses])
-    # -(t dd/dq) qdd <= d_dot + t drift + xi (d - ds) / (di - ds)
-    margin = np.maximum(distance - security, 0.0)
-    allowed = np.maximum(
-        damping * margin / (influence - security), np.sqrt(2.0 * deceleration * margin)
-    )
-    rate = jacobian @ state.v
-    # A pair already approaching faster than allowed is asked to brake at a, not at once.
-    allowed = np.maximum(allowed, -rate - deceleration * period)
-    return Constraint(-period * jacobian, rate + period * drift + allowed)
+    return PairRows(jacobian, drift, distance, influence)
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

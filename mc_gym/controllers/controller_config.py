@@ -29,6 +29,9 @@ class ControllerConfig:
             near the body: a short one keeps few pairs active).
         collision_security: collision damper security distance :math:`d_s` [m].
         collision_damping: collision damper coefficient ξ [m/s].
+        collision_deceleration: deceleration the collision damper brakes with [m/s²].
+        collision_refresh: control ticks between two narrow phases (distances carried
+            forward with their rates in between).
         support_scale: contact polygons shrunk about their vertex mean by this factor:
             a centre-of-pressure margin (contacts in the simulator are soft).
         min_normal_force: smallest summed normal force per fixed unilateral contact [N].
@@ -48,6 +51,8 @@ class ControllerConfig:
     self_collision_influence: float = 0.02
     collision_security: float = 0.005
     collision_damping: float = 0.5
+    collision_deceleration: float = 10.0
+    collision_refresh: int = 4
     support_scale: float = 0.8
     min_normal_force: float = 0.0
 

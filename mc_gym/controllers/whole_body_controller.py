@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 import qpsolvers
 
-from mc_gym.controllers.collision_damper import collision_rows
+from mc_gym.controllers.collision_damper import CollisionDamper
 from mc_gym.controllers.control_contact import ControlContact
 from mc_gym.controllers.control_state import ControlState, Objective
 from mc_gym.controllers.controller_config import ControllerConfig
@@ -87,7 +87,7 @@ class WholeBodyController:
         self.tasks: list[Task] = []
         self.force_task = ForceTask(self.config.force_weight)
         self.contacts: list[ControlContact] = []
-        self._collisions: CollisionConstraints | None = None
+        self._collisions: CollisionDamper | None = None
         self._last_tau = np.zeros(robot.model.nv - 6)
         self._tau_max = robot.model.effortLimit[6:]
         self.set_contacts([])
@@ -111,13 +111,22 @@ class WholeBodyController:
                 Contact(c.robot_surface, c.surface.name, None, ContactKind.FREE)
                 for c in self.contacts
             ] + list(collision_exceptions or [])
-            self._collisions = CollisionConstraints(
+            cfg = self.config
+            pairs = CollisionConstraints(
                 self.robot,
                 self.scene,
                 exempt,
                 margin=0.0,
-                activation=self.config.collision_influence,
-                self_activation=self.config.self_collision_influence,
+                activation=cfg.collision_influence,
+                self_activation=cfg.self_collision_influence,
+            )
+            self._collisions = CollisionDamper(
+                pairs,
+                cfg.period,
+                cfg.collision_security,
+                cfg.collision_damping,
+                cfg.collision_deceleration,
+                cfg.collision_refresh,
             )
 
     def contact(self, robot_surface: str) -> ControlContact:
@@ -243,9 +252,7 @@ class WholeBodyController:
             )
         }
         if self._collisions is not None:
-            dampers["collision dampers"] = collision_rows(
-                state, self._collisions, cfg.period, cfg.collision_security, cfg.collision_damping
-            )
+            dampers["collision dampers"] = self._collisions.rows(state)
         for name, damper in dampers.items():
             families[name] = Constraint(
                 np.hstack([damper.G, np.zeros((len(damper.G), nz))]), damper.h

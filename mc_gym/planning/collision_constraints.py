@@ -84,18 +84,25 @@ def _limbs(model: pin.Model) -> list[int]:
 @lru_cache(maxsize=8)
 def _self_pairs(robot: Robot) -> list[tuple[int, int]]:
     """Pairs of pieces that may collide: on different limbs (links of one unbranched
-    chain are held apart by their joint limits), and apart (> 5 mm) in the standing
-    posture (meshes of neighbours overlap by design)."""
+    chain are held apart by their joint limits), not on adjacent links (a joint's
+    range keeps its two links apart: the torso and a shoulder), and apart (> 5 mm) in
+    the standing posture (meshes of neighbours overlap by design)."""
     bodies = _robot_bodies(robot)
     limb = _limbs(robot.model)
     data = robot.model.createData()
     pin.forwardKinematics(robot.model, data, robot.q_home)
     placed = [data.oMi[b.joint] * b.placement for b in bodies]
+    parents = robot.model.parents
+
+    def adjacent(a: int, b: int) -> bool:  # one joint moves the other's link directly
+        return a == b or parents[a] == b or parents[b] == a
+
     return [
         (i, j)
         for i in range(len(bodies))
         for j in range(i + 1, len(bodies))
         if limb[bodies[i].joint] != limb[bodies[j].joint]
+        and not adjacent(bodies[i].joint, bodies[j].joint)
         and _distance(bodies[i], placed[i], bodies[j], placed[j]) > 5e-3
     ]
 
