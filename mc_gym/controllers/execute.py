@@ -23,6 +23,7 @@ _GRAVITY = 9.81
 _SLIP = 0.02  # [m] a held contact moving more than this has slipped
 _FALL = 0.25  # [m] the COM this far below its step's target: a fall
 _BUMP = 0.2  # relative to m g: a scene force this large on a body not in contact
+_JUDGE_EVERY = 5  # control ticks between two looks for a fall, a slip or a bump
 
 
 @dataclass
@@ -106,7 +107,7 @@ def execute_plan(
         k: [] for k in ("t", "com", "forces", "qp_ok", "tau", "state", "qp_forces")
     }
     anchors: dict[str, np.ndarray] = {}
-    reason, t = "", 0.0
+    reason, t, ticks = "", 0.0, 0
     started = time.perf_counter()
     model = robot.model
     surface_joint = {
@@ -129,7 +130,7 @@ def execute_plan(
             sim.grasp(name)
         for name in sim.grasped - fsm.grasped:
             sim.release(name)
-        output = controller.solve(q, v)
+        output = controller.solve(q, v, state)
         log["t"].append(t)
         log["com"].append(sim.com())
         log["forces"].append({n: float(np.linalg.norm(f)) for n, f in forces.items() if np.any(f)})
@@ -144,9 +145,11 @@ def execute_plan(
         t += substeps * sim.model.opt.timestep
         if on_tick is not None:
             on_tick(sim, t)
-        reason = _judge(sim, controller, fsm, anchors, surface_joint, weight)
-        if reason:
-            break
+        ticks += 1
+        if ticks % _JUDGE_EVERY == 0:
+            reason = _judge(sim, controller, fsm, anchors, surface_joint, weight)
+            if reason:
+                break
     else:
         if not fsm.done:
             reason = f"time budget of {budget:.0f} s spent in {fsm.describe()}"
@@ -180,8 +183,7 @@ def _judge(
         anchor = anchors.setdefault(name, position)
         if np.linalg.norm(position - anchor) > _SLIP:
             return f"{fsm.describe()}: {name} slipped {np.linalg.norm(position - anchor):.3f} m"
-    com_goal = sim.robot.com(fsm.plan.configurations[min(fsm.step, len(fsm.plan.stances) - 1)])
-    if sim.com()[2] < com_goal[2] - _FALL:
+    if sim.com()[2] < fsm.com_task.target[2] - _FALL:
         return f"{fsm.describe()}: fell (COM {sim.com()[2]:.2f} m high)"
     model = sim.robot.model
     allowed = set()

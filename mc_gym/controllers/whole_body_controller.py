@@ -142,10 +142,18 @@ class WholeBodyController:
             raise InvalidConfigurationError("the robot state (q, v) holds NaN or inf")
         return ControlState.compute(self.robot, self.data, q, v)
 
-    def solve(self, q: np.ndarray, v: np.ndarray) -> ControlOutput:
+    def solve(
+        self, q: np.ndarray, v: np.ndarray, state: ControlState | None = None
+    ) -> ControlOutput:
         """One tick: the QP at (q, v); on failure the last safe torques, flagged with
-        the constraint families that make the QP infeasible."""
-        state = self.state(q, v)
+        the constraint families that make the QP infeasible.
+
+        Args:
+            q: configuration.
+            v: velocity.
+            state: :meth:`state` at (q, v), when the caller has it already.
+        """
+        state = state if state is not None else self.state(q, v)
         nv = state.nv
         T = _block_diag([c.force_map for c in self.contacts])
         J_f = np.vstack([np.zeros((0, nv))] + [c.vertex_jacobians(state) for c in self.contacts])

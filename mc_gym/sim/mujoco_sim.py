@@ -274,6 +274,15 @@ class MujocoSim:
         self._pin_v_index = np.array([model.joints[model.getJointId(n)].idx_v for n in names])
         self._actuator_index = np.array([self.model.actuator(n).id for n in names])
         # Pinocchio joint moving each geom's body; -1 for the scene's geoms.
+        self._surface_joints = {
+            name: model.frames[model.getFrameId(surface.frame)].parentJoint
+            for name, surface in self.robot.surfaces.items()
+        }
+        self._geom_names = [
+            self.model.geom(g).name.split("_", 1)[-1] for g in range(self.model.ngeom)
+        ]
+        self._contacts_key: tuple[float, int] | None = None
+        self._contacts: list[tuple[int, str, np.ndarray]] = []
         self._geom_joint = np.full(self.model.ngeom, -1, dtype=int)
         for geom in range(self.model.ngeom):
             body = self.model.body(self.model.geom_bodyid[geom]).name
@@ -339,35 +348,33 @@ class MujocoSim:
     def scene_contacts(self) -> list[tuple[int, str, np.ndarray]]:
         """Contacts between the robot and the scene: (pinocchio joint moving the robot
         body, scene surface or obstacle name, world force the scene exerts on the robot
-        [N])."""
+        [N]). Computed once per simulation state."""
+        key = (self.data.time, self.data.ncon)
+        if self._contacts_key == key:
+            return self._contacts
         contacts = []
         wrench = np.zeros(6)
-        for k in range(self.data.ncon):
-            contact = self.data.contact[k]
-            joints = [self._geom_joint[g] for g in (contact.geom1, contact.geom2)]
-            if (joints[0] < 0) == (joints[1] < 0):  # robot-robot or scene-scene
-                continue
-            mujoco.mj_contactForce(self.model, self.data, k, wrench)
-            frame = contact.frame.reshape(3, 3)  # rows: normal (geom1 -> geom2), tangents
+        ncon = self.data.ncon
+        geoms = np.column_stack([self.data.contact.geom1[:ncon], self.data.contact.geom2[:ncon]])
+        joints = self._geom_joint[geoms] if ncon else np.zeros((0, 2), dtype=int)
+        for k in np.flatnonzero((joints[:, 0] < 0) != (joints[:, 1] < 0)):  # robot-scene
+            mujoco.mj_contactForce(self.model, self.data, int(k), wrench)
+            frame = self.data.contact.frame[k].reshape(3, 3)  # rows: normal (1 -> 2), tangents
             force = frame.T @ wrench[:3]  # on geom2, from geom1
-            robot_side = 1 if joints[1] >= 0 else 0
-            scene_geom = (contact.geom1, contact.geom2)[1 - robot_side]
-            name = self.model.geom(scene_geom).name.split("_", 1)[1]
-            contacts.append((joints[robot_side], name, force if robot_side == 1 else -force))
+            robot_side = 1 if joints[k, 1] >= 0 else 0
+            name = self._geom_names[geoms[k, 1 - robot_side]]
+            contacts.append((int(joints[k, robot_side]), name, force if robot_side else -force))
+        self._contacts_key, self._contacts = key, contacts
         return contacts
 
     def surface_forces(self) -> dict[str, np.ndarray]:
         """Per robot surface: the summed world force [N] the scene exerts on the links
         its frame's joint moves."""
-        model = self.robot.model
         by_joint: dict[int, np.ndarray] = {}
         for joint, _, force in self.scene_contacts():
             by_joint[joint] = by_joint.get(joint, np.zeros(3)) + force
         return {
-            name: by_joint.get(
-                model.frames[model.getFrameId(surface.frame)].parentJoint, np.zeros(3)
-            )
-            for name, surface in self.robot.surfaces.items()
+            name: by_joint.get(joint, np.zeros(3)) for name, joint in self._surface_joints.items()
         }
 
     def step(self, torques: Any, steps: int = 1) -> None:
