@@ -6,6 +6,7 @@ import platform
 import sys
 
 from benchmarks.contact_benchmarks import polygon_rows, query_rows, wrench_cone_rows
+from benchmarks.controller_benchmarks import realtime_rows, success_rows, tick_rows
 from benchmarks.ik_benchmarks import ik_rows, pure_ik_rows
 from benchmarks.search_benchmarks import search_rows
 from benchmarks.sim_benchmarks import step_overhead_rows, steps_per_second_rows
@@ -26,6 +27,9 @@ def main() -> int:
         *pure_ik_rows(),
         *steps_per_second_rows(),
         *search_rows(),
+        *tick_rows(),
+        *realtime_rows(),
+        *success_rows(),
     ]
     print_table(rows)
     return 0

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from functools import partial
+
 import time
 from collections.abc import Callable
 from typing import Any, NamedTuple
@@ -52,6 +54,7 @@ class Row(NamedTuple):
     peer_name: str
     goal: str
     note: str = ""
+    unit: str = "time"  # "time" (seconds, printed in ms or µs), else a plain number
 
     @property
     def ratio(self) -> float | None:
@@ -64,13 +67,16 @@ def _format_time(seconds: float) -> str:
     return f"{seconds * 1e3:.2f} ms"
 
 
+def _format_number(value: float, unit: str) -> str:
+    return f"{value:.2f}{unit}"
+
+
 def print_table(rows: list[Row]) -> None:
     """Print the rows as the Markdown table the README shows."""
     print("| benchmark | mc_gym | peer | ratio | goal | note |")
     print("|---|---|---|---|---|---|")
     for row in rows:
-        peer = f"{_format_time(row.peer)} ({row.peer_name})" if row.peer is not None else "—"
+        shown = _format_time if row.unit == "time" else partial(_format_number, unit=row.unit)
+        peer = f"{shown(row.peer)} ({row.peer_name})" if row.peer is not None else "—"
         ratio = f"{row.ratio:.2f}×" if row.ratio is not None else "—"
-        print(
-            f"| {row.name} | {_format_time(row.ours)} | {peer} | {ratio} | {row.goal} | {row.note} |"
-        )
+        print(f"| {row.name} | {shown(row.ours)} | {peer} | {ratio} | {row.goal} | {row.note} |")
