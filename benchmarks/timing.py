@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from functools import partial
-
 import time
 from collections.abc import Callable
+from functools import partial
 from typing import Any, NamedTuple
 
 import numpy as np
