@@ -234,9 +234,13 @@ class ContactFSM:
         added, _ = self._change()
         q_i = self._retarget(state)
         self._q_i = q_i
-        # Before a swing the moving body holds its old place, as in q_{i-1}.
-        reference = self._q_previous if added is not None else q_i
-        self.posture_task.target = reference.copy()
+        # Before a swing the moving limb keeps its joints of q_{i-1}; the rest of the
+        # body takes q_i's, consistent with the COM target.
+        reference = q_i.copy()
+        if added is not None:
+            for index in self._limb_coordinates(added.robot_surface):
+                reference[index] = self._q_previous[index]
+        self.posture_task.target = reference
         self._q_previous = q_i
         self._com_start = state.data.com[0].copy()
         self._com_goal = self.robot.com(q_i)
@@ -269,6 +273,17 @@ class ContactFSM:
         self.posture_task.target = self._q_i.copy()
         self._tasks()
         self._enter("go_to_waypoint", t)
+
+    def _limb_coordinates(self, robot_surface: str) -> list[int]:
+        """Configuration indices of the joints from the base to a robot surface's link."""
+        model = self.robot.model
+        joint = model.frames[model.getFrameId(self.robot.surfaces[robot_surface].frame)].parentJoint
+        indices: list[int] = []
+        while joint > 1:  # joint 1 is the free flyer
+            start = model.joints[joint].idx_q
+            indices += range(start, start + model.joints[joint].nq)
+            joint = model.parents[joint]
+        return indices
 
     def _retarget(self, state: ControlState) -> np.ndarray:
         """The step's transition configuration re-solved from where the contacts are

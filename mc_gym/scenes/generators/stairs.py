@@ -16,6 +16,7 @@ def stairs(
     tread: float = 0.30,
     width: float = 0.9,
     rail_height: float = 0.8,
+    use_handrail: bool = True,
 ) -> dict[str, Any]:
     """Generate a staircase along +x with a rail on its left.
 
@@ -26,6 +27,8 @@ def stairs(
         tread: step depth [m].
         width: step width [m].
         rail_height: rail height above the step nosings [m].
+        use_handrail: whether the hands may hold the rail (False: feet only; the rail
+            stays, an obstacle).
     """
     count = int(rng.integers(steps[0], steps[1] + 1))
     start_x = 0.4
@@ -84,6 +87,6 @@ def stairs(
         "goal": {"robot_surfaces": FEET, "surfaces": ["top"]},
         "allowed_pairs": [
             {"robot": FEET, "tags": ["walkable"]},
-            {"robot": HANDS, "surfaces": ["handrail"]},
+            *([{"robot": HANDS, "surfaces": ["handrail"]}] if use_handrail else []),
         ],
     }
