@@ -15,6 +15,7 @@ import proxsuite
 from benchmarks.timing import Row
 from mc_gym.controllers import ControlContact, WholeBodyController, execute_plan
 from mc_gym.controllers.tasks import AngularMomentumTask, ComTask, PostureTask
+from mc_gym.demo import DEMO_REACH
 from mc_gym.exceptions import McGymError
 from mc_gym.planning import Contact, StanceSearch, solve_ik_statics
 from mc_gym.robots import load_robot
@@ -107,7 +108,9 @@ def realtime_rows() -> list[Row]:
 
 
 def success_rows(seeds: int = 10) -> list[Row]:
-    """Executing the planner's plans in MuJoCo over seeds: walk (1 m), stairs; ladder tried."""
+    """Executing the planner's plans in MuJoCo over seeds: walk (1 m), stairs; ladder tried.
+
+    Plans as the demo makes them (``reach`` of :data:`~mc_gym.demo.DEMO_REACH`)."""
     rows = []
     for name, params, seed_count, limit in (
         ("walk", {"distance": 1.0}, seeds, 30.0),
@@ -118,7 +121,7 @@ def success_rows(seeds: int = 10) -> list[Row]:
         for seed in range(seed_count):
             scene = load_scene(name, seed=seed, **params)
             robot = load_robot(scene.robot)
-            plan = StanceSearch(robot, scene).plan(time_limit=limit)
+            plan = StanceSearch(robot, scene, reach=DEMO_REACH).plan(time_limit=limit)
             if plan is None:
                 reasons.append(f"seed {seed}: no plan in {limit:.0f} s")
                 continue

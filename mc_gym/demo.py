@@ -23,6 +23,7 @@ from mc_gym.contact import (
 
 __all__ = ["demo_stance", "execute_with_video", "run_contact_demo", "run_demo"]
 
+DEMO_REACH = 0.45  # [m] StanceSearch.reach of the demo
 COM_HEIGHT = 0.75  # [m] above the left foot, for the ZMP support areas
 
 
@@ -157,7 +158,9 @@ def run_demo(
             milestones = plan_guide_path(robot, scene, seed=seed or 0)
         except GuidePathError:
             milestones = ()
-    search = StanceSearch(robot, scene, milestones=milestones)
+    # Contacts within half a metre of where their body is: one stair tread per step,
+    # which the quasi-static execution keeps its balance on (two treads it does not).
+    search = StanceSearch(robot, scene, reach=DEMO_REACH, milestones=milestones)
     plan = search.plan(time_limit=time_limit)
     if plan is None:
         raise SearchError(f"no plan for {scene.name} in {time_limit:g} s: {search.stats}")

@@ -37,6 +37,8 @@ from mc_gym.planning.collision_constraints import CollisionConstraints
 
 __all__ = ["CollisionDamper", "PairRows"]
 
+_CREEP = 2e-3  # [m/s] approach speed always allowed (numerical drift of held bodies)
+
 
 class PairRows(NamedTuple):
     r"""Distance rows of the active pairs: :math:`\partial d / \partial q` (K, nv), the
@@ -96,8 +98,11 @@ class CollisionDamper:
             np.sqrt(2.0 * self.deceleration * margin),
         )
         rate = jacobian @ state.v
-        # A pair already approaching faster than allowed brakes at a, not at once.
+        # A pair already approaching faster than allowed brakes at a, not at once; and
+        # a creep of a few mm/s is let through: pairs that contacts hold still (a foot
+        # on its step by the next riser) read such rates from numerical drift alone.
         allowed = np.maximum(allowed, -rate - self.deceleration * self.period)
+        allowed = np.maximum(allowed, _CREEP)
         # -(t dd/dq) qdd <= d_dot + t drift + allowed
         return Constraint(-self.period * jacobian, rate + self.period * drift + allowed)
 
