@@ -104,7 +104,7 @@ def realtime_rows() -> list[Row]:
     factor = result.sim_time / result.wall_time
     note = f"{'success' if result.success else result.reason}; {result.sim_time:.1f} s simulated"
     name = "execute_plan real-time factor (walk 1 m, 500 Hz)"
-    return [Row(name, factor, 2.0, "goal", "≥ 1×", note, unit="")]
+    return [Row(name, factor, 2.0, "goal", "≥ 2", note, unit="")]
 
 
 def success_rows(seeds: int = 10) -> list[Row]:
