@@ -356,8 +356,3 @@ class ContactFSM:
             )
             velocity[:3] = -self.config.descent_speed * normal
         self.body_task.set_reference(target, velocity, np.concatenate([dds * delta, dds * spin]))
-
-    @property
-    def stance(self) -> Stance:
-        """The stance being executed towards."""
-        return self.plan.stances[min(self.step, len(self.plan.stances) - 1)]

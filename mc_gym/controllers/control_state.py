@@ -70,15 +70,3 @@ class ControlState:
         J = self.joint_jacobian(joint)
         r = points - self.data.oMi[joint].translation
         return J[None, :3] - np.einsum("kij,jn->kin", skew_matrices(r), J[3:])
-
-    def point_drifts(self, joint: int, points: np.ndarray) -> np.ndarray:
-        r"""Classical accelerations (K, 3) [m/s²] of points fixed on a joint's body at
-        :math:`\ddot q = 0`: :math:`a_o + \alpha \times r + \omega \times (v_o + \omega \times r)`
-        with the joint's spatial velocity (v_o, ω) and acceleration (a_o, α)."""
-        placement = self.data.oMi[joint]
-        R = placement.rotation
-        velocity, acceleration = self.data.v[joint], self.data.a[joint]
-        omega, v_o = R @ velocity.angular, R @ velocity.linear
-        alpha, a_o = R @ acceleration.angular, R @ acceleration.linear
-        r = points - placement.translation
-        return a_o + np.cross(alpha, r) + np.cross(omega, v_o + np.cross(omega, r))

@@ -109,11 +109,7 @@ def execute_plan(
     anchors: dict[str, np.ndarray] = {}
     reason, t, ticks = "", 0.0, 0
     started = time.perf_counter()
-    model = robot.model
-    surface_joint = {
-        name: model.frames[model.getFrameId(s.frame)].parentJoint
-        for name, s in robot.surfaces.items()
-    }
+    surface_joint = sim.surface_joints
     budget = sum(
         fsm.config.com_duration + fsm.config.swing_duration + fsm.config.settle_duration + 1.0
         for _ in plan.stances

@@ -273,8 +273,9 @@ class MujocoSim:
         self._pin_q_index = np.array([model.joints[model.getJointId(n)].idx_q for n in names])
         self._pin_v_index = np.array([model.joints[model.getJointId(n)].idx_v for n in names])
         self._actuator_index = np.array([self.model.actuator(n).id for n in names])
-        # Pinocchio joint moving each geom's body; -1 for the scene's geoms.
-        self._surface_joints = {
+        # The pinocchio joint of each robot surface's link (public: judges use it), and
+        # the joint moving each geom's body (-1 for the scene's geoms).
+        self.surface_joints = {
             name: model.frames[model.getFrameId(surface.frame)].parentJoint
             for name, surface in self.robot.surfaces.items()
         }
@@ -374,7 +375,7 @@ class MujocoSim:
         for joint, _, force in self.scene_contacts():
             by_joint[joint] = by_joint.get(joint, np.zeros(3)) + force
         return {
-            name: by_joint.get(joint, np.zeros(3)) for name, joint in self._surface_joints.items()
+            name: by_joint.get(joint, np.zeros(3)) for name, joint in self.surface_joints.items()
         }
 
     def step(self, torques: Any, steps: int = 1) -> None:
