@@ -5,6 +5,8 @@ robots and scenes, planning, controllers, the MuJoCo simulation and the Gymnasiu
 tasks in :mod:`mc_gym.envs`.
 """
 
+from mc_gym import envs  # noqa: F401  (registers the tasks)
+
 __version__ = "0.1.0"
 
 __all__ = ["__version__"]

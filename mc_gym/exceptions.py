@@ -10,6 +10,7 @@ from __future__ import annotations
 __all__ = [
     "InvalidActionError",
     "InvalidConfigurationError",
+    "InvalidHorizonError",
     "InvalidPatchError",
     "InvalidStanceError",
     "McGymError",
@@ -17,6 +18,7 @@ __all__ = [
     "RobotError",
     "SceneError",
     "SolverError",
+    "TaskConfigError",
     "UnboundedRegionError",
 ]
 
@@ -62,3 +64,11 @@ class SceneError(McGymError, ValueError):
 
 class InvalidConfigurationError(McGymError, ValueError):
     """A robot configuration of the wrong size or with non-finite values."""
+
+
+class TaskConfigError(McGymError, ValueError):
+    """A Gymnasium task setting with a malformed value."""
+
+
+class InvalidHorizonError(McGymError, ValueError):
+    """A predictive-control request with a malformed field: phases, durations, state or target."""

@@ -37,6 +37,8 @@ class ExecutionResult:
         sim_time: simulated time [s].
         wall_time: wall-clock time [s].
         steps: plan steps completed.
+        timing: wall time [s] by part: ``fsm`` (state machine, its re-solved transitions
+            included), ``controller`` (QP assembly and solve), ``physics`` (MuJoCo).
         log: per control tick, ``t``, ``com`` (MuJoCo's), ``forces`` (normal force per
             robot surface from MuJoCo's contacts [N]), ``qp_ok``, ``tau``, ``state``;
             and the controller's ``qp_forces`` (world vertex forces per held contact).
@@ -47,6 +49,7 @@ class ExecutionResult:
     sim_time: float
     wall_time: float
     steps: int
+    timing: dict[str, float] = field(default_factory=dict)
     log: dict[str, list] = field(default_factory=dict)
 
 
@@ -80,8 +83,9 @@ def execute_plan(
     controller_config: ControllerConfig | None = None,
     fsm_config: FSMConfig | None = None,
     on_tick: Callable[[MujocoSim, float], None] | None = None,
+    reset: bool = True,
 ) -> ExecutionResult:
-    """Run the plan from its start configuration until done or failed.
+    """Run the plan until done or failed.
 
     Args:
         sim: the simulation of the plan's robot and scene.
@@ -89,6 +93,8 @@ def execute_plan(
         controller_config: whole-body QP settings (its ``period`` is the control period).
         fsm_config: FSM timings.
         on_tick: called after each control tick (e.g. to record video frames).
+        reset: start from the plan's first configuration at rest; False goes on from
+            the simulation's state (a Gymnasium task executes one step at a time).
 
     Raises:
         InvalidStanceError: a plan for another robot or scene, or stances that do not chain.
@@ -99,7 +105,8 @@ def execute_plan(
     assert scene is not None
     controller = WholeBodyController(robot, scene, controller_config)
     fsm = ContactFSM(controller, scene, plan, fsm_config)
-    sim.set_configuration(plan.configurations[0])
+    if reset:
+        sim.set_configuration(plan.configurations[0])
     period = controller.config.period
     substeps = max(1, round(period / sim.model.opt.timestep))
     weight = robot.mass * _GRAVITY
@@ -108,6 +115,7 @@ def execute_plan(
     }
     anchors: dict[str, np.ndarray] = {}
     reason, t, ticks = "", 0.0, 0
+    timing = dict.fromkeys(("fsm", "controller", "physics"), 0.0)
     started = time.perf_counter()
     surface_joint = sim.surface_joints
     budget = sum(
@@ -115,10 +123,12 @@ def execute_plan(
         for _ in plan.stances
     ) * (fsm.config.timeout_factor + 1)
     while not fsm.done and t < budget:
+        tick = time.perf_counter()
         q, v = sim.configuration(), sim.velocity()
         state = controller.state(q, v)
         forces = sim.surface_forces()
         fsm.update(t, state, forces)
+        timing["fsm"] += time.perf_counter() - tick
         if fsm.failure:
             reason = fsm.failure
             break
@@ -126,7 +136,9 @@ def execute_plan(
             sim.grasp(name)
         for name in sim.grasped - fsm.grasped:
             sim.release(name)
+        tick = time.perf_counter()
         output = controller.solve(q, v, state)
+        timing["controller"] += time.perf_counter() - tick
         log["t"].append(t)
         log["com"].append(sim.com())
         log["forces"].append({n: float(np.linalg.norm(f)) for n, f in forces.items() if np.any(f)})
@@ -137,7 +149,9 @@ def execute_plan(
         if not output.success:
             reason = f"controller: {output.status} in {fsm.describe()}, {fsm.state}"
             break
+        tick = time.perf_counter()
         sim.step(output.tau, substeps)
+        timing["physics"] += time.perf_counter() - tick
         t += substeps * sim.model.opt.timestep
         if on_tick is not None:
             on_tick(sim, t)
@@ -157,6 +171,7 @@ def execute_plan(
         sim_time=t,
         wall_time=time.perf_counter() - started,
         steps=max(0, min(fsm.step, len(plan.stances)) - 1),
+        timing=timing,
         log=log,
     )
 

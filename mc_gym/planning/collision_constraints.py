@@ -28,6 +28,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
+from mc_gym.contact.spatial import cross_rows
 from mc_gym.robots import Robot
 from mc_gym.scenes import Scene
 from mc_gym.stance import Contact
@@ -299,16 +300,24 @@ class CollisionConstraints:
         :math:`n^\top J_p = [n;\ (p - o) \times n]^\top J` for the joint's world-aligned
         Jacobian :math:`J` at its origin :math:`o`."""
         frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        jacobians: dict[int, np.ndarray] = {}
-        G = np.zeros((len(pairs), self.model.nv))
+        rows, joints, points, normals, signs = [], [], [], [], []
         for k, ((first, second, is_self), result) in enumerate(zip(pairs, results, strict=True)):
-            normal = np.asarray(result.normal)
             ends = [(self.robot_bodies[first].joint, result.getNearestPoint1(), 1.0)]
             if is_self:
                 ends.append((self.robot_bodies[second].joint, result.getNearestPoint2(), -1.0))
             for joint, point, sign in ends:
-                if joint not in jacobians:
-                    jacobians[joint] = pin.getJointJacobian(self.model, data, joint, frame)
-                lever = np.cross(point - data.oMi[joint].translation, normal)
-                G[k] += sign * (normal @ jacobians[joint][:3] + lever @ jacobians[joint][3:])
+                rows.append(k)
+                joints.append(joint)
+                points.append(point - data.oMi[joint].translation)
+                normals.append(result.normal)
+                signs.append(sign)
+        G = np.zeros((len(pairs), self.model.nv))
+        if not rows:
+            return G
+        normal = np.array(normals)
+        # Each end's row [n; (p - o) × n]ᵀ J, signed, summed into its pair's row.
+        twist = np.hstack([normal, cross_rows(np.array(points), normal)]) * np.array(signs)[:, None]
+        jacobians = {j: pin.getJointJacobian(self.model, data, j, frame) for j in set(joints)}
+        for row, joint, w in zip(rows, joints, twist, strict=True):
+            G[row] += w @ jacobians[joint]
         return G

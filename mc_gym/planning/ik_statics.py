@@ -153,6 +153,15 @@ def _step_bounds(
     return lower, upper
 
 
+def _stalled(history: list[float], config: IKStaticsConfig) -> bool:
+    """The violation has not fallen below ``stall_ratio`` times its earlier best over
+    the last ``stall_iterations`` iterations (and is not nil)."""
+    window = config.stall_iterations
+    if len(history) <= window or history[-1] <= 0.0:
+        return False
+    return min(history[-window:]) > config.stall_ratio * min(history[:-window])
+
+
 def solve_ik_statics(
     robot: Robot,
     scene: Scene,
@@ -194,8 +203,13 @@ def solve_ik_statics(
     evaluation = problem.evaluate(q, phi)
     reason = f"no convergence in {config.max_iterations} iterations"
     iterations = 0
+    violation_history: list[float] = []
     while iterations < config.max_iterations:
         iterations += 1
+        violation_history.append(evaluation.merit_violation)
+        if _stalled(violation_history, config):
+            reason = "stalled: " + (problem.feasible(evaluation.violations) or "no progress")
+            break
         bounds = _step_bounds(model, q, radius, problem.nf)
         step = _qp_step(evaluation, bounds, config.solver)
         if step is None:

@@ -18,6 +18,11 @@ class IKStaticsConfig:
         base_weight: relative weight of the free-flyer coordinates in the distance.
         damping: Levenberg-Marquardt damping on the configuration step.
         max_iterations: SQP iterations before giving up.
+        stall_iterations: an infeasible solve whose constraint violation did not fall
+            below ``stall_ratio`` times its best of before over this many iterations
+            has stalled: it gives up (most failures stall this way, far from
+            ``max_iterations``).
+        stall_ratio: see ``stall_iterations``.
         trust_radius: largest configuration step per iteration [rad or m].
         geometry_tol: contact position and orientation tolerance [m, rad].
         area_tol: how far [m] a contact polygon may leave its surface's polygon (a
@@ -49,6 +54,8 @@ class IKStaticsConfig:
     base_weight: float = 0.1
     damping: float = 1e-4
     max_iterations: int = 60
+    stall_iterations: int = 6
+    stall_ratio: float = 0.9
     trust_radius: float = 0.3
     geometry_tol: float = 1e-4
     area_tol: float = 1e-4

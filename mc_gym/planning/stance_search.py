@@ -23,12 +23,12 @@ from mc_gym.exceptions import McGymError
 from mc_gym.planning.ik_statics import solve_ik_statics
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.planning.plan import Plan
-from mc_gym.planning.transition import apply_move, moves
+from mc_gym.planning.transition import apply_move, moves, placement_margin
 from mc_gym.robots import Robot
-from mc_gym.scenes import EnvSurface, Scene, scene_reference
+from mc_gym.scenes import Scene, scene_reference
 from mc_gym.stance import AddContact, Move, Stance
 
-__all__ = ["SearchError", "StanceSearch", "goal_distance"]
+__all__ = ["SearchError", "StanceSearch", "goal_distance", "goal_point"]
 
 Heuristic = Callable[[Stance, np.ndarray], float]
 MovePrior = Callable[[Stance, np.ndarray, list[Move]], Sequence[Move]]
@@ -49,7 +49,9 @@ class _Node:
     milestone: int = field(compare=False, default=0)  # κ: the milestone aimed at
 
 
-def _goal_point(scene: Scene) -> np.ndarray:
+def goal_point(scene: Scene) -> np.ndarray:
+    """Where [m] the COM heads for, (x, y): the goal's COM centre, else the mean of the
+    goal surfaces' centres."""
     if scene.goal.com_center is not None:
         return np.asarray(scene.goal.com_center, dtype=float)
     return np.mean([scene.surfaces[s].center[:2] for s in scene.goal.surfaces], axis=0)
@@ -66,7 +68,7 @@ def goal_distance(robot: Robot, scene: Scene, stance: Stance, q: np.ndarray) -> 
     data = robot.scratch_data
     pin.framesForwardKinematics(robot.model, data, q)
     goal = scene.goal
-    distance = float(np.linalg.norm(com[:2] - _goal_point(scene)))
+    distance = float(np.linalg.norm(com[:2] - goal_point(scene)))
     on_goal = {c.robot_surface for c in stance if c.env_surface in goal.surfaces}
     for name in goal.robot_surfaces:
         if name not in on_goal:
@@ -85,19 +87,6 @@ def _heading(q: np.ndarray) -> float:
     """Yaw [rad] of the base's forward axis."""
     forward = pin.Quaternion(q[6], q[3], q[4], q[5]).matrix()[:, 0]
     return float(np.arctan2(forward[1], forward[0]))
-
-
-def _clamp_into(surface: EnvSurface, xy: np.ndarray, margin: float) -> np.ndarray:
-    """A point of the polygon (shrunk by ``margin``) near ``xy``, in the surface frame."""
-    outward, offsets = surface.halfplanes
-    point = xy.copy()
-    for _ in range(8):  # alternating projections on the violated half-planes
-        excess = outward @ point - (offsets - margin)
-        worst = int(np.argmax(excess))
-        if excess[worst] <= 0.0:
-            break
-        point = point - excess[worst] * outward[worst]
-    return point
 
 
 class StanceSearch:
@@ -197,7 +186,7 @@ class StanceSearch:
         """Where the COM heads for: milestone κ's COM, then the goal."""
         if milestone < len(self._milestone_coms):
             return self._milestone_coms[milestone][:2]
-        return _goal_point(self.scene)
+        return goal_point(self.scene)
 
     def _next_milestone(self, milestone: int, q: np.ndarray) -> int:
         """κ advances once the COM is within ``milestone_radius`` of milestone κ's (eq. 24)."""
@@ -229,18 +218,13 @@ class StanceSearch:
         # Keep the body where the start posture has it about the COM, a step further on.
         nominal = com + np.array([[c, -s], [s, c]]) @ self._nominal[move.robot_surface]
         E = surface.rotation[:, :2]
-        # The whole polygon must fit, unless a gripper holds it (then its centre is enough).
-        robot_surface = self.robot.surfaces[move.robot_surface]
-        grasp = robot_surface.bilateral and surface.graspable
-        margin = (
-            0.005 if grasp else float(np.linalg.norm(robot_surface.local_polygon(), axis=1).max())
-        )
+        margin = placement_margin(self.robot, move.robot_surface, surface)
         targets = []
         for fraction in (1.0, 0.5, 0.0):
             desired = np.append(
                 nominal + fraction * self.step_length * direction, placement.translation[2]
             )
-            xy = _clamp_into(surface, E.T @ (desired - surface.center), margin)
+            xy = surface.clamp(E.T @ (desired - surface.center), margin)
             if np.linalg.norm(xy - [x, y]) <= self.reach:
                 targets.append((float(xy[0]), float(xy[1]), float(yaw)))
         return targets

@@ -101,6 +101,26 @@ class EnvSurface:
         outward, offsets = self.halfplanes
         return bool(np.all(local @ outward.T <= offsets - margin + 1e-9))
 
+    def clamp(self, xy: ArrayLike, margin: float = 0.0) -> np.ndarray:
+        """A point of the polygon shrunk by ``margin`` [m] near ``xy``, in the surface frame
+        (alternating projections on the violated half-planes; ``xy`` itself when inside)."""
+        outward, offsets = self.halfplanes
+        point = np.array(xy, dtype=float)
+        for _ in range(8):
+            excess = outward @ point - (offsets - margin)
+            worst = int(np.argmax(excess))
+            if excess[worst] <= 0.0:
+                break
+            point = point - excess[worst] * outward[worst]
+        return point
+
+    def distance(self, point: ArrayLike) -> float:
+        """Distance [m] from a world point to the polygon."""
+        p = np.asarray(point, dtype=float) - self.center
+        R = self.rotation
+        xy = self.clamp(R[:, :2].T @ p)
+        return float(np.linalg.norm(p - R[:, :2] @ xy))
+
 
 def contact_rotation(surface_rotation: np.ndarray, yaw: float) -> np.ndarray:
     """Rotation of a robot surface frame lying at ``yaw`` on an environment surface."""

@@ -1,0 +1,71 @@
+"""``mc_gym/Stairs-v0``: the ``stairs`` scenario as a contact task."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from mc_gym.envs.contact_env import ContactEnv
+from mc_gym.envs.contact_env_config import ContactEnvConfig
+
+__all__ = ["StairsConfig", "StairsEnv"]
+
+
+@dataclass(frozen=True)
+class StairsConfig(ContactEnvConfig):
+    """Settings of ``mc_gym/Stairs-v0`` (see :class:`~mc_gym.envs.ContactEnvConfig`)."""
+
+    scene: str = "stairs"
+
+
+class StairsEnv(ContactEnv):
+    """Climb 4–6 steps of random rise (8–14 cm); the hands may hold a handrail on the left.
+
+    ## Description
+
+    Climb 4–6 steps of random rise (8–14 cm); the hands may hold a handrail on the left.
+    Each step adds or removes one contact; the IK-and-statics solver finds the transition,
+    and the low level realises it (the whole-body QP in MuJoCo by default).
+
+    ## Action Space
+
+    ``Dict(move=Discrete(M), where=Box(-1, 1, (3,), float32))``, M = R (K + 1) for the
+    robot's R surfaces and K surface slots (G1: 9 × 9 = 81): add robot surface r on
+    slot k, or remove r; ``where`` places an add (see :mod:`mc_gym.envs.move_table`).
+    ``info["action_mask"]`` and ``action_masks()`` mark the moves that make sense.
+
+    ## Observation Space
+
+    A ``Dict`` of float32 ``Box`` es: robot state, stance, the K nearest surfaces with a
+    validity mask, goal (see :mod:`mc_gym.envs.observation`).
+
+    ## Rewards
+
+    Named terms in ``info["reward_terms"]``, scaled by ``rewards``: ``progress`` (per
+    metre of goal distance gained), ``success``, ``failed_move``, ``fall``, ``step_cost``.
+
+    ## Starting State
+
+    The robot standing on both feet before the first step. With scene_seed=None each reset
+    draws the scene's seed from the env's generator: reset(seed=...) reproduces the episode.
+
+    ## Episode End
+
+    Terminated when both feet on the top platform. Terminated on a fall (low_level='wbc').
+    Truncated after 60 decisions.
+
+    ## Arguments
+
+    ``robot``, ``low_level`` (``"wbc"`` or ``"statics"``), ``mpc``, ``scene_seed``,
+    ``surface_slots``, ``reach``, ``yaw_range``, ``mask_distance``, ``rewards`` (a dict or
+    :class:`~mc_gym.envs.RewardWeights`), ``ik``, ``controller``, ``fsm``, and the
+    scenario parameters:
+    ``steps`` (bounds of the number of steps, (4, 6)); ``rise`` [m] ((0.08, 0.14));
+    ``tread`` [m] (0.30); ``width`` [m] (0.9); ``rail_height`` [m] (0.8); ``use_handrail``
+    (True).
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    config_class = StairsConfig
