@@ -11,6 +11,7 @@ __all__ = [
     "InvalidActionError",
     "InvalidConfigurationError",
     "InvalidHorizonError",
+    "InvalidHorizonError",
     "InvalidPatchError",
     "InvalidStanceError",
     "McGymError",
@@ -68,6 +69,10 @@ class InvalidConfigurationError(McGymError, ValueError):
 
 class TaskConfigError(McGymError, ValueError):
     """A Gymnasium task setting with a malformed value."""
+
+
+class InvalidHorizonError(McGymError, ValueError):
+    """A predictive-control request with a malformed field: phases, durations, state or target."""
 
 
 class InvalidHorizonError(McGymError, ValueError):

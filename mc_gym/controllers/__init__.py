@@ -6,6 +6,13 @@ from mc_gym.controllers.control_state import ControlState
 from mc_gym.controllers.controller_config import ControllerConfig
 from mc_gym.controllers.execute import ExecutionResult, execute_plan
 from mc_gym.controllers.fsm_config import FSMConfig
+from mc_gym.controllers.mpc import (
+    LinearizedCentroidalMPC,
+    LinearizedMPC,
+    MpcConfig,
+    MpcSolution,
+    NonlinearCentroidalMPC,
+)
 from mc_gym.controllers.whole_body_controller import ControlOutput, WholeBodyController
 
 __all__ = [
@@ -16,6 +23,11 @@ __all__ = [
     "ControllerConfig",
     "ExecutionResult",
     "FSMConfig",
+    "LinearizedCentroidalMPC",
+    "LinearizedMPC",
+    "MpcConfig",
+    "MpcSolution",
+    "NonlinearCentroidalMPC",
     "WholeBodyController",
     "execute_plan",
 ]

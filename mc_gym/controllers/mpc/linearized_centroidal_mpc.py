@@ -1,0 +1,308 @@
+r"""Linearized centroidal predictive control (chapter §5.5, eq. 52, 56-58).
+
+Controls are the COM accelerations :math:`u(k) = \ddot p_G(k)`, held over each
+interval, with :math:`\dot L_G = 0`, so the state :math:`x = (p_G, \dot p_G)` follows
+the double integrator of eq. 52,
+
+.. math::
+
+    p_G(k+1) = p_G(k) + \Delta t \, \dot p_G(k) + \tfrac12 \Delta t^2 u(k), \qquad
+    \dot p_G(k+1) = \dot p_G(k) + \Delta t \, u(k).
+
+The bilinear wrench-cone condition of eq. 53 is made linear by bounding the COM of
+each phase in a polytope :math:`\mathcal{T}_p` (:class:`ComPolytope`): the dual
+acceleration cone :math:`C_p u(k) \leq C_p g` (eq. 57) holds for any COM in it, and
+the COM is kept there, :math:`P_p x(k) \leq 1` (eq. 58), at the knots and at the
+middle Bézier control point :math:`p_G(k) + \tfrac{\Delta t}{2} \dot p_G(k)` of each
+interval, so that the whole parabola between knots stays inside. Condensing the
+states (eq. 45) leaves the QP of eq. 56 over :math:`U = (u(0), \dots, u(N-1))`, with
+the terminal state :math:`x(N) = (p_{target}, 0)` as equalities (eq. 43).
+
+Polytope of phase p: the box around the segment from the COM reference at the start
+of the phase to the one at its end, ``com_margin`` wide. References are the current
+COM, then at each switch the centroid of the static-equilibrium polygon of the
+contacts the two phases share (where the COM can rest during the switch), then the
+target; heights are interpolated in time. Single-support phases thus keep the COM
+over the stance foot: the conservatism the chapter warns about (eq. 56-58 is a strict
+subproblem of eq. 54-55).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from mc_gym.contact import ContactPatch, contact_wrench_cone, static_equilibrium_polygon
+from mc_gym.controllers.mpc.com_polytope import ComPolytope
+from mc_gym.controllers.mpc.dense_qp import solve_dense_qp
+from mc_gym.controllers.mpc.mpc_config import MpcConfig
+from mc_gym.controllers.mpc.mpc_horizon import MpcHorizon, PhaseKey, check_vector
+from mc_gym.controllers.mpc.mpc_solution import MpcSolution, failed_solution, shifted_intervals
+from mc_gym.exceptions import InvalidConfigurationError, McGymError
+
+__all__ = ["LinearizedCentroidalMPC"]
+
+
+def check_mass(mass: float) -> float:
+    """The robot mass [kg]: positive and finite."""
+    try:
+        value = float(mass)
+    except (TypeError, ValueError):
+        value = float("nan")
+    if not np.isfinite(value) or value <= 0.0:
+        raise InvalidConfigurationError(f"mass must be positive and finite, got {mass!r}")
+    return value
+
+
+def static_anchor(patches: Sequence[ContactPatch]) -> np.ndarray:
+    """(x, y) where the COM rests best on ``patches``: the static polygon's centroid."""
+    try:
+        polygon = static_equilibrium_polygon(patches)
+    except McGymError:  # unbounded (a grasp) or degenerate: fall back on the contacts
+        polygon = np.zeros((0, 2))
+    if len(polygon) == 0:
+        return np.mean([patch.center[:2] for patch in patches], axis=0)
+    return np.asarray(polygon.mean(axis=0))
+
+
+def knot_maps(steps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r"""Scalar condensing matrices of eq. 45 for piecewise-constant accelerations.
+
+    Returns:
+        (Pp, Pv), each (N + 1, N): :math:`p_k = p_0 + t_k v_0 + (P_p a)_k` and
+        :math:`v_k = v_0 + (P_v a)_k` per axis.
+    """
+    n = len(steps)
+    t = np.concatenate([[0.0], np.cumsum(steps)])
+    ends = t[1:]
+    lower = np.arange(n + 1)[:, None] > np.arange(n)[None, :]
+    Pv = np.where(lower, steps[None, :], 0.0)
+    Pp = np.where(lower, steps * (t[:, None] - ends[None, :]) + 0.5 * steps**2, 0.0)
+    return Pp, Pv
+
+
+class LinearizedCentroidalMPC:
+    """COM accelerations in per-phase robust acceleration cones; one QP (§5.5).
+
+    Args:
+        mass: robot mass m [kg].
+        config: settings; :meth:`MpcConfig.default_config` when None. Default solver
+            "daqp" (several times faster than ProxQP here on these small dense QPs).
+    """
+
+    default_solver = "daqp"
+
+    def __init__(self, mass: float, config: MpcConfig | None = None) -> None:
+        self.mass = check_mass(mass)
+        self.config = config if config is not None else MpcConfig.default_config()
+        self.solver = self.config.solver or self.default_solver
+        self.previous: MpcSolution | None = None
+        self._previous_keys: tuple[PhaseKey, ...] = ()
+        self._targets: dict[Any, bool] = {}
+        self._anchors: dict[PhaseKey, np.ndarray] = {}
+        self._wrench_cones: dict[PhaseKey, tuple[np.ndarray, np.ndarray]] = {}
+        self._cones: dict[Any, tuple[ComPolytope, tuple[np.ndarray, np.ndarray] | None]] = {}
+        self._maps: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+
+    def solve(
+        self,
+        com: ArrayLike,
+        com_vel: ArrayLike,
+        phases: Sequence[tuple[Sequence[ContactPatch], float]],
+        com_target: ArrayLike,
+        warm_start: bool = True,
+    ) -> MpcSolution:
+        """Plan the COM through ``phases`` to ``com_target``, at rest at the end.
+
+        Args:
+            com: current COM position [m].
+            com_vel: current COM velocity [m/s].
+            phases: (patches, duration [s]) per contact phase, in order.
+            com_target: COM position at the end of the horizon [m].
+            warm_start: seed the QP with the previous solution, shifted.
+
+        Returns:
+            The plan; ``success=False`` with a reason when no plan satisfies the
+            constraints.
+
+        Raises:
+            InvalidHorizonError: malformed phases, state or target, or a target the
+                last phase cannot hold at rest.
+        """
+        started = time.perf_counter()
+        p0, v0 = check_vector(com, "com"), check_vector(com_vel, "com_vel")
+        target = check_vector(com_target, "com_target")
+        horizon = MpcHorizon.build(phases, self.config.timestep)
+        horizon.check_target(target, self._targets)
+        polytopes, cones = self._phase_cones(horizon, p0, target)
+        for phase_index, cone in enumerate(cones):
+            if cone is None:
+                reason = (
+                    f"phase {phase_index}: no COM acceleration is feasible with the COM anywhere in its "
+                    "polytope (the COM must travel farther than the contacts allow in one phase)"
+                )
+                return self._fail(horizon, reason, started)
+        n = horizon.num_intervals
+        H, g, C, lower, upper = self._qp(horizon, p0, v0, target, polytopes, cones)
+        start = None
+        index = shifted_intervals(self.previous, p0, v0, horizon) if warm_start else None
+        if index is not None and self.previous is not None:
+            old, keys = self.previous, self._previous_keys
+            same = np.array(
+                [
+                    bool(j >= 0 and keys[old.phase[j]] == horizon.keys[horizon.phase[k]])
+                    for k, j in enumerate(index)
+                ]
+            )
+            start = np.where(same[:, None], old.com_acc[np.maximum(index, 0)], 0.0).ravel()
+        result = solve_dense_qp(H, g, C, lower, upper, 6, self.solver, start)
+        if result.status != "optimal":
+            reason = (
+                "no COM trajectory reaches com_target at rest within the horizon under the "
+                f"acceleration cones and COM polytopes (QP {result.status})"
+            )
+            return self._fail(horizon, reason, started, result.iterations)
+        acc = result.x.reshape(n, 3)
+        Pp, Pv = self._knot_maps(horizon.steps)
+        com_knots = p0 + horizon.t[:, None] * v0 + Pp @ acc
+        vel_knots = v0 + Pv @ acc
+        com_knots[-1], vel_knots[-1] = target, 0.0  # equal to solver precision
+        solution = MpcSolution(
+            success=True,
+            t=horizon.t,
+            com=com_knots,
+            com_vel=vel_knots,
+            com_acc=acc,
+            solve_time=time.perf_counter() - started,
+            reason="",
+            phase=horizon.phase,
+            angular_momentum=np.zeros((n + 1, 3)),
+            wrenches=(),
+            iterations=result.iterations,
+            qp_count=1,
+            warm_started=start is not None,
+        )
+        self.previous, self._previous_keys = solution, horizon.keys
+        return solution
+
+    def polytopes(
+        self,
+        com: ArrayLike,
+        phases: Sequence[tuple[Sequence[ContactPatch], float]],
+        com_target: ArrayLike,
+    ) -> list[ComPolytope]:
+        """The COM polytope of each phase (eq. 58) for this request."""
+        horizon = MpcHorizon.build(phases, self.config.timestep)
+        p0, target = check_vector(com, "com"), check_vector(com_target, "com_target")
+        return self._phase_cones(horizon, p0, target)[0]
+
+    def _fail(
+        self, horizon: MpcHorizon, reason: str, started: float, iterations: int = 0
+    ) -> MpcSolution:
+        self.previous = None
+        return failed_solution(horizon, reason, time.perf_counter() - started, iterations, 1)
+
+    def _knot_maps(self, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        key = steps.tobytes()
+        if key not in self._maps:
+            if len(self._maps) > 64:  # horizons of many lengths: keep the cache small
+                self._maps.clear()
+            self._maps[key] = knot_maps(steps)
+        return self._maps[key]
+
+    def _anchor(self, patches: tuple[ContactPatch, ...], key: PhaseKey) -> np.ndarray:
+        if key not in self._anchors:
+            self._anchors[key] = static_anchor(patches)
+        return self._anchors[key]
+
+    def _phase_cones(
+        self, horizon: MpcHorizon, p0: np.ndarray, target: np.ndarray
+    ) -> tuple[list[ComPolytope], list[tuple[np.ndarray, np.ndarray] | None]]:
+        cfg, count = self.config, len(horizon.keys)
+        ends = np.cumsum(horizon.durations)
+        references = [p0]
+        for p in range(count - 1):
+            shared = [i for i, key in enumerate(horizon.keys[p]) if key in horizon.keys[p + 1]]
+            if shared:
+                patches = tuple(horizon.patches[p][i] for i in shared)
+                xy = self._anchor(patches, tuple(horizon.keys[p][i] for i in shared))
+            else:  # no contact carries over: halfway between the two phases' anchors
+                xy = 0.5 * (
+                    self._anchor(horizon.patches[p], horizon.keys[p])
+                    + self._anchor(horizon.patches[p + 1], horizon.keys[p + 1])
+                )
+            z = p0[2] + (target[2] - p0[2]) * ends[p] / ends[-1]
+            references.append(np.array([xy[0], xy[1], z]))
+        references.append(target)
+        rounded = [np.round(r / cfg.grid) * cfg.grid for r in references]
+        polytopes, cones = [], []
+        for p in range(count):
+            key = (horizon.keys[p], rounded[p].tobytes(), rounded[p + 1].tobytes())
+            if key not in self._cones:
+                polytope = ComPolytope.around_segment(
+                    rounded[p], rounded[p + 1], cfg.com_margin, cfg.height_margin
+                )
+                A_O, origin = self._wrench_cone(horizon.patches[p], horizon.keys[p])
+                self._cones[key] = (polytope, polytope.acceleration_cone(A_O, origin))
+            polytope, cone = self._cones[key]
+            polytopes.append(polytope)
+            cones.append(cone)
+        return polytopes, cones
+
+    def _wrench_cone(
+        self, patches: tuple[ContactPatch, ...], key: PhaseKey
+    ) -> tuple[np.ndarray, np.ndarray]:
+        if key not in self._wrench_cones:
+            origin = np.mean([patch.center for patch in patches], axis=0)
+            self._wrench_cones[key] = (contact_wrench_cone(patches, origin), origin)
+        return self._wrench_cones[key]
+
+    def _qp(
+        self,
+        horizon: MpcHorizon,
+        p0: np.ndarray,
+        v0: np.ndarray,
+        target: np.ndarray,
+        polytopes: list[ComPolytope],
+        cones: list[Any],
+    ) -> tuple[np.ndarray, ...]:
+        r"""Eq. 56-58 condensed: :math:`\tfrac12 U^\top H U + g^\top U`, :math:`l \leq C U \leq u`."""
+        cfg, n, h = self.config, horizon.num_intervals, horizon.steps
+        Pp, Pv = self._knot_maps(h)
+        eye = np.eye(3)
+        Pp3, Pv3 = np.kron(Pp, eye), np.kron(Pv, eye)
+        weights = np.repeat(h, 3)
+        Vn = Pv3[3:]  # velocities at knots 1..N
+        H = 2.0 * (cfg.acc_weight * np.diag(weights) + cfg.vel_weight * (Vn.T * weights) @ Vn)
+        g = 2.0 * cfg.vel_weight * (Vn.T * weights) @ np.tile(v0, n)
+        free_p = p0 + horizon.t[:, None] * v0  # knot positions without controls
+        rows = [Pp3[-3:], Pv3[-3:]]
+        lower = [target - free_p[-1], -v0]
+        upper = [target - free_p[-1], -v0]
+        for k in range(n):
+            polytope = polytopes[horizon.phase[k]]
+            R, c, e = polytope.rotation, polytope.center, polytope.half_extents
+            # middle Bézier point of interval k, then knot k + 1 (knot N is the target)
+            mid = Pp3[3 * k : 3 * k + 3] + 0.5 * h[k] * Pv3[3 * k : 3 * k + 3]
+            mid_free = free_p[k] + 0.5 * h[k] * v0
+            points = [(mid, mid_free)]
+            if k + 1 < n:
+                points.append((Pp3[3 * k + 3 : 3 * k + 6], free_p[k + 1]))
+            if k > 0 and horizon.phase[k - 1] != horizon.phase[k]:
+                points.append((Pp3[3 * k : 3 * k + 3], free_p[k]))
+            for matrix, free in points:
+                rows.append(R.T @ matrix)
+                offset = R.T @ (c - free)
+                lower.append(offset - e)
+                upper.append(offset + e)
+            A, b = cones[horizon.phase[k]]
+            block = np.zeros((len(A), 3 * n))
+            block[:, 3 * k : 3 * k + 3] = A
+            rows.append(block)
+            lower.append(np.full(len(b), -np.inf))
+            upper.append(b)
+        return H, g, np.vstack(rows), np.concatenate(lower), np.concatenate(upper)
