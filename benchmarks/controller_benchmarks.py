@@ -50,23 +50,21 @@ def _bare_proxqp(controller: WholeBodyController, q: np.ndarray, v: np.ndarray) 
     captured = {}
     qp = controller._qp
 
-    def capture(objective, families, A, b, lower, upper):  # type: ignore[no-untyped-def]
-        G = np.vstack([c.G for c in families.values()])
-        h = np.concatenate([c.h for c in families.values()])
-        captured.update(H=objective.H, g=objective.c, A=A, b=b, G=G, h=h, lb=lower, ub=upper)
-        return qp(objective, families, A, b, lower, upper)
+    def capture(problem):  # type: ignore[no-untyped-def]
+        captured.update(problem._asdict())
+        return qp(problem)
 
     controller._qp = capture  # type: ignore[method-assign]
     controller.solve(q, v)
     controller._qp = qp  # type: ignore[method-assign]
     c = captured
     model, data = controller.robot.model, controller.robot.model.createData()
-    n, n_eq, n_in = len(c["g"]), len(c["b"]), len(c["h"])
+    n, n_eq, n_in = len(c["c"]), len(c["b"]), len(c["h"])
     started = time.perf_counter()
     pin.computeAllTerms(model, data, q, v)
     solver = proxsuite.proxqp.dense.QP(n, n_eq, n_in, True)
-    box = (np.maximum(c["lb"], -1e20), np.minimum(c["ub"], 1e20))
-    solver.init(c["H"], c["g"], c["A"], c["b"], c["G"], np.full(n_in, -1e20), c["h"], *box)
+    box = (np.maximum(c["lower"], -1e20), np.minimum(c["upper"], 1e20))
+    solver.init(c["H"], c["c"], c["A"], c["b"], c["G"], np.full(n_in, -1e20), c["h"], *box)
     solver.solve()
     return time.perf_counter() - started
 

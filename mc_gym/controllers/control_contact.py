@@ -10,22 +10,42 @@ Friction (unilateral contacts) has two equivalent forms:
 
 a bilateral grasp drops the cone (§4.2.3). The contact is fixed (eq. 28) through the
 6D acceleration of the robot surface frame, :math:`J_s \ddot q + \dot J_s \dot q = -k_v J_s \dot q`
-(a damping :math:`k_v` on any residual slip velocity).
+(a damping :math:`k_v` on any residual slip velocity). The same Jacobian, in the surface
+frame :math:`(R_s, o_s)`, gives the generalized forces of the vertex forces: with
+:math:`p_i` the vertices in that frame,
+
+.. math::
+
+    \sum_i J_{p_i}^\top f_i = J_s^\top \sum_i \begin{bmatrix} I \\ [p_i]_\times \end{bmatrix}
+    R_s^\top f_i, \qquad J_{p_i} = R_s \begin{bmatrix} I & -[p_i]_\times \end{bmatrix} J_s,
+
+a (6, 3) lever per vertex instead of a (3, nv) Jacobian.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
 from mc_gym.contact import friction_cone_face, friction_cone_span
+from mc_gym.contact.spatial import skew_matrices
 from mc_gym.controllers.control_state import ControlState
 from mc_gym.robots import Robot
 from mc_gym.scenes import EnvSurface
 
-__all__ = ["ControlContact"]
+__all__ = ["ContactRows", "ControlContact"]
+
+
+class ContactRows(NamedTuple):
+    r"""A held contact at one tick: the fixed-contact rows :math:`A \ddot q = b` (6, eq. 28)
+    and the generalized forces :math:`J_f^\top T` (nv, nz) of its variables z."""
+
+    A: np.ndarray
+    b: np.ndarray
+    generalized_forces: np.ndarray
 
 
 @dataclass(eq=False)
@@ -50,6 +70,8 @@ class ControlContact:
     normal_row: np.ndarray = field(init=False)  # s with s z the summed normal force [N]
     in_joint: pin.SE3 = field(init=False)
     vertices: np.ndarray = field(init=False)  # (N, 3) in the joint frame
+    levers: np.ndarray = field(init=False)  # (N, 6, 3): [I; [p_i]x], p_i in the surface frame
+    vertex_map: np.ndarray = field(init=False)  # (3, k): world force of a vertex's variables
 
     def bind(
         self, robot: Robot, form: str, edges: int, support_scale: float = 1.0
@@ -65,8 +87,12 @@ class ControlContact:
         mean = vertices.mean(axis=0)
         self.vertices = support_scale * vertices + (1.0 - support_scale) * mean
         self.to_surface = self.in_joint.inverse().action
+        in_surface = (self.vertices - self.in_joint.translation) @ self.in_joint.rotation
+        identity = np.broadcast_to(np.eye(3), (self.vertex_count, 3, 3))
+        self.levers = np.concatenate([identity, skew_matrices(in_surface)], axis=1)
         self.form, self.edges = form, edges
-        self.force_map = self._force_map()
+        self.vertex_map = self._vertex_map()
+        self.force_map = np.kron(np.eye(self.vertex_count), self.vertex_map)
         self.friction = self._friction()
         normal = self.surface.rotation[:, 2] @ self.force_map.reshape(self.vertex_count, 3, -1)
         self.normal_row = normal.sum(axis=0)
@@ -76,34 +102,26 @@ class ControlContact:
     def vertex_count(self) -> int:
         return len(self.vertices)
 
-    def world_vertices(self, state: ControlState) -> np.ndarray:
-        oMi = state.data.oMi[self.joint]
-        return self.vertices @ oMi.rotation.T + oMi.translation
-
-    def vertex_jacobians(self, state: ControlState) -> np.ndarray:
-        """Stacked translation Jacobians (3N, nv) of the vertices, world frame."""
-        return state.point_jacobians(self.joint, self.world_vertices(state)).reshape(-1, state.nv)
-
-    def acceleration_rows(
-        self, state: ControlState, damping: float
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """(A, b) of the fixed-contact condition :math:`A \\ddot q = b` (6 rows, eq. 28)."""
+    def rows(self, state: ControlState, damping: float) -> ContactRows:
+        """The fixed-contact rows (eq. 28) and the generalized forces of z at the state."""
+        data = state.data
         J_local = pin.getJointJacobian(
-            state.robot.model, state.data, self.joint, pin.ReferenceFrame.LOCAL
+            state.robot.model, data, self.joint, pin.ReferenceFrame.LOCAL
         )
         J = self.to_surface @ J_local
-        drift = self.to_surface @ state.data.a[self.joint].vector
-        return J, -drift - damping * (J @ state.v)
+        drift = self.to_surface @ data.a[self.joint].vector
+        rotation = data.oMi[self.joint].rotation @ self.in_joint.rotation  # R_s
+        wrenches = self.levers @ (rotation.T @ self.vertex_map)  # (N, 6, k)
+        wrench_map = wrenches.transpose(1, 0, 2).reshape(6, -1)  # (6, N k)
+        return ContactRows(J, -drift - damping * (J @ state.v), J.T @ wrench_map)
 
-    def _force_map(self) -> np.ndarray:
-        """T (3N, nz): world vertex forces from this contact's variables z."""
+    def _vertex_map(self) -> np.ndarray:
+        """(3, k): world force of one vertex from its variables (one block of T)."""
         R = self.surface.rotation
         if self.form == "V" and not self.bilateral:
             K = friction_cone_span([0.0, 0.0, 1.0], self.surface.mu, self.edges, inner=True)
-            block = R @ K
-        else:
-            block = R
-        return np.kron(np.eye(self.vertex_count), block)
+            return R @ K
+        return R
 
     def _friction(self) -> np.ndarray:
         """Rows F with :math:`F z \\leq 0` (H-form, unilateral); empty otherwise."""

@@ -8,7 +8,6 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from mc_gym.contact.spatial import skew_matrices
 from mc_gym.robots import Robot
 
 __all__ = ["ControlState", "Objective"]
@@ -47,13 +46,14 @@ class ControlState:
 
     @classmethod
     def compute(cls, robot: Robot, data: pin.Data, q: np.ndarray, v: np.ndarray) -> ControlState:
+        r"""One pass of each: all terms, then the centroidal momentum rate at
+        :math:`\ddot q = 0`, :math:`\dot h_G = \dot A_g \dot q` (its kinematics leave
+        the drift accelerations in ``data.a``; :math:`\ddot c = \dot h_{G,lin} / m`)."""
         model = robot.model
-        pin.computeAllTerms(model, data, q, v)  # M, nle, J, com, Jcom
-        pin.computeCentroidalMapTimeVariation(model, data, q, v)  # Ag, dAg
-        momentum_drift = data.dAg @ v
-        pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))  # drift accelerations
-        pin.centerOfMass(model, data, q, v, np.zeros(model.nv))
-        return cls(robot, q, v, data, data.acom[0].copy(), momentum_drift)
+        pin.computeAllTerms(model, data, q, v)  # M, nle, J, com, Jcom, Ag
+        pin.computeCentroidalMomentumTimeVariation(model, data, q, v, np.zeros(model.nv))
+        momentum_drift = data.dhg.vector.copy()
+        return cls(robot, q, v, data, momentum_drift[:3] / data.mass[0], momentum_drift)
 
     @property
     def nv(self) -> int:
@@ -63,10 +63,3 @@ class ControlState:
         """World-aligned 6D Jacobian of a joint frame (origin at the joint)."""
         frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         return pin.getJointJacobian(self.robot.model, self.data, joint, frame)
-
-    def point_jacobians(self, joint: int, points: np.ndarray) -> np.ndarray:
-        r"""Translation Jacobians (K, 3, nv) of points (K, 3) fixed on a joint's body,
-        world frame: :math:`J_v - [p - o]_\times J_\omega`."""
-        J = self.joint_jacobian(joint)
-        r = points - self.data.oMi[joint].translation
-        return J[None, :3] - np.einsum("kij,jn->kin", skew_matrices(r), J[3:])

@@ -21,15 +21,16 @@ joint-limit and collision velocity dampers (32-34).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
-import qpsolvers
 
 from mc_gym.controllers.collision_damper import CollisionDamper
-from mc_gym.controllers.control_contact import ControlContact
+from mc_gym.controllers.control_contact import ContactRows, ControlContact
 from mc_gym.controllers.control_state import ControlState, Objective
 from mc_gym.controllers.controller_config import ControllerConfig
+from mc_gym.controllers.dense_qp import DenseQP, solve_dense_qp
 from mc_gym.controllers.joint_limit_damper import Constraint, joint_limit_rows
 from mc_gym.controllers.tasks import ForceTask, Task
 from mc_gym.exceptions import InvalidConfigurationError
@@ -106,6 +107,11 @@ class WholeBodyController:
             )
             for c in contacts
         ]
+        self._force_map = _block_diag([c.force_map for c in self.contacts])  # T
+        self._grasp_rows = np.concatenate(
+            [np.zeros(0, dtype=bool)]
+            + [np.full(3 * c.vertex_count, c.bilateral) for c in self.contacts]
+        )
         if self.config.collisions:
             exempt = [
                 Contact(c.robot_surface, c.surface.name, None, ContactKind.FREE)
@@ -155,19 +161,23 @@ class WholeBodyController:
         """
         state = state if state is not None else self.state(q, v)
         nv = state.nv
-        T = _block_diag([c.force_map for c in self.contacts])
-        J_f = np.vstack([np.zeros((0, nv))] + [c.vertex_jacobians(state) for c in self.contacts])
-        JtT = J_f.T @ T  # (nv, nz): generalized forces of z
-        objective = self._objective(state, T)
-        A, b = self._equalities(state, JtT)
+        contact_rows = [c.rows(state, self.config.contact_damping) for c in self.contacts]
+        # (nv, nz): generalized forces of z, J_f^T T
+        JtT = np.hstack([np.zeros((nv, 0))] + [r.generalized_forces for r in contact_rows])
         families = self._inequalities(state, JtT)
-        lower, upper = self._bounds(nv, T.shape[1])
-        x = self._qp(objective, families, A, b, lower, upper)
+        problem = DenseQP(
+            *self._objective(state),
+            *_stack(families.values()),
+            *self._equalities(state, JtT, contact_rows),
+            *self._bounds(nv, JtT.shape[1]),
+        )
+        x = self._qp(problem)
         if x is None:
             blocking = [
                 name
                 for name in families
-                if self._qp(objective, _without(families, name), A, b, lower, upper) is not None
+                if self._qp(problem._replace(**_stack(_without(families, name).values())._asdict()))
+                is not None
             ]
             status = "QP infeasible" + (f" ({', '.join(blocking)})" if blocking else "")
             return ControlOutput(self._last_tau.copy(), np.zeros(nv), {}, False, status)
@@ -175,75 +185,65 @@ class WholeBodyController:
         tau = state.data.M[6:] @ qdd + state.data.nle[6:] - JtT[6:] @ z
         tau = np.clip(tau, -self._tau_max, self._tau_max)  # the QP meets limits to its tolerance
         self._last_tau = tau
-        forces, f, offset = {}, T @ z, 0
+        forces, f, offset = {}, self._force_map @ z, 0
         for contact in self.contacts:
             count = 3 * contact.vertex_count
             forces[contact.robot_surface] = f[offset : offset + count].reshape(-1, 3)
             offset += count
         return ControlOutput(tau, qdd, forces, True, "ok")
 
-    def _qp(
-        self,
-        objective: Objective,
-        families: dict[str, Constraint],
-        A: np.ndarray,
-        b: np.ndarray,
-        lower: np.ndarray,
-        upper: np.ndarray,
-    ) -> np.ndarray | None:
-        G = np.vstack([c.G for c in families.values()])
-        h = np.concatenate([c.h for c in families.values()])
-        x = qpsolvers.solve_qp(
-            objective.H, objective.c, G, h, A, b, lower, upper, solver=self.config.solver
-        )
-        return None if x is None or not np.all(np.isfinite(x)) else np.asarray(x)
+    def _qp(self, problem: DenseQP) -> np.ndarray | None:
+        return solve_dense_qp(problem, self.config.solver)
 
-    def _objective(self, state: ControlState, T: np.ndarray) -> Objective:
+    def _objective(self, state: ControlState) -> Objective:
         """Eq. 26 over (q̈, z): the weighted tasks, the force regularisation."""
-        nv, nz = state.nv, T.shape[1]
+        nv, nz = state.nv, self._force_map.shape[1]
         H = np.zeros((nv + nz, nv + nz))
         c = np.zeros(nv + nz)
         for task in self.tasks:
             J, b = task.least_squares(state)
-            H[:nv, :nv] += 2.0 * task.weight * J.T @ J
-            c[:nv] -= 2.0 * task.weight * J.T @ b
-        H[:nv, :nv] += 2.0 * self.config.regularization * np.eye(nv)
+            weighted = (2.0 * task.weight) * J.T
+            H[:nv, :nv] += weighted @ J
+            c[:nv] -= weighted @ b
+        H[np.diag_indices(nv)] += 2.0 * self.config.regularization
         if nz:
-            grasps = np.concatenate(
-                [np.full(3 * c.vertex_count, c.bilateral) for c in self.contacts]
-            )
-            H[nv:, nv:] += self.force_task.objective(T, self.weight, grasps).H + 1e-9 * np.eye(nz)
+            forces = self.force_task.objective(self._force_map, self.weight, self._grasp_rows)
+            H[nv:, nv:] = forces.H
+            H[np.arange(nv, nv + nz), np.arange(nv, nv + nz)] += 1e-9
         return Objective(H, c)
 
-    def _equalities(self, state: ControlState, JtT: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _equalities(
+        self, state: ControlState, JtT: np.ndarray, contact_rows: list[ContactRows]
+    ) -> Constraint:
         """Floating-base rows of the equations of motion (27), fixed contacts (28)."""
-        nz = JtT.shape[1]
-        M, nle = state.data.M, state.data.nle
-        A_rows, b_rows = [np.hstack([M[:6], -JtT[:6]])], [-nle[:6]]
-        for contact in self.contacts:
-            Jc, bc = contact.acceleration_rows(state, self.config.contact_damping)
-            A_rows.append(np.hstack([Jc, np.zeros((6, nz))]))
-            b_rows.append(bc)
-        return np.vstack(A_rows), np.concatenate(b_rows)
+        nv = state.nv
+        A = np.zeros((6 + 6 * len(contact_rows), nv + JtT.shape[1]))
+        A[:6, :nv] = state.data.M[:6]
+        A[:6, nv:] = -JtT[:6]
+        for k, rows in enumerate(contact_rows):
+            A[6 + 6 * k : 12 + 6 * k, :nv] = rows.A
+        b = np.concatenate([-state.data.nle[:6]] + [rows.b for rows in contact_rows])
+        return Constraint(A, b)
 
     def _inequalities(self, state: ControlState, JtT: np.ndarray) -> dict[str, Constraint]:
         """Torque limits (29), friction (31), normal-force bounds and the dampers."""
         cfg, nv, nz = self.config, state.nv, JtT.shape[1]
         M, nle = state.data.M, state.data.nle
-        torque = np.hstack([M[6:], -JtT[6:]])
+        torque = np.empty((2 * (nv - 6), nv + nz))
+        torque[: nv - 6, :nv] = M[6:]
+        torque[: nv - 6, nv:] = -JtT[6:]
+        torque[nv - 6 :] = -torque[: nv - 6]
         families = {
             "torque limits": Constraint(
-                np.vstack([torque, -torque]),
-                np.concatenate([self._tau_max - nle[6:], self._tau_max + nle[6:]]),
+                torque, np.concatenate([self._tau_max - nle[6:], self._tau_max + nle[6:]])
             )
         }
-        friction, forces, start = [], [], nv
+        friction = np.zeros((sum(len(c.friction) for c in self.contacts), nv + nz))
+        forces, start, row = [], nv, 0
         for contact in self.contacts:
             block = slice(start, start + contact.variable_count)
-            if len(contact.friction):
-                rows = np.zeros((len(contact.friction), nv + nz))
-                rows[:, block] = contact.friction
-                friction.append(Constraint(rows, np.zeros(len(rows))))
+            friction[row : row + len(contact.friction), block] = contact.friction
+            row += len(contact.friction)
             normal = np.zeros(nv + nz)
             normal[block] = contact.normal_row
             if np.isfinite(contact.max_normal_force):
@@ -252,7 +252,7 @@ class WholeBodyController:
                 least = min(cfg.min_normal_force, contact.max_normal_force)
                 forces.append(Constraint(-normal[None], np.array([-least])))
             start += contact.variable_count
-        families["friction"] = _stack(friction, nv + nz)
+        families["friction"] = Constraint(friction, np.zeros(len(friction)))
         families["normal-force bounds"] = _stack(forces, nv + nz)
         dampers = {
             "joint-limit dampers": joint_limit_rows(
@@ -262,9 +262,9 @@ class WholeBodyController:
         if self._collisions is not None:
             dampers["collision dampers"] = self._collisions.rows(state)
         for name, damper in dampers.items():
-            families[name] = Constraint(
-                np.hstack([damper.G, np.zeros((len(damper.G), nz))]), damper.h
-            )
+            G = np.zeros((len(damper.G), nv + nz))
+            G[:, :nv] = damper.G
+            families[name] = Constraint(G, damper.h)
         return families
 
     def _bounds(self, nv: int, nz: int) -> tuple[np.ndarray, np.ndarray]:
@@ -285,11 +285,13 @@ class WholeBodyController:
         return lower, upper
 
 
-def _stack(constraints: list[Constraint], n: int) -> Constraint:
+def _stack(constraints: Iterable[Constraint], n: int = 0) -> Constraint:
+    """The constraints one above the other (``n`` columns when there are none)."""
+    constraints = list(constraints)
     if not constraints:
         return Constraint(np.zeros((0, n)), np.zeros(0))
     return Constraint(
-        np.vstack([c.G for c in constraints]), np.concatenate([c.h for c in constraints])
+        np.concatenate([c.G for c in constraints]), np.concatenate([c.h for c in constraints])
     )
 
 
