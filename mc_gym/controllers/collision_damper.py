@@ -31,8 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mc_gym.controllers.control_state import ControlState
-from mc_gym.controllers.joint_limit_damper import Constraint
+from mc_gym.controllers.control_state import Constraint, ControlState
 from mc_gym.planning.collision_constraints import CollisionConstraints
 
 __all__ = ["CollisionDamper", "PairRows"]

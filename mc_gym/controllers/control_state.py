@@ -10,7 +10,7 @@ import pinocchio as pin
 
 from mc_gym.robots import Robot
 
-__all__ = ["ControlState", "Objective"]
+__all__ = ["Constraint", "ControlState", "Objective"]
 
 
 class Objective(NamedTuple):
@@ -18,6 +18,13 @@ class Objective(NamedTuple):
 
     H: np.ndarray
     c: np.ndarray
+
+
+class Constraint(NamedTuple):
+    r"""Linear inequalities :math:`G x \leq h` (or equalities :math:`G x = h`)."""
+
+    G: np.ndarray
+    h: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)

@@ -13,31 +13,33 @@ law, which stays feasible from one period to the next — one period ahead:
 the same at the upper limit; and :math:`|\dot q + \bar t \ddot q| \leq \dot q_{\max}`.
 A joint pushed past :math:`d_s` may not go further, but is not asked back at once, and
 one approaching faster than allowed is asked to brake at :math:`a`, not within one
-period (the QP stays feasible).
+period (the QP stays feasible). Each joint's rows bound its own acceleration only, so
+they are bounds of the QP's box, :math:`\ddot q_{\min} \leq \ddot q \leq \ddot q_{\max}`,
+with the allowed speed :math:`s = \min(\dot q_{\max}, \max(\sqrt{2 a (d - d_s)^+},\
+\dot q_{\to} - a \bar t))` towards each limit (:math:`\dot q_{\to}` the approach speed):
+
+.. math::
+
+    \ddot q_{\min} = -(s_{\min} + \dot q) / \bar t, \qquad
+    \ddot q_{\max} = (s_{\max} - \dot q) / \bar t,
+
+never empty (:math:`s \geq 0`).
 """
 
 from __future__ import annotations
-
-from typing import NamedTuple
 
 import numpy as np
 
 from mc_gym.controllers.control_state import ControlState
 
-__all__ = ["Constraint", "joint_limit_rows"]
+__all__ = ["joint_limit_bounds"]
 
 
-class Constraint(NamedTuple):
-    r"""Linear inequalities :math:`G x \leq h` on the joint accelerations."""
-
-    G: np.ndarray
-    h: np.ndarray
-
-
-def joint_limit_rows(
+def joint_limit_bounds(
     state: ControlState, period: float, security: float = 0.01, deceleration: float = 20.0
-) -> Constraint:
-    """Braking dampers for the actuated joints near a limit, and velocity limits.
+) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds (lower, upper) on the actuated joints' accelerations [rad/s²]: braking
+    dampers at the position limits, and the velocity limits.
 
     Args:
         state: robot state.
@@ -46,20 +48,13 @@ def joint_limit_rows(
         deceleration: :math:`a` [rad/s²].
     """
     model, q, v = state.robot.model, state.q[7:], state.v[6:]
-    nv = state.nv
     speed = model.velocityLimit[6:]
-    eye = np.eye(nv)[6:]
-    rows, limits = [period * eye, -period * eye], [speed - v, speed + v]
-    for sign, distance in (
-        (-1.0, q - model.lowerPositionLimit[7:]),
-        (1.0, model.upperPositionLimit[7:] - q),
-    ):
-        allowed = np.sqrt(2.0 * deceleration * np.maximum(distance - security, 0.0))
-        near = np.flatnonzero(allowed < speed)  # elsewhere the velocity limit binds first
-        approach = sign * v[near]  # speed towards the limit
+
+    def allowed(distance: np.ndarray, approach: np.ndarray) -> np.ndarray:
+        braking = np.sqrt(2.0 * deceleration * np.maximum(distance - security, 0.0))
         # Faster than allowed already (the simulator is not the model): brake at a.
-        bound = np.maximum(allowed[near], approach - deceleration * period)
-        # lower: -(v + t qdd) <= bound;  upper: v + t qdd <= bound
-        rows.append(sign * period * eye[near])
-        limits.append(bound - approach)
-    return Constraint(np.vstack(rows), np.concatenate(limits))
+        return np.minimum(speed, np.maximum(braking, approach - deceleration * period))
+
+    lower = -(allowed(q - model.lowerPositionLimit[7:], -v) + v) / period
+    upper = (allowed(model.upperPositionLimit[7:] - q, v) - v) / period
+    return lower, upper

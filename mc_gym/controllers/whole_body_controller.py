@@ -28,10 +28,10 @@ import numpy as np
 
 from mc_gym.controllers.collision_damper import CollisionDamper
 from mc_gym.controllers.control_contact import ContactRows, ControlContact
-from mc_gym.controllers.control_state import ControlState, Objective
+from mc_gym.controllers.control_state import Constraint, ControlState, Objective
 from mc_gym.controllers.controller_config import ControllerConfig
 from mc_gym.controllers.dense_qp import DenseQP, solve_dense_qp
-from mc_gym.controllers.joint_limit_damper import Constraint, joint_limit_rows
+from mc_gym.controllers.joint_limit_damper import joint_limit_bounds
 from mc_gym.controllers.tasks import ForceTask, Task
 from mc_gym.exceptions import InvalidConfigurationError
 from mc_gym.planning.collision_constraints import CollisionConstraints
@@ -43,6 +43,7 @@ __all__ = ["ControlOutput", "WholeBodyController"]
 
 _GRAVITY = 9.81
 _FORCE_BOUND = 1e5  # [N] box on the force variables: keeps the QP bounded
+_JOINT_LIMITS = "joint-limit dampers"  # the family the box holds (the others are rows)
 
 
 @dataclass(frozen=True)
@@ -169,15 +170,14 @@ class WholeBodyController:
             *self._objective(state),
             *_stack(families.values()),
             *self._equalities(state, JtT, contact_rows),
-            *self._bounds(nv, JtT.shape[1]),
+            *self._bounds(state, JtT.shape[1]),
         )
         x = self._qp(problem)
         if x is None:
             blocking = [
                 name
-                for name in families
-                if self._qp(problem._replace(**_stack(_without(families, name).values())._asdict()))
-                is not None
+                for name in [*families, _JOINT_LIMITS]
+                if self._qp(_relaxed(problem, families, name, nv)) is not None
             ]
             status = "QP infeasible" + (f" ({', '.join(blocking)})" if blocking else "")
             return ControlOutput(self._last_tau.copy(), np.zeros(nv), {}, False, status)
@@ -226,7 +226,7 @@ class WholeBodyController:
         return Constraint(A, b)
 
     def _inequalities(self, state: ControlState, JtT: np.ndarray) -> dict[str, Constraint]:
-        """Torque limits (29), friction (31), normal-force bounds and the dampers."""
+        """Torque limits (29), friction (31), normal-force bounds and the collision dampers."""
         cfg, nv, nz = self.config, state.nv, JtT.shape[1]
         M, nle = state.data.M, state.data.nle
         torque = np.empty((2 * (nv - 6), nv + nz))
@@ -254,24 +254,23 @@ class WholeBodyController:
             start += contact.variable_count
         families["friction"] = Constraint(friction, np.zeros(len(friction)))
         families["normal-force bounds"] = _stack(forces, nv + nz)
-        dampers = {
-            "joint-limit dampers": joint_limit_rows(
-                state, cfg.period, cfg.joint_security, cfg.joint_deceleration
-            )
-        }
         if self._collisions is not None:
-            dampers["collision dampers"] = self._collisions.rows(state)
-        for name, damper in dampers.items():
+            damper = self._collisions.rows(state)
             G = np.zeros((len(damper.G), nv + nz))
             G[:, :nv] = damper.G
-            families[name] = Constraint(G, damper.h)
+            families["collision dampers"] = Constraint(G, damper.h)
         return families
 
-    def _bounds(self, nv: int, nz: int) -> tuple[np.ndarray, np.ndarray]:
-        """Box on (q̈, z): λ ≥ 0 in the V-form; a grasp being unloaded has every force
-        component within its bound shared by the vertices (its pull and shear too)."""
+    def _bounds(self, state: ControlState, nz: int) -> tuple[np.ndarray, np.ndarray]:
+        """Box on (q̈, z): the joint-limit dampers on the joints' q̈; λ ≥ 0 in the V-form; a
+        grasp being unloaded has every force component within its bound shared by the
+        vertices (its pull and shear too)."""
+        cfg, nv = self.config, state.nv
         lower = np.full(nv + nz, -np.inf)
         upper = np.full(nv + nz, np.inf)
+        lower[6:nv], upper[6:nv] = joint_limit_bounds(
+            state, cfg.period, cfg.joint_security, cfg.joint_deceleration
+        )
         start = nv
         for contact in self.contacts:
             block = slice(start, start + contact.variable_count)
@@ -279,7 +278,7 @@ class WholeBodyController:
             if contact.bilateral and np.isfinite(contact.max_normal_force):
                 bound = min(bound, contact.max_normal_force / contact.vertex_count)
             lower[block], upper[block] = -bound, bound
-            if self.config.friction_form == "V" and not contact.bilateral:
+            if cfg.friction_form == "V" and not contact.bilateral:
                 lower[block] = 0.0
             start += contact.variable_count
         return lower, upper
@@ -295,8 +294,14 @@ def _stack(constraints: Iterable[Constraint], n: int = 0) -> Constraint:
     )
 
 
-def _without(families: dict[str, Constraint], name: str) -> dict[str, Constraint]:
-    return {k: c for k, c in families.items() if k != name}
+def _relaxed(problem: DenseQP, families: dict[str, Constraint], name: str, nv: int) -> DenseQP:
+    """The QP without one constraint family: its rows, or the joint-limit box."""
+    if name == _JOINT_LIMITS:
+        lower, upper = problem.lower.copy(), problem.upper.copy()
+        lower[6:nv], upper[6:nv] = -np.inf, np.inf
+        return problem._replace(lower=lower, upper=upper)
+    G, h = _stack(c for k, c in families.items() if k != name)
+    return problem._replace(G=G, h=h)
 
 
 def _block_diag(blocks: list[np.ndarray]) -> np.ndarray:
