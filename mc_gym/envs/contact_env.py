@@ -13,11 +13,11 @@ import pinocchio as pin
 from gymnasium import spaces
 
 from mc_gym.envs.contact_env_config import ContactEnvConfig
+from mc_gym.envs.goal_potential import goal_potential
 from mc_gym.envs.low_level import StaticsLowLevel, WbcLowLevel
 from mc_gym.envs.move_table import MoveTable
 from mc_gym.envs.observation import ObservationBuilder, nearest_surfaces
 from mc_gym.exceptions import InvalidActionError, TaskConfigError
-from mc_gym.planning.stance_search import goal_distance
 from mc_gym.planning.transition import apply_move
 from mc_gym.robots import load_robot
 from mc_gym.scenes import Scene, load_scene
@@ -106,7 +106,6 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
         self.v = np.zeros(self.robot.model.nv)
         self.low_level.reset(scene, self.q)
         self._update()
-        self._distance = goal_distance(self.robot, scene, self.stance, self.q)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -159,10 +158,9 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
             terms["failed_move"] = -weights.failed_move
         if fell:
             terms["fall"] = -weights.fall
+        before = self._potential
         self._update()
-        distance = goal_distance(self.robot, self.scene, self.stance, self.q)
-        terms["progress"] = weights.progress * (self._distance - distance)
-        self._distance = distance
+        terms["progress"] = weights.progress * (before - self._potential)
         success = not fell and self.scene.goal_reached(self.stance, self.q)
         if success:
             terms["success"] = weights.success
@@ -203,10 +201,15 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
         started = time.perf_counter()
         robot = self.robot
         pin.framesForwardKinematics(robot.model, self._data, self.q)
-        self._slots = nearest_surfaces(self.scene, robot.com(self.q), self.config.surface_slots)
+        com = robot.com(self.q)
+        positions = {
+            name: robot.surface_placement(self._data, name).translation for name in robot.surfaces
+        }
+        self._potential = goal_potential(robot, self.scene, self.stance, com, positions)
+        self._slots = nearest_surfaces(self.scene, com, self.config.surface_slots)
         self._mask = self.moves.mask(robot, self.scene, self.stance, self._data, self._slots)
         self._observation = self._observe(
-            self.scene, self.stance, self.q, self.v, self._data, self._slots
+            self.scene, self.stance, self.q, self.v, self._data, self._slots, com, self._potential
         )
         self.timing["observation"] += time.perf_counter() - started
 

@@ -15,17 +15,19 @@ field                         shape       content
                                           ``low_level="statics"``; clipped to ±100
 ``com``                       (3,)        COM position (world)
 ``contacts``                  (R,)        1 where the robot surface is in contact
-``robot_surfaces``            (R, 6)      each robot surface's position and outward normal
-``contact_slots``             (R, K)      one-hot: the slot of the surface a contact is on
-``surfaces``                  (K, 12)     per slot: nearest point, centre, normal, the
+``robot_surfaces``            (6 R,)      each robot surface's position and outward normal
+``contact_slots``             (R K,)      one-hot: the slot of the surface a contact is on
+``surfaces``                  (12 K,)     per slot: nearest point, centre, normal, the
                                           bounding-box half-sizes in its own frame (2),
                                           graspable (1); zeros in an empty slot
 ``surfaces_mask``             (K,)        1 where the slot holds a surface
 ``goal``                      (4,)        goal point (x, y), COM height still missing,
-                                          and the search's goal distance [m]
+                                          and the goal potential [m] (see
+                                          :func:`~mc_gym.envs.goal_potential.goal_potential`)
 ============================  ==========  =================================================
 
-Slots hold the environment surfaces the robot may touch (those of an allowed pair),
+Per-surface fields are flat, row after row (``robot_surfaces[6 r : 6 r + 6]`` is robot
+surface r): every field is a vector, as SB3's ``MultiInputPolicy`` expects. Slots hold the environment surfaces the robot may touch (those of an allowed pair),
 nearest to the COM first; the action's add moves refer to the same slots.
 """
 
@@ -35,7 +37,7 @@ import numpy as np
 import pinocchio as pin
 from gymnasium import spaces
 
-from mc_gym.planning.stance_search import goal_distance, goal_point
+from mc_gym.planning.stance_search import goal_point
 from mc_gym.robots import Robot
 from mc_gym.scenes import Scene
 from mc_gym.stance import Stance
@@ -83,9 +85,9 @@ class ObservationBuilder:
             "velocity": box(-_VELOCITY, _VELOCITY, (model.nv,)),
             "com": box(-_POSITION, _POSITION, (3,)),
             "contacts": box(0.0, 1.0, (R,)),
-            "robot_surfaces": box(-_POSITION, _POSITION, (R, 6)),
-            "contact_slots": box(0.0, 1.0, (R, K)),
-            "surfaces": box(-_POSITION, _POSITION, (K, _SURFACE_FEATURES)),
+            "robot_surfaces": box(-_POSITION, _POSITION, (R * 6,)),
+            "contact_slots": box(0.0, 1.0, (R * K,)),
+            "surfaces": box(-_POSITION, _POSITION, (K * _SURFACE_FEATURES,)),
             "surfaces_mask": box(0.0, 1.0, (K,)),
             "goal": box(-_POSITION, _POSITION, (4,)),
         }
@@ -99,10 +101,12 @@ class ObservationBuilder:
         v: np.ndarray,
         data: pin.Data,
         slots: list[str],
+        com: np.ndarray,
+        potential: float,
     ) -> dict[str, np.ndarray]:
-        """The observation (``data`` holds the frame placements at ``q``)."""
+        """The observation (``data`` holds the frame placements at ``q``, ``com`` the COM,
+        ``potential`` the goal potential)."""
         robot = self.robot
-        com = robot.com(q)
         rotation = pin.Quaternion(q[6], q[3], q[4], q[5]).normalized().matrix()
         on = {c.robot_surface: c.env_surface for c in stance}
         robot_surfaces = np.zeros((len(self.names), 6))
@@ -137,15 +141,15 @@ class ObservationBuilder:
             "velocity": v,
             "com": com,
             "contacts": np.array([float(n in on) for n in self.names]),
-            "robot_surfaces": robot_surfaces,
-            "contact_slots": contact_slots,
-            "surfaces": surfaces,
+            "robot_surfaces": robot_surfaces.ravel(),
+            "contact_slots": contact_slots.ravel(),
+            "surfaces": surfaces.ravel(),
             "surfaces_mask": (np.arange(self.slots) < len(slots)).astype(float),
             "goal": np.array(
                 [
                     *(goal_point(scene) - com[:2]),
                     0.0 if height is None else max(0.0, height - com[2]),
-                    goal_distance(robot, scene, stance, q),
+                    potential,
                 ]
             ),
         }
