@@ -150,6 +150,65 @@ def _plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _tasks(args: argparse.Namespace) -> int:
+    import gymnasium as gym
+
+    from mc_gym.envs import TASK_IDS
+
+    for task in TASK_IDS:
+        env = gym.make(task, low_level="statics")
+        observation = env.observation_space
+        size = gym.spaces.flatdim(observation)
+        print(
+            f"{task:26} action Dict(move=Discrete({env.action_space['move'].n}), "  # type: ignore[index]
+            f"where=Box(-1, 1, (3,))), observation Dict of {len(observation)} Boxes "  # type: ignore[arg-type]
+            f"({size} floats), max {env.spec.max_episode_steps} steps"  # type: ignore[union-attr]
+        )
+        env.close()
+    return 0
+
+
+def _rollout(args: argparse.Namespace) -> int:
+    import os
+
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    import gymnasium as gym
+
+    from mc_gym.envs.policies import RandomPolicy, SearchPolicy
+    from mc_gym.sim import VideoWriter
+
+    render = "rgb_array" if args.video else None
+    env = gym.make(args.task, low_level=args.low_level, render_mode=render)
+    base = env.unwrapped
+    policy = RandomPolicy(args.seed) if args.policy == "random" else SearchPolicy(args.time_limit)
+    _, info = env.reset(seed=args.seed)
+    policy.reset(base)  # type: ignore[arg-type]
+    if isinstance(policy, SearchPolicy):
+        found = "no plan" if policy.plan is None else f"a plan of {len(policy.plan) - 1} moves"
+        print(f"search: {found} in {policy.stats['time']:.1f} s")
+    writer = VideoWriter(args.video, fps=2) if args.video else None
+    total, steps, terminated, truncated = 0.0, 0, False, False
+    while not (terminated or truncated) and steps < args.steps:
+        if writer is not None:
+            writer.append(env.render())  # type: ignore[arg-type]
+        action = policy(base, info)  # type: ignore[arg-type]
+        if action is None:
+            print("the policy has no move left")
+            break
+        _, reward, terminated, truncated, info = env.step(action)
+        steps, total = steps + 1, total + float(reward)
+        outcome = f"failed ({info['failure']}: {info['reason']})" if info["failure"] else "ok"
+        print(f"{steps:3d} {info['move']:38} {outcome}, reward {reward:+.3f}")
+    if writer is not None:
+        writer.append(env.render())  # type: ignore[arg-type]
+        writer.close()
+        print(f"wrote {args.video}")
+    success = bool(info["is_success"])
+    print(f"{'success' if success else 'no success'} after {steps} steps, return {total:+.3f}")
+    env.close()
+    return 0 if success else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``mc-gym``."""
     parser = argparse.ArgumentParser(
@@ -191,6 +250,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     plan.add_argument("-o", "--output", default="out/plan.json", help="plan file (and .png beside)")
     plan.set_defaults(func=_plan)
+    tasks = commands.add_parser("tasks", help="list the Gymnasium task ids with their spaces")
+    tasks.set_defaults(func=_tasks)
+    rollout = commands.add_parser("rollout", help="run an episode of a task, move by move")
+    rollout.add_argument("task", help="task id (mc-gym tasks)")
+    rollout.add_argument("--policy", choices=["random", "search"], default="random")
+    rollout.add_argument("--low-level", choices=["wbc", "statics"], default="statics")
+    rollout.add_argument("--seed", type=int, default=0, help="episode seed")
+    rollout.add_argument("--steps", type=int, default=100, help="most decisions")
+    rollout.add_argument("--time-limit", type=float, default=60.0, help="search budget [s]")
+    rollout.add_argument("--video", default=None, help="MP4 file, one frame per decision")
+    rollout.set_defaults(func=_rollout)
     return parser
 
 

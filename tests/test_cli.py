@@ -91,3 +91,31 @@ def test_plan_writes_a_plan_and_its_picture(
     assert output.with_suffix(".png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     out = capsys.readouterr().out
     assert "milestones (RRT)" in out and "IK calls" in out
+
+
+def test_tasks_lists_every_task_with_its_spaces(capsys: pytest.CaptureFixture[str]) -> None:
+    """`mc-gym tasks` prints one line per registered task, with its action space."""
+    from mc_gym.envs import TASK_IDS
+
+    assert main(["tasks"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert [line.split()[0] for line in lines] == list(TASK_IDS)
+    assert all("Discrete(81)" in line for line in lines)
+
+
+def test_rollout_prints_each_move_and_writes_a_video(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`mc-gym rollout --policy search` replays the search's plan move by move on the
+    statics task until the goal (the 3 m walk), and records a video; a random policy runs
+    its steps and reports each outcome."""
+    video = tmp_path / "walk.mp4"
+    task = ["mc_gym/Walk-v0", "--seed", "1"]
+    assert main(["rollout", *task, "--policy", "search", "--video", str(video)]) in (0, 1)
+    output = capsys.readouterr().out
+    assert output.startswith("search: a plan of")
+    assert "  1 remove" in output and "success after" in output
+    assert video.stat().st_size > 5_000
+    assert main(["rollout", *task, "--steps", "3"]) == 1
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == 4 and lines[-1].startswith("no success after 3 steps")

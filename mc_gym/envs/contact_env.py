@@ -22,6 +22,7 @@ from mc_gym.planning.transition import apply_move
 from mc_gym.robots import load_robot
 from mc_gym.scenes import Scene, load_scene
 from mc_gym.sim import MujocoSim
+from mc_gym.stance import Move, RemoveContact
 
 __all__ = ["ContactEnv"]
 
@@ -226,6 +227,30 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
             "stance": [f"{c.robot_surface}@{c.env_surface}" for c in self.stance],
             "surfaces": list(self._slots),
         }
+
+    def action_for(self, move: Move) -> dict[str, Any]:
+        """The native action that makes ``move`` now (an add aimed at its target; the
+        inverse of the action's decoding), e.g. to replay a search's plan.
+
+        Raises:
+            InvalidActionError: the move's surface is in no slot, or an add has no target.
+        """
+        zero = np.zeros(3, dtype=np.float32)
+        if isinstance(move, RemoveContact):
+            return {"move": np.int64(self.moves.remove_index(move.robot_surface)), "where": zero}
+        if move.env_surface not in self._slots or move.target is None:
+            raise InvalidActionError(
+                f"cannot express {move}: its surface is in no slot ({', '.join(self._slots)}) "
+                "or it has no target"
+            )
+        index = self.moves.add_index(move.robot_surface, self._slots.index(move.env_surface))
+        where = self.moves.where(self.robot, self.scene, self._data, move, move.target)
+        return {"move": np.int64(index), "where": where}
+
+    @property
+    def surface_slots(self) -> list[str]:
+        """The environment surfaces in the observation's slots, nearest first."""
+        return list(self._slots)
 
     def action_masks(self) -> np.ndarray:
         """(M,) bool: the moves that make sense in the current stance."""
