@@ -42,7 +42,7 @@ from mc_gym.controllers.mpc.dense_qp import solve_dense_qp
 from mc_gym.controllers.mpc.mpc_config import MpcConfig
 from mc_gym.controllers.mpc.mpc_horizon import MpcHorizon, PhaseKey, check_vector
 from mc_gym.controllers.mpc.mpc_solution import MpcSolution, failed_solution, shifted_intervals
-from mc_gym.exceptions import InvalidConfigurationError, McGymError
+from mc_gym.exceptions import InvalidConfigurationError, McGymError, UnboundedRegionError
 
 __all__ = ["LinearizedCentroidalMPC"]
 
@@ -58,15 +58,37 @@ def check_mass(mass: float) -> float:
     return value
 
 
-def static_anchor(patches: Sequence[ContactPatch]) -> np.ndarray:
-    """(x, y) where the COM rests best on ``patches``: the static polygon's centroid."""
+def static_region(patches: Sequence[ContactPatch], shrink: float) -> np.ndarray | None:
+    """Static-equilibrium polygon (K, 2) of ``patches`` scaled by ``shrink`` about its centroid.
+
+    None when the region is unbounded (a grasp holds the robot anywhere); the patch
+    centers' mean when it is empty or degenerate.
+    """
     try:
         polygon = static_equilibrium_polygon(patches)
-    except McGymError:  # unbounded (a grasp) or degenerate: fall back on the contacts
+    except UnboundedRegionError:
+        return None
+    except McGymError:
         polygon = np.zeros((0, 2))
     if len(polygon) == 0:
-        return np.mean([patch.center[:2] for patch in patches], axis=0)
-    return np.asarray(polygon.mean(axis=0))
+        return np.mean([patch.center[:2] for patch in patches], axis=0)[None]
+    centroid = polygon.mean(axis=0)
+    return np.asarray(centroid + shrink * (polygon - centroid))
+
+
+def project_on_polygon(point: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """The point of the convex polygon (K, 2), CCW, nearest to ``point`` (2,)."""
+    if len(polygon) == 1:
+        return polygon[0].copy()
+    a, b = polygon, np.roll(polygon, -1, axis=0)
+    edge = b - a
+    if len(polygon) >= 3:
+        cross = edge[:, 0] * (point[1] - a[:, 1]) - edge[:, 1] * (point[0] - a[:, 0])
+        if np.all(cross >= 0.0):
+            return point.copy()
+    s = np.clip(np.einsum("ij,ij->i", point - a, edge) / np.einsum("ij,ij->i", edge, edge), 0, 1)
+    closest = a + s[:, None] * edge
+    return np.asarray(closest[np.argmin(np.linalg.norm(closest - point, axis=1))])
 
 
 def knot_maps(steps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -103,7 +125,7 @@ class LinearizedCentroidalMPC:
         self.previous: MpcSolution | None = None
         self._previous_keys: tuple[PhaseKey, ...] = ()
         self._targets: dict[Any, bool] = {}
-        self._anchors: dict[PhaseKey, np.ndarray] = {}
+        self._regions: dict[PhaseKey, np.ndarray | None] = {}
         self._wrench_cones: dict[PhaseKey, tuple[np.ndarray, np.ndarray]] = {}
         self._cones: dict[Any, tuple[ComPolytope, tuple[np.ndarray, np.ndarray] | None]] = {}
         self._maps: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
@@ -214,10 +236,10 @@ class LinearizedCentroidalMPC:
             self._maps[key] = knot_maps(steps)
         return self._maps[key]
 
-    def _anchor(self, patches: tuple[ContactPatch, ...], key: PhaseKey) -> np.ndarray:
-        if key not in self._anchors:
-            self._anchors[key] = static_anchor(patches)
-        return self._anchors[key]
+    def _region(self, patches: tuple[ContactPatch, ...], key: PhaseKey) -> np.ndarray | None:
+        if key not in self._regions:
+            self._regions[key] = static_region(patches, self.config.reference_shrink)
+        return self._regions[key]
 
     def _phase_cones(
         self, horizon: MpcHorizon, p0: np.ndarray, target: np.ndarray
@@ -226,17 +248,17 @@ class LinearizedCentroidalMPC:
         ends = np.cumsum(horizon.durations)
         references = [p0]
         for p in range(count - 1):
+            # Straight from the COM to the target in time, pulled into the (shrunk)
+            # static-equilibrium region of the contacts the two phases share.
+            nominal = p0 + (target - p0) * ends[p] / ends[-1]
             shared = [i for i, key in enumerate(horizon.keys[p]) if key in horizon.keys[p + 1]]
+            region = None
             if shared:
                 patches = tuple(horizon.patches[p][i] for i in shared)
-                xy = self._anchor(patches, tuple(horizon.keys[p][i] for i in shared))
-            else:  # no contact carries over: halfway between the two phases' anchors
-                xy = 0.5 * (
-                    self._anchor(horizon.patches[p], horizon.keys[p])
-                    + self._anchor(horizon.patches[p + 1], horizon.keys[p + 1])
-                )
-            z = p0[2] + (target[2] - p0[2]) * ends[p] / ends[-1]
-            references.append(np.array([xy[0], xy[1], z]))
+                region = self._region(patches, tuple(horizon.keys[p][i] for i in shared))
+            if region is not None:
+                nominal[:2] = project_on_polygon(nominal[:2], region)
+            references.append(nominal)
         references.append(target)
         rounded = [np.round(r / cfg.grid) * cfg.grid for r in references]
         polytopes, cones = [], []
@@ -270,39 +292,41 @@ class LinearizedCentroidalMPC:
         polytopes: list[ComPolytope],
         cones: list[Any],
     ) -> tuple[np.ndarray, ...]:
-        r"""Eq. 56-58 condensed: :math:`\tfrac12 U^\top H U + g^\top U`, :math:`l \leq C U \leq u`."""
+        r"""Eq. 56-58 condensed: :math:`\tfrac12 U^\top H U + g^\top U`, :math:`l \leq C U \leq u`.
+
+        Rows: the terminal state (6 equalities), then the COM in its phase's polytope at
+        each interval's middle Bézier point, at each knot but the first and last, and at
+        the first knot of each phase, then the acceleration cones (eq. 57).
+        """
         cfg, n, h = self.config, horizon.num_intervals, horizon.steps
         Pp, Pv = self._knot_maps(h)
-        eye = np.eye(3)
-        Pp3, Pv3 = np.kron(Pp, eye), np.kron(Pv, eye)
-        weights = np.repeat(h, 3)
-        Vn = Pv3[3:]  # velocities at knots 1..N
-        H = 2.0 * (cfg.acc_weight * np.diag(weights) + cfg.vel_weight * (Vn.T * weights) @ Vn)
-        g = 2.0 * cfg.vel_weight * (Vn.T * weights) @ np.tile(v0, n)
-        free_p = p0 + horizon.t[:, None] * v0  # knot positions without controls
-        rows = [Pp3[-3:], Pv3[-3:]]
-        lower = [target - free_p[-1], -v0]
-        upper = [target - free_p[-1], -v0]
-        for k in range(n):
-            polytope = polytopes[horizon.phase[k]]
-            R, c, e = polytope.rotation, polytope.center, polytope.half_extents
-            # middle Bézier point of interval k, then knot k + 1 (knot N is the target)
-            mid = Pp3[3 * k : 3 * k + 3] + 0.5 * h[k] * Pv3[3 * k : 3 * k + 3]
-            mid_free = free_p[k] + 0.5 * h[k] * v0
-            points = [(mid, mid_free)]
-            if k + 1 < n:
-                points.append((Pp3[3 * k + 3 : 3 * k + 6], free_p[k + 1]))
-            if k > 0 and horizon.phase[k - 1] != horizon.phase[k]:
-                points.append((Pp3[3 * k : 3 * k + 3], free_p[k]))
-            for matrix, free in points:
-                rows.append(R.T @ matrix)
-                offset = R.T @ (c - free)
-                lower.append(offset - e)
-                upper.append(offset + e)
-            A, b = cones[horizon.phase[k]]
-            block = np.zeros((len(A), 3 * n))
-            block[:, 3 * k : 3 * k + 3] = A
-            rows.append(block)
-            lower.append(np.full(len(b), -np.inf))
-            upper.append(b)
-        return H, g, np.vstack(rows), np.concatenate(lower), np.concatenate(upper)
+        V = Pv[1:]  # velocities at knots 1..N (per axis)
+        H1 = 2.0 * (cfg.acc_weight * np.diag(h) + cfg.vel_weight * (V.T * h) @ V)
+        H = np.kron(H1, np.eye(3))
+        g = 2.0 * cfg.vel_weight * np.kron((V.T * h).sum(axis=1)[:, None], v0[None]).ravel()
+        free = p0 + horizon.t[:, None] * v0  # knot positions without controls
+        phase = horizon.phase
+        starts = np.flatnonzero(np.diff(phase)) + 1  # first interval of phases 1..P-1
+        knots = np.arange(1, n)
+        scalar = np.vstack([Pp[:-1] + 0.5 * h[:, None] * Pv[:-1], Pp[knots], Pp[starts]])
+        free_points = np.vstack([free[:-1] + 0.5 * h[:, None] * v0, free[knots], free[starts]])
+        owner = np.concatenate([phase, phase[knots - 1], phase[starts]])
+        R = np.array([p.rotation for p in polytopes])[owner]
+        c = np.array([p.center for p in polytopes])[owner]
+        e = np.array([p.half_extents for p in polytopes])[owner]
+        # R^T (p_free + kron(row, I3) U): entry ((k, a), (j, d)) = row[k, j] R[k][d, a]
+        box = np.einsum("kj,kda->kajd", scalar, R).reshape(-1, 3 * n)
+        offset = np.einsum("kda,kd->ka", R, c - free_points)
+        A_cones = [cones[p][0] for p in phase]
+        sizes = np.array([len(A) for A in A_cones])
+        cone = np.zeros((int(sizes.sum()), 3 * n))
+        row_of = np.repeat(np.arange(n), sizes)
+        cone[np.arange(len(cone))[:, None], 3 * row_of[:, None] + np.arange(3)] = np.vstack(A_cones)
+        terminal = np.vstack([np.kron(Pp[-1], np.eye(3)), np.kron(Pv[-1], np.eye(3))])
+        C = np.vstack([terminal, box, cone])
+        equal = np.concatenate([target - free[-1], -v0])
+        lower = np.concatenate([equal, (offset - e).ravel(), np.full(len(cone), -np.inf)])
+        upper = np.concatenate(
+            [equal, (offset + e).ravel(), np.concatenate([cones[p][1] for p in phase])]
+        )
+        return H, g, C, lower, upper

@@ -42,6 +42,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
+from scipy.linalg import block_diag
 
 from mc_gym.contact import ContactPatch
 from mc_gym.contact.spatial import skew
@@ -115,7 +116,8 @@ class LinearizedMPC:
         self.previous: MpcSolution | None = None
         self._previous_keys: tuple[PhaseKey, ...] = ()
         self._targets: dict[Any, bool] = {}
-        self._rows: dict[Any, np.ndarray] = {}
+        self._models: dict[PhaseKey, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._previous_u: list[np.ndarray] = []
 
     def solve(
         self,
@@ -155,17 +157,14 @@ class LinearizedMPC:
             )
         fz = m * (az + _G)
         zint = h * z[:-1] + 0.5 * h**2 * vz[:-1] + h**3 / 6.0 * az
-        # Per interval: resultant r = (F, T) at the world origin = W_k u_k (u_k stacked wrenches).
-        sizes = [6 * len(horizon.patches[p]) for p in horizon.phase]
-        offsets = np.concatenate([[0], np.cumsum(sizes)])
+        # Per interval: resultant r = (F, T) at the world origin = W_p u_k, u_k the phase's controls.
+        models = [self._phase_model(horizon, p) for p in range(len(horizon.keys))]
+        sizes = [models[p][0].shape[1] for p in horizon.phase]
+        offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
         n_u = int(offsets[-1])
         W = np.zeros((6 * n, n_u))
         for k, p in enumerate(horizon.phase):
-            for i, patch in enumerate(horizon.patches[p]):
-                col = offsets[k] + 6 * i
-                W[6 * k : 6 * k + 3, col : col + 3] = np.eye(3)
-                W[6 * k + 3 : 6 * k + 6, col : col + 3] = skew(patch.center)
-                W[6 * k + 3 : 6 * k + 6, col + 3 : col + 6] = np.eye(3)
+            W[6 * k : 6 * k + 6, offsets[k] : offsets[k + 1]] = models[p][0]
         # Recursion x(k+1) = A_k x(k) + B_k r_k on x = (p_x, p_y, v_x, v_y, L_x, L_y), eq. 45.
         Phi = np.zeros((n + 1, 6, 6))
         Psi = np.zeros((n + 1, 6, 6 * n))
@@ -187,7 +186,9 @@ class LinearizedMPC:
             Psi[k + 1, :, 6 * k : 6 * k + 6] += B
         x0 = np.array([p0[0], p0[1], v0[0], v0[1], 0.0, 0.0])
         free = Phi @ x0  # (N + 1, 6)
-        S = Psi @ W  # (N + 1, 6, n_u): states from the stacked wrenches
+        S = np.zeros((n + 1, 6, n_u))  # states from the stacked controls: Psi W, W block-sparse
+        for k, p in enumerate(horizon.phase):
+            S[:, :, offsets[k] : offsets[k + 1]] = Psi[:, :, 6 * k : 6 * k + 6] @ models[p][0]
         weights = np.repeat(h, 6) * np.tile([0, 0, cfg.vel_weight, cfg.vel_weight, 1, 1], n)
         weights[4::6] *= cfg.momentum_weight / m**2
         weights[5::6] *= cfg.momentum_weight / m**2
@@ -205,11 +206,10 @@ class LinearizedMPC:
         eq_rhs = [goal - free[-1], fz]
         blocks = []
         for k, p in enumerate(horizon.phase):
-            for i, patch in enumerate(horizon.patches[p]):
-                rows = self._contact_rows(patch, horizon.keys[p][i])
-                block = np.zeros((len(rows), n_u))
-                block[:, offsets[k] + 6 * i : offsets[k] + 6 * i + 6] = rows
-                blocks.append(block)
+            rows = models[p][1]
+            block = np.zeros((len(rows), n_u))
+            block[:, offsets[k] : offsets[k + 1]] = rows
+            blocks.append(block)
         C = np.vstack(eq_rows + blocks)
         rhs = np.concatenate(eq_rhs)
         n_in = len(C) - len(rhs)
@@ -241,18 +241,44 @@ class LinearizedMPC:
             reason="",
             phase=horizon.phase,
             angular_momentum=momentum,
-            wrenches=tuple(u[offsets[k] : offsets[k + 1]].reshape(-1, 6) for k in range(n)),
+            wrenches=tuple(
+                (models[p][2] @ u[offsets[k] : offsets[k + 1]]).reshape(-1, 6)
+                for k, p in enumerate(horizon.phase)
+            ),
             iterations=result.iterations,
             qp_count=1,
             warm_started=start is not None,
         )
         self.previous, self._previous_keys = solution, horizon.keys
+        self._previous_u = [u[offsets[k] : offsets[k + 1]] for k in range(n)]
         return solution
 
-    def _contact_rows(self, patch: ContactPatch, key: Any) -> np.ndarray:
-        if key not in self._rows:
-            self._rows[key] = contact_rows(patch)
-        return self._rows[key]
+    def _phase_model(
+        self, horizon: MpcHorizon, p: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Controls of phase p: (W, G, E), resultant map, eq. 47-48 rows, world wrenches.
+
+        Per contact the controls are its wrench at the patch center; for a horizontal
+        patch the yaw moment (about z) is dropped, as it only enters the unmodelled
+        :math:`L_z`.
+        """
+        key = horizon.keys[p]
+        if key not in self._models:
+            resultants, rows, embeds = [], [], []
+            for patch in horizon.patches[p]:
+                keep = [0, 1, 2, 3, 4] if abs(patch.normal[2]) > 1 - 1e-9 else list(range(6))
+                E = np.eye(6)[:, keep]
+                to_origin = np.eye(6)
+                to_origin[3:, :3] = skew(patch.center)
+                resultants.append(to_origin @ E)
+                rows.append(contact_rows(patch) @ E)
+                embeds.append(E)
+            self._models[key] = (
+                np.hstack(resultants),
+                block_diag(*rows),
+                block_diag(*embeds),
+            )
+        return self._models[key]
 
     def _warm_start(
         self, horizon: MpcHorizon, p0: np.ndarray, v0: np.ndarray, offsets: np.ndarray
@@ -264,7 +290,7 @@ class LinearizedMPC:
         start = np.zeros(int(offsets[-1]))
         for k, j in enumerate(index):
             if j >= 0 and keys[old.phase[j]] == horizon.keys[horizon.phase[k]]:
-                start[offsets[k] : offsets[k + 1]] = old.wrenches[j].ravel()
+                start[offsets[k] : offsets[k + 1]] = self._previous_u[j]
         return start
 
     def _fail(

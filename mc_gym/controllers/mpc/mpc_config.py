@@ -37,6 +37,10 @@ class MpcConfig:
         com_margin: half-size [m] of the COM polytope around its reference segment,
             horizontally (linearized centroidal MPC, §5.5).
         height_margin: half-size [m] of the COM polytope vertically (§5.5).
+        reference_shrink: at each contact switch the COM reference is the straight
+            COM-to-target line, in time, projected on the static-equilibrium polygon of
+            the contacts both phases share, scaled by this factor about its centroid
+            (§5.5; 0 pins it to the centroid).
         grid: the polytopes' reference points are rounded to this grid [m], so that a
             shifted horizon meets the same polytopes (and cached cones) again.
         substeps: RK4 steps inside each shooting interval (nonlinear MPC, §5.2).
@@ -52,6 +56,7 @@ class MpcConfig:
     wrench_weight: float = 1e-2
     com_margin: float = 0.03
     height_margin: float = 0.02
+    reference_shrink: float = 0.3
     grid: float = 0.01
     substeps: int = 2
     max_iterations: int = 20
@@ -81,6 +86,12 @@ class MpcConfig:
                 raise InvalidConfigurationError(
                     f"MpcConfig.{name} must be an integer >= 1, got {value!r}"
                 )
+        if not isinstance(self.reference_shrink, (int, float)) or not (
+            0.0 <= self.reference_shrink <= 1.0
+        ):
+            raise InvalidConfigurationError(
+                f"MpcConfig.reference_shrink must be in [0, 1], got {self.reference_shrink!r}"
+            )
         if self.solver is not None and not isinstance(self.solver, str):
             raise InvalidConfigurationError(
                 f"MpcConfig.solver must be a solver name or None, got {self.solver!r}"

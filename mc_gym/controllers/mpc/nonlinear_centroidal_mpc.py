@@ -45,6 +45,7 @@ from mc_gym.controllers.mpc.mpc_solution import MpcSolution, failed_solution, sh
 __all__ = ["NonlinearCentroidalMPC"]
 
 _INF = 1e20
+_ELASTIC_PENALTY = 1e3  # per unit of angular-momentum defect [kg m²/s]
 
 
 class NonlinearCentroidalMPC:
@@ -133,11 +134,30 @@ class NonlinearCentroidalMPC:
         z, y_dual, z_dual, warm = self._initial_guess(
             horizon, x_init, x_goal, W, u_off, n_var, warm_start
         )
-        qp = proxsuite.proxqp.sparse.QP(n_var, 9 * (n + 2), C.shape[0])
+        # Elastic mode: l1 slacks s+, s- >= 0 on the linearised angular-momentum rows keep
+        # every QP feasible; an exact penalty, they vanish at a feasible SQP fixed point.
+        n_slack = 6 * n
+        H = sp.block_diag([H, 1e-6 * sp.identity(n_slack)], format="csc")
+        g = np.concatenate([g, np.full(n_slack, _ELASTIC_PENALTY)])
+        C = sp.block_diag([C, sp.identity(n_slack)], format="csc")
+        lower = np.concatenate([np.full(C.shape[0] - n_slack, -_INF), np.zeros(n_slack)])
+        upper = np.concatenate([upper, np.full(n_slack, _INF)])
+        rows = (9 * (np.arange(n)[:, None] + 1) + np.arange(6, 9)).ravel()
+        slack = sp.csc_matrix(
+            (
+                np.concatenate([-np.ones(3 * n), np.ones(3 * n)]),
+                (np.tile(rows, 2), np.arange(n_slack)),
+            ),
+            shape=(9 * (n + 2), n_slack),
+        )
+        z = np.concatenate([z, np.zeros(n_slack)])
+        if z_dual is not None:
+            z_dual = np.concatenate([z_dual, np.zeros(n_slack)])
+        qp = proxsuite.proxqp.sparse.QP(n_var + n_slack, 9 * (n + 2), C.shape[0])
         qp.settings.eps_abs = 1e-7
+        qp.settings.eps_primal_inf = 1e-9  # the default 1e-4 flags feasible QPs here
         qp.settings.verbose = False
         qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.WARM_START
-        lower = np.full(C.shape[0], -_INF)
         qp_iterations, defect = 0, np.inf
         for sqp in range(cfg.max_iterations + 1):
             X = z[: 9 * (n + 1)].reshape(n + 1, 9)
@@ -149,6 +169,7 @@ class NonlinearCentroidalMPC:
             if sqp == cfg.max_iterations:
                 break
             A, b = self._dynamics_rows(horizon, X, R, flow, Jx, Jr, W, u_off, n_var, x_init, x_goal)
+            A = sp.hstack([A, slack], format="csc")
             if sqp == 0:
                 qp.init(H, g, A, b, C, lower, upper)
             else:
