@@ -9,6 +9,7 @@ from benchmarks.contact_benchmarks import polygon_rows, query_rows, wrench_cone_
 from benchmarks.controller_benchmarks import realtime_rows, success_rows, tick_rows
 from benchmarks.env_benchmarks import decision_rows
 from benchmarks.ik_benchmarks import ik_rows, pure_ik_rows
+from benchmarks.mpc_benchmarks import mpc_rows
 from benchmarks.search_benchmarks import search_rows
 from benchmarks.sim_benchmarks import step_overhead_rows, steps_per_second_rows
 from benchmarks.timing import print_table
@@ -30,6 +31,7 @@ def main() -> int:
         *search_rows(),
         *tick_rows(),
         *realtime_rows(),
+        *mpc_rows(),
         *success_rows(),
         *decision_rows(),
     ]

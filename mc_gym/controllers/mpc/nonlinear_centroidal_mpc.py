@@ -74,6 +74,7 @@ class NonlinearCentroidalMPC:
         self._targets: dict[Any, bool] = {}
         self._cones: dict[Any, np.ndarray] = {}
         self._dual = np.zeros(0)  # equality multipliers of the last solution
+        self._cone_dual = (np.zeros(0), np.zeros(1, dtype=int))  # its cone multipliers
 
     def solve(
         self,
@@ -214,6 +215,9 @@ class NonlinearCentroidalMPC:
         )
         self.previous, self._previous_keys = solution, horizon.keys
         self._dual = np.zeros(0) if y_dual is None else y_dual
+        if z_dual is not None:
+            offsets = self._cone_offsets(horizon)
+            self._cone_dual = (z_dual[: offsets[-1]], offsets)
         return solution
 
     def _cost(
@@ -264,6 +268,11 @@ class NonlinearCentroidalMPC:
             shape=(count, n_var),
         )
         return C, np.zeros(count)
+
+    def _cone_offsets(self, horizon: MpcHorizon) -> np.ndarray:
+        """(N + 1,) first row of each interval's cone constraints (cones cached)."""
+        sizes = [sum(len(self._cones[key]) for key in horizon.keys[p]) for p in horizon.phase]
+        return np.concatenate([[0], np.cumsum(sizes)]).astype(int)
 
     def _dynamics_rows(
         self,
@@ -347,8 +356,10 @@ class NonlinearCentroidalMPC:
         if warm and self.previous is not None and index is not None:
             old, keys = self.previous, self._previous_keys
             scale = self.mass * 9.81
-            old_y = self._dual
+            old_y, (old_z, old_off) = self._dual, self._cone_dual
+            new_off = self._cone_offsets(horizon)
             y_dual = np.zeros(9 * (n + 2))
+            z_dual = np.zeros(int(new_off[-1]))
             for k, j in enumerate(index):
                 if j < 0:
                     continue
@@ -358,6 +369,7 @@ class NonlinearCentroidalMPC:
                 y_dual[9 * (k + 1) : 9 * (k + 2)] = old_y[9 * (j + 1) : 9 * (j + 2)]
                 if keys[old.phase[j]] == horizon.keys[horizon.phase[k]]:
                     z[u_off[k] : u_off[k + 1]] = old.wrenches[j].ravel() / scale
+                    z_dual[new_off[k] : new_off[k + 1]] = old_z[old_off[j] : old_off[j + 1]]
         X[0], X[-1] = x_init, x_goal
         z[: 9 * (n + 1)] = X.ravel()
         return z, y_dual, z_dual, warm
