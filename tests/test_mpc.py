@@ -253,14 +253,16 @@ def _shifted(phases: list, elapsed: float) -> list:
 @pytest.mark.parametrize("cls", FORMULATIONS)
 def test_warm_start_on_shifted_horizon(cls: type) -> None:
     """Re-solving 0.2 s later from the planned state: the warm-started solve gives the
-    same plan as a cold one, in fewer solver iterations (or SQP iterations)."""
+    same plan as a cold one, in fewer solver iterations (or SQP iterations), and, by
+    Bellman's principle, the tail of the first plan (formulations whose constraints do
+    not depend on the current COM)."""
     phases, target = SCENARIOS["walk"]
     mpc = cls(MASS)
     first = mpc.solve(COM, np.zeros(3), phases, target)
     later = _shifted(phases, 0.2)
     kwargs = {}
-    if cls is NonlinearCentroidalMPC:
-        kwargs["angular_momentum"] = first.angular_momentum[2]
+    if cls is not LinearizedCentroidalMPC:  # L_G is state there (NaN: the unmodelled L_z)
+        kwargs["angular_momentum"] = np.nan_to_num(first.angular_momentum[2])
     warm = mpc.solve(first.com[2], first.com_vel[2], later, target, **kwargs)
     cold = cls(MASS).solve(first.com[2], first.com_vel[2], later, target, **kwargs)
     assert warm.success and cold.success
@@ -268,6 +270,8 @@ def test_warm_start_on_shifted_horizon(cls: type) -> None:
     np.testing.assert_allclose(warm.com, cold.com, atol=1e-4)
     assert (warm.qp_count, warm.iterations) < (cold.qp_count, cold.iterations)
     assert warm.iterations < cold.iterations
+    if cls is not LinearizedCentroidalMPC:  # §5.5 re-centres the first COM polytope
+        np.testing.assert_allclose(warm.com, first.com[2:], atol=1e-4)
 
 
 @pytest.mark.parametrize("cls", FORMULATIONS)

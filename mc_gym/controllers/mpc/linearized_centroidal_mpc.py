@@ -19,12 +19,12 @@ states (eq. 45) leaves the QP of eq. 56 over :math:`U = (u(0), \dots, u(N-1))`, 
 the terminal state :math:`x(N) = (p_{target}, 0)` as equalities (eq. 43).
 
 Polytope of phase p: the box around the segment from the COM reference at the start
-of the phase to the one at its end, ``com_margin`` wide. References are the current
-COM, then at each switch the centroid of the static-equilibrium polygon of the
-contacts the two phases share (where the COM can rest during the switch), then the
-target; heights are interpolated in time. Single-support phases thus keep the COM
-over the stance foot: the conservatism the chapter warns about (eq. 56-58 is a strict
-subproblem of eq. 54-55).
+of the phase to the one at its end, ``com_margin`` wide (:mod:`com_references`: the
+current COM, at each switch the straight COM-to-target line projected on the static
+region of the contacts both phases share, then the target). Single-support phases
+thus keep the COM over the stance foot: the conservatism the chapter warns about
+(eq. 56-58 is a strict subproblem of eq. 54-55). Cones depend on the contacts and the
+box only, and boxes are snapped to ``grid``, so a shifted horizon reuses them.
 """
 
 from __future__ import annotations
@@ -36,75 +36,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mc_gym.contact import ContactPatch, contact_wrench_cone, static_equilibrium_polygon
+from mc_gym.contact import ContactPatch, contact_wrench_cone
 from mc_gym.controllers.mpc.com_polytope import ComPolytope
+from mc_gym.controllers.mpc.com_references import project_on_polygon, static_region
 from mc_gym.controllers.mpc.dense_qp import solve_dense_qp
-from mc_gym.controllers.mpc.mpc_config import MpcConfig
-from mc_gym.controllers.mpc.mpc_horizon import MpcHorizon, PhaseKey, check_vector
+from mc_gym.controllers.mpc.mpc_config import MpcConfig, check_mass
+from mc_gym.controllers.mpc.mpc_horizon import MpcHorizon, PhaseKey, check_vector, knot_maps
 from mc_gym.controllers.mpc.mpc_solution import MpcSolution, failed_solution, shifted_intervals
-from mc_gym.exceptions import InvalidConfigurationError, McGymError, UnboundedRegionError
 
 __all__ = ["LinearizedCentroidalMPC"]
-
-
-def check_mass(mass: float) -> float:
-    """The robot mass [kg]: positive and finite."""
-    try:
-        value = float(mass)
-    except (TypeError, ValueError):
-        value = float("nan")
-    if not np.isfinite(value) or value <= 0.0:
-        raise InvalidConfigurationError(f"mass must be positive and finite, got {mass!r}")
-    return value
-
-
-def static_region(patches: Sequence[ContactPatch], shrink: float) -> np.ndarray | None:
-    """Static-equilibrium polygon (K, 2) of ``patches`` scaled by ``shrink`` about its centroid.
-
-    None when the region is unbounded (a grasp holds the robot anywhere); the patch
-    centers' mean when it is empty or degenerate.
-    """
-    try:
-        polygon = static_equilibrium_polygon(patches)
-    except UnboundedRegionError:
-        return None
-    except McGymError:
-        polygon = np.zeros((0, 2))
-    if len(polygon) == 0:
-        return np.mean([patch.center[:2] for patch in patches], axis=0)[None]
-    centroid = polygon.mean(axis=0)
-    return np.asarray(centroid + shrink * (polygon - centroid))
-
-
-def project_on_polygon(point: np.ndarray, polygon: np.ndarray) -> np.ndarray:
-    """The point of the convex polygon (K, 2), CCW, nearest to ``point`` (2,)."""
-    if len(polygon) == 1:
-        return polygon[0].copy()
-    a, b = polygon, np.roll(polygon, -1, axis=0)
-    edge = b - a
-    if len(polygon) >= 3:
-        cross = edge[:, 0] * (point[1] - a[:, 1]) - edge[:, 1] * (point[0] - a[:, 0])
-        if np.all(cross >= 0.0):
-            return point.copy()
-    s = np.clip(np.einsum("ij,ij->i", point - a, edge) / np.einsum("ij,ij->i", edge, edge), 0, 1)
-    closest = a + s[:, None] * edge
-    return np.asarray(closest[np.argmin(np.linalg.norm(closest - point, axis=1))])
-
-
-def knot_maps(steps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    r"""Scalar condensing matrices of eq. 45 for piecewise-constant accelerations.
-
-    Returns:
-        (Pp, Pv), each (N + 1, N): :math:`p_k = p_0 + t_k v_0 + (P_p a)_k` and
-        :math:`v_k = v_0 + (P_v a)_k` per axis.
-    """
-    n = len(steps)
-    t = np.concatenate([[0.0], np.cumsum(steps)])
-    ends = t[1:]
-    lower = np.arange(n + 1)[:, None] > np.arange(n)[None, :]
-    Pv = np.where(lower, steps[None, :], 0.0)
-    Pp = np.where(lower, steps * (t[:, None] - ends[None, :]) + 0.5 * steps**2, 0.0)
-    return Pp, Pv
 
 
 class LinearizedCentroidalMPC:

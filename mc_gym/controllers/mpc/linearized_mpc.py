@@ -42,17 +42,15 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.linalg import block_diag
 
 from mc_gym.contact import ContactPatch
-from mc_gym.contact.spatial import skew
+from mc_gym.controllers.mpc.cop_controls import cop_controls
 from mc_gym.controllers.mpc.dense_qp import solve_dense_qp
-from mc_gym.controllers.mpc.linearized_centroidal_mpc import check_mass, knot_maps
-from mc_gym.controllers.mpc.mpc_config import MpcConfig
-from mc_gym.controllers.mpc.mpc_horizon import MpcHorizon, PhaseKey, check_vector
+from mc_gym.controllers.mpc.mpc_config import MpcConfig, check_mass
+from mc_gym.controllers.mpc.mpc_horizon import MpcHorizon, PhaseKey, check_vector, knot_maps
 from mc_gym.controllers.mpc.mpc_solution import MpcSolution, failed_solution, shifted_intervals
 
-__all__ = ["LinearizedMPC", "contact_rows", "height_profile"]
+__all__ = ["LinearizedMPC", "height_profile"]
 
 _G = 9.81
 
@@ -73,29 +71,6 @@ def height_profile(
     acc = scaled.T @ np.linalg.solve(M @ scaled.T, rhs)
     t = np.concatenate([[0.0], np.cumsum(steps)])
     return z0 + t * vz0 + Pp @ acc, vz0 + Pv @ acc, acc
-
-
-def contact_rows(patch: ContactPatch) -> np.ndarray:
-    """(m, 6) rows G with ``G @ [f; tau] <= 0``: friction (eq. 47) and COP (eq. 48).
-
-    ``[f; tau]`` is the contact wrench at the patch center, world frame; empty for a
-    bilateral patch (any wrench).
-    """
-    if patch.bilateral:
-        return np.zeros((0, 6))
-    R = patch.rotation
-    friction = np.hstack([patch.force_face(), np.zeros((4, 3))])
-    local = patch.local_vertices()
-    edges = np.roll(local, -1, axis=0) - local
-    normals = np.column_stack([edges[:, 1], -edges[:, 0]])  # outward: vertices are CCW
-    offsets = np.einsum("ij,ij->i", normals, local)
-    # a . (x, y) <= c f_n with x = -tau_y / f_n, y = tau_x / f_n (local frame)
-    cop_local = np.column_stack(
-        [np.zeros((len(local), 2)), -offsets, normals[:, 1], -normals[:, 0], np.zeros(len(local))]
-    )
-    cop = np.hstack([cop_local[:, :3] @ R.T, cop_local[:, 3:] @ R.T])
-    rows = np.vstack([friction, cop])
-    return rows / np.linalg.norm(rows, axis=1, keepdims=True)
 
 
 class LinearizedMPC:
@@ -126,6 +101,7 @@ class LinearizedMPC:
         phases: Sequence[tuple[Sequence[ContactPatch], float]],
         com_target: ArrayLike,
         warm_start: bool = True,
+        angular_momentum: ArrayLike | None = None,
     ) -> MpcSolution:
         """Plan the COM through ``phases`` to ``com_target``, at rest at the end.
 
@@ -135,6 +111,8 @@ class LinearizedMPC:
             phases: (patches, duration [s]) per contact phase, in order.
             com_target: COM position at the end of the horizon [m].
             warm_start: seed the QP with the previous solution, shifted.
+            angular_momentum: current :math:`L_G` [kg m²/s], zero when None; its z
+                component is not modelled.
 
         Returns:
             The plan with its contact wrenches; ``success=False`` with a reason when
@@ -184,7 +162,12 @@ class LinearizedMPC:
             Phi[k + 1] = A @ Phi[k]
             Psi[k + 1] = A @ Psi[k]
             Psi[k + 1, :, 6 * k : 6 * k + 6] += B
-        x0 = np.array([p0[0], p0[1], v0[0], v0[1], 0.0, 0.0])
+        L0 = (
+            np.zeros(3)
+            if angular_momentum is None
+            else check_vector(angular_momentum, "angular_momentum")
+        )
+        x0 = np.array([p0[0], p0[1], v0[0], v0[1], L0[0], L0[1]])
         free = Phi @ x0  # (N + 1, 6)
         S = np.zeros((n + 1, 6, n_u))  # states from the stacked controls: Psi W, W block-sparse
         for k, p in enumerate(horizon.phase):
@@ -256,28 +239,10 @@ class LinearizedMPC:
     def _phase_model(
         self, horizon: MpcHorizon, p: int
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Controls of phase p: (W, G, E), resultant map, eq. 47-48 rows, world wrenches.
-
-        Per contact the controls are its wrench at the patch center; for a horizontal
-        patch the yaw moment (about z) is dropped, as it only enters the unmodelled
-        :math:`L_z`.
-        """
+        """Controls of phase p (:func:`cop_controls`), cached by its contacts."""
         key = horizon.keys[p]
         if key not in self._models:
-            resultants, rows, embeds = [], [], []
-            for patch in horizon.patches[p]:
-                keep = [0, 1, 2, 3, 4] if abs(patch.normal[2]) > 1 - 1e-9 else list(range(6))
-                E = np.eye(6)[:, keep]
-                to_origin = np.eye(6)
-                to_origin[3:, :3] = skew(patch.center)
-                resultants.append(to_origin @ E)
-                rows.append(contact_rows(patch) @ E)
-                embeds.append(E)
-            self._models[key] = (
-                np.hstack(resultants),
-                block_diag(*rows),
-                block_diag(*embeds),
-            )
+            self._models[key] = cop_controls(horizon.patches[p])
         return self._models[key]
 
     def _warm_start(

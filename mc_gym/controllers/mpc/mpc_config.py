@@ -8,7 +8,7 @@ from typing import Any
 
 from mc_gym.exceptions import InvalidConfigurationError
 
-__all__ = ["MpcConfig"]
+__all__ = ["MpcConfig", "check_mass"]
 
 
 @dataclass(frozen=True)
@@ -105,3 +105,14 @@ class MpcConfig:
     def default_config(cls, **overrides: Any) -> MpcConfig:
         """The defaults, with explicit ``overrides`` (validated)."""
         return replace(cls(), **overrides)
+
+
+def check_mass(mass: float) -> float:
+    """The robot mass [kg]: positive and finite."""
+    try:
+        value = float(mass)
+    except (TypeError, ValueError):
+        value = float("nan")
+    if not math.isfinite(value) or value <= 0.0:
+        raise InvalidConfigurationError(f"mass must be positive and finite, got {mass!r}")
+    return value

@@ -20,7 +20,7 @@ from numpy.typing import ArrayLike
 from mc_gym.contact import ContactPatch, in_static_equilibrium
 from mc_gym.exceptions import InvalidHorizonError
 
-__all__ = ["MpcHorizon", "PhaseKey", "check_vector", "patch_key"]
+__all__ = ["MpcHorizon", "PhaseKey", "check_vector", "knot_maps", "patch_key"]
 
 PhaseKey = tuple[Any, ...]
 
@@ -39,6 +39,22 @@ def check_vector(value: ArrayLike, field: str) -> np.ndarray:
     if vector.shape != (3,) or not np.all(np.isfinite(vector)):
         raise InvalidHorizonError(f"{field} must be a finite (3,) vector, got {vector}")
     return vector
+
+
+def knot_maps(steps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r"""Scalar condensing matrices of eq. 45 for piecewise-constant accelerations.
+
+    Returns:
+        (Pp, Pv), each (N + 1, N): :math:`p_k = p_0 + t_k v_0 + (P_p a)_k` and
+        :math:`v_k = v_0 + (P_v a)_k` per axis.
+    """
+    n = len(steps)
+    t = np.concatenate([[0.0], np.cumsum(steps)])
+    ends = t[1:]
+    lower = np.arange(n + 1)[:, None] > np.arange(n)[None, :]
+    Pv = np.where(lower, steps[None, :], 0.0)
+    Pp = np.where(lower, steps * (t[:, None] - ends[None, :]) + 0.5 * steps**2, 0.0)
+    return Pp, Pv
 
 
 class MpcHorizon(NamedTuple):

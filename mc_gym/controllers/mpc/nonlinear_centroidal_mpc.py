@@ -19,7 +19,10 @@ Multiple shooting: states and controls are both variables, linked by eq. 41 as
 equality constraints. Sequential quadratic programming linearises eq. 41 around the
 current iterate and solves the sparse QP with ProxQP (cost Hessian exact, the
 constraints' curvature dropped: a Gauss-Newton SQP), taking full steps until the
-dynamics defect falls below ``tolerance``. Each QP is warm-started from the last,
+dynamics defect falls below ``tolerance``. The linearised angular-momentum rows carry
+l1 slacks (elastic mode, an exact penalty), so a poor first linearisation never
+makes the QP infeasible; at a converged iterate they vanish, which the defect checks
+on the true RK4 flow. Each QP is warm-started from the last,
 and a new call from the previous solution shifted in time.
 """
 
@@ -37,10 +40,10 @@ from numpy.typing import ArrayLike
 from mc_gym.contact import GRAVITY, ContactPatch, contact_wrench_cone
 from mc_gym.contact.spatial import skew
 from mc_gym.controllers.mpc.centroidal_dynamics import centroidal_flow
-from mc_gym.controllers.mpc.linearized_centroidal_mpc import check_mass
-from mc_gym.controllers.mpc.mpc_config import MpcConfig
+from mc_gym.controllers.mpc.mpc_config import MpcConfig, check_mass
 from mc_gym.controllers.mpc.mpc_horizon import MpcHorizon, PhaseKey, check_vector
 from mc_gym.controllers.mpc.mpc_solution import MpcSolution, failed_solution, shifted_intervals
+from mc_gym.controllers.mpc.shooting_qp import dynamics_rows, shooting_cost
 
 __all__ = ["NonlinearCentroidalMPC"]
 
@@ -128,7 +131,7 @@ class NonlinearCentroidalMPC:
                 block[3:, :3] = skew(patch.center)
                 blocks.append(scale * block)
             W.append(np.hstack(blocks))
-        H, g = self._cost(horizon, W, u_off, n_var)
+        H, g = shooting_cost(h, W, u_off, cfg, m)
         C, upper = self._cones_rows(horizon, u_off, n_var)
         x_init = np.concatenate([p0, v0, L0])
         x_goal = np.concatenate([target, np.zeros(6)])
@@ -169,7 +172,7 @@ class NonlinearCentroidalMPC:
                 break
             if sqp == cfg.max_iterations:
                 break
-            A, b = self._dynamics_rows(horizon, X, R, flow, Jx, Jr, W, u_off, n_var, x_init, x_goal)
+            A, b = dynamics_rows(X, R, flow, Jx, Jr, W, u_off, n_var, x_init, x_goal)
             A = sp.hstack([A, slack], format="csc")
             if sqp == 0:
                 qp.init(H, g, A, b, C, lower, upper)
@@ -220,29 +223,6 @@ class NonlinearCentroidalMPC:
             self._cone_dual = (z_dual[: offsets[-1]], offsets)
         return solution
 
-    def _cost(
-        self, horizon: MpcHorizon, W: list[np.ndarray], u_off: np.ndarray, n_var: int
-    ) -> tuple[sp.csc_matrix, np.ndarray]:
-        """Eq. 40 as :math:`\\tfrac12 z^\\top H z + g^\\top z` (constant over SQP iterations)."""
-        cfg, m, h, n = self.config, self.mass, horizon.steps, horizon.num_intervals
-        diag = np.zeros(9 * (n + 1))
-        state_w = np.concatenate(
-            [np.zeros(3), np.full(3, cfg.vel_weight), np.full(3, cfg.momentum_weight / m**2)]
-        )
-        for k in range(n):
-            diag[9 * (k + 1) : 9 * (k + 2)] = 2.0 * h[k] * state_w
-        blocks = [sp.diags(diag)]
-        g = np.zeros(n_var)
-        for k in range(n):
-            WF = W[k][:3] / m  # acceleration a = WF u + g
-            size = W[k].shape[1]
-            block = 2.0 * h[k] * (cfg.acc_weight * WF.T @ WF + cfg.wrench_weight * np.eye(size))
-            blocks.append(sp.csc_matrix(block))
-            g[u_off[k] : u_off[k + 1]] = 2.0 * h[k] * cfg.acc_weight * WF.T @ GRAVITY
-        # tiny proximal weight on positions keeps H positive definite
-        H = sp.block_diag(blocks, format="csc") + 1e-9 * sp.identity(n_var, format="csc")
-        return H.tocsc(), g
-
     def _cones_rows(
         self, horizon: MpcHorizon, u_off: np.ndarray, n_var: int
     ) -> tuple[sp.csc_matrix, np.ndarray]:
@@ -273,57 +253,6 @@ class NonlinearCentroidalMPC:
         """(N + 1,) first row of each interval's cone constraints (cones cached)."""
         sizes = [sum(len(self._cones[key]) for key in horizon.keys[p]) for p in horizon.phase]
         return np.concatenate([[0], np.cumsum(sizes)]).astype(int)
-
-    def _dynamics_rows(
-        self,
-        horizon: MpcHorizon,
-        X: np.ndarray,
-        R: np.ndarray,
-        flow: np.ndarray,
-        Jx: np.ndarray,
-        Jr: np.ndarray,
-        W: list[np.ndarray],
-        u_off: np.ndarray,
-        n_var: int,
-        x_init: np.ndarray,
-        x_goal: np.ndarray,
-    ) -> tuple[sp.csc_matrix, np.ndarray]:
-        r"""Eq. 41 linearised, in absolute variables, plus :math:`x(0)` and eq. 43.
-
-        :math:`x_{k+1} - J_x x_k - J_r W_k u_k = \Phi(\bar x_k, \bar r_k) - J_x \bar x_k - J_r \bar r_k`.
-        """
-        n = horizon.num_intervals
-        eye9 = np.eye(9)
-        b = [x_init]
-        row_list = []
-        for k in range(n):
-            Ju = Jr[k] @ W[k]
-            r_idx = np.repeat(np.arange(9), 9 + 9 + Ju.shape[1])
-            c_idx = np.concatenate(
-                [
-                    np.concatenate(
-                        [
-                            9 * k + np.arange(9),
-                            9 * (k + 1) + np.arange(9),
-                            u_off[k] + np.arange(Ju.shape[1]),
-                        ]
-                    )
-                ]
-                * 9
-            )
-            v = np.hstack([-Jx[k], eye9, -Ju]).ravel()
-            row_list.append((9 * (k + 1) + r_idx, c_idx, v))
-            b.append(flow[k] - Jx[k] @ X[k] - Jr[k] @ R[k])
-        r_all = np.concatenate(
-            [np.arange(9)] + [r for r, _, _ in row_list] + [9 * (n + 1) + np.arange(9)]
-        )
-        c_all = np.concatenate(
-            [np.arange(9)] + [c for _, c, _ in row_list] + [9 * n + np.arange(9)]
-        )
-        v_all = np.concatenate([np.ones(9)] + [v for _, _, v in row_list] + [np.ones(9)])
-        b.append(x_goal)
-        A = sp.csc_matrix((v_all, (r_all, c_all)), shape=(9 * (n + 2), n_var))
-        return A, np.concatenate(b)
 
     def _initial_guess(
         self,
