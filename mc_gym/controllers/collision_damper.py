@@ -30,7 +30,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+import pinocchio as pin
 
+from mc_gym.contact.spatial import cross_rows
 from mc_gym.controllers.control_state import Constraint, ControlState
 from mc_gym.planning.collision_constraints import CollisionConstraints
 
@@ -107,7 +109,21 @@ class CollisionDamper:
 
 
 def pair_rows(state: ControlState, pairs: CollisionConstraints) -> PairRows:
-    """Narrow phase and rows of eq. 33-34 for the pairs within their influence distance."""
+    r"""Narrow phase and rows of eq. 33-34 for the pairs within their influence distance.
+
+    A witness point :math:`p` on the body of joint :math:`j` (placement :math:`(R, o)`),
+    with :math:`n` the normal away from it, is taken in the joint frame:
+    :math:`n_j = R^\top n`, :math:`r = R^\top (p - o)`, the joint's twist :math:`V = (v, \omega)`
+    and drift acceleration :math:`A = (a, \alpha)`. With :math:`w = [n_j;\ r \times n_j]`,
+
+    .. math::
+
+        n^\top J_p = w^\top J_j^{\text{local}}, \qquad
+        n^\top \dot J_p \dot q = w^\top A + n_j^\top (\omega \times v_p), \quad
+        v_p = v + \omega \times r
+
+    (the point's acceleration :math:`a + \alpha \times r + \omega \times v_p`).
+    """
     witnesses = pairs.witnesses(state.data)
     if not witnesses:
         empty = np.zeros(0)
@@ -125,23 +141,24 @@ def pair_rows(state: ControlState, pairs: CollisionConstraints) -> PairRows:
             joints.append(pairs.robot_bodies[second].joint)
             points.append(result.getNearestPoint2())
             normals.append(normal)
-    n, p = np.array(normals), np.array(points)
-    data = state.data
-    unique = sorted(set(joints))
-    index = np.searchsorted(unique, joints)
-    R = np.array([data.oMi[j].rotation for j in unique])[index]
-    origin = np.array([data.oMi[j].translation for j in unique])[index]
-    twist = np.einsum("kij,kj->ki", R, np.array([data.v[j].linear for j in unique])[index])
-    omega = np.einsum("kij,kj->ki", R, np.array([data.v[j].angular for j in unique])[index])
-    accel = np.einsum("kij,kj->ki", R, np.array([data.a[j].linear for j in unique])[index])
-    alpha = np.einsum("kij,kj->ki", R, np.array([data.a[j].angular for j in unique])[index])
-    r = p - origin
-    # n^T J_p = [n; r x n]^T J for the joint's world-aligned Jacobian J at its origin.
-    J = np.array([state.joint_jacobian(j) for j in unique])[index]
-    end_rows = np.einsum("ki,kin->kn", np.hstack([n, _cross(r, n)]), J)
-    # n^T (a_o + alpha x r + omega x (v_o + omega x r)): the drift n^T dJ_p v.
-    end_drift = np.einsum(
-        "ki,ki->k", n, accel + _cross(alpha, r) + _cross(omega, twist + _cross(omega, r))
+    data, model = state.data, state.robot.model
+    unique, index = np.unique(joints, return_inverse=True)
+    unique = unique.tolist()  # pinocchio indexes with ints
+    placements = [data.oMi[j] for j in unique]
+    R = np.array([placement.rotation for placement in placements])[index]
+    origin = np.array([placement.translation for placement in placements])[index]
+    V = np.array([data.v[j].vector for j in unique])[index]
+    A = np.array([data.a[j].vector for j in unique])[index]
+    local = pin.ReferenceFrame.LOCAL
+    J = np.array([pin.getJointJacobian(model, data, j, local) for j in unique])[index]
+    n = np.einsum("kji,kj->ki", R, np.array(normals))
+    r = np.einsum("kji,kj->ki", R, np.array(points) - origin)
+    w = np.hstack([n, cross_rows(r, n)])
+    end_rows = np.einsum("ki,kin->kn", w, J)
+    omega = V[:, 3:]
+    point_velocity = V[:, :3] + cross_rows(omega, r)
+    end_drift = np.einsum("ki,ki->k", w, A) + np.einsum(
+        "ki,ki->k", n, cross_rows(omega, point_velocity)
     )
     jacobian = np.zeros((len(witnesses), state.nv))
     np.add.at(jacobian, rows, end_rows)
@@ -150,15 +167,3 @@ def pair_rows(state: ControlState, pairs: CollisionConstraints) -> PairRows:
     distance = np.array([w[3] for w in witnesses])
     influence = np.array([pairs.self_activation if w[2] else pairs.activation for w in witnesses])
     return PairRows(jacobian, drift, distance, influence)
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross products of (K, 3) arrays (np.cross's axis handling costs more
-    than the arithmetic on a few rows)."""
-    return np.column_stack(
-        [
-            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
-            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
-        ]
-    )

@@ -65,8 +65,3 @@ class ControlState:
     @property
     def nv(self) -> int:
         return self.robot.model.nv
-
-    def joint_jacobian(self, joint: int) -> np.ndarray:
-        """World-aligned 6D Jacobian of a joint frame (origin at the joint)."""
-        frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        return pin.getJointJacobian(self.robot.model, self.data, joint, frame)
