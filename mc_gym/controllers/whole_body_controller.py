@@ -77,7 +77,7 @@ class WholeBodyController:
 
     Attributes:
         tasks: the weighted tasks of eq. 26, edited freely between ticks.
-        force_task: the force regularisation.
+        force_task: the force regularisation (read by :meth:`set_contacts`).
         contacts: the contacts held, set by :meth:`set_contacts`.
     """
 
@@ -109,10 +109,7 @@ class WholeBodyController:
             for c in contacts
         ]
         self._force_map = _block_diag([c.force_map for c in self.contacts])  # T
-        self._grasp_rows = np.concatenate(
-            [np.zeros(0, dtype=bool)]
-            + [np.full(3 * c.vertex_count, c.bilateral) for c in self.contacts]
-        )
+        self._fixed_cost = self._fixed_objective()
         if self.config.collisions:
             exempt = [
                 Contact(c.robot_surface, c.surface.name, None, ContactKind.FREE)
@@ -145,7 +142,7 @@ class WholeBodyController:
 
     def state(self, q: np.ndarray, v: np.ndarray) -> ControlState:
         """Kinematics and dynamics at (q, v), validated."""
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+        if not (np.isfinite(q).all() and np.isfinite(v).all()):
             raise InvalidConfigurationError("the robot state (q, v) holds NaN or inf")
         return ControlState.compute(self.robot, self.data, q, v)
 
@@ -196,21 +193,34 @@ class WholeBodyController:
         return solve_dense_qp(problem, self.config.solver)
 
     def _objective(self, state: ControlState) -> Objective:
-        """Eq. 26 over (q̈, z): the weighted tasks, the force regularisation."""
-        nv, nz = state.nv, self._force_map.shape[1]
-        H = np.zeros((nv + nz, nv + nz))
-        c = np.zeros(nv + nz)
-        for task in self.tasks:
-            J, b = task.least_squares(state)
-            weighted = (2.0 * task.weight) * J.T
-            H[:nv, :nv] += weighted @ J
-            c[:nv] -= weighted @ b
-        H[np.diag_indices(nv)] += 2.0 * self.config.regularization
-        if nz:
-            forces = self.force_task.objective(self._force_map, self.weight, self._grasp_rows)
-            H[nv:, nv:] = forces.H
-            H[np.arange(nv, nv + nz), np.arange(nv, nv + nz)] += 1e-9
+        """Eq. 26 over (q̈, z): the weighted tasks (stacked: one product for all) on top of
+        the terms that do not change between ticks."""
+        nv = state.nv
+        rows = [task.least_squares(state) for task in self.tasks]
+        J = np.concatenate([np.zeros((0, nv))] + [J for J, _ in rows])
+        b = np.concatenate([np.zeros(0)] + [b for _, b in rows])
+        weights = np.repeat([2.0 * task.weight for task in self.tasks], [len(b) for _, b in rows])
+        weighted = J.T * weights
+        H = self._fixed_cost.copy()
+        H[:nv, :nv] += weighted @ J
+        c = np.zeros(len(H))
+        c[:nv] = -(weighted @ b)
         return Objective(H, c)
+
+    def _fixed_objective(self) -> np.ndarray:
+        """The Hessian's terms fixed with the contacts: the regularisation of q̈ and the
+        force regularisation (with a 1e-9 floor on z, which it leaves semi-definite in
+        the V-form)."""
+        nv, nz = self.robot.model.nv, self._force_map.shape[1]
+        H = np.zeros((nv + nz, nv + nz))
+        H[:nv, :nv] = 2.0 * self.config.regularization * np.eye(nv)
+        if nz:
+            grasps = np.concatenate(
+                [np.full(3 * c.vertex_count, c.bilateral) for c in self.contacts]
+            )
+            forces = self.force_task.objective(self._force_map, self.weight, grasps)
+            H[nv:, nv:] = forces.H + 1e-9 * np.eye(nz)
+        return H
 
     def _equalities(
         self, state: ControlState, JtT: np.ndarray, contact_rows: list[ContactRows]
