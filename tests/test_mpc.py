@@ -37,6 +37,7 @@ LEFT, RIGHT = foot(0.0, 0.1), foot(0.0, -0.1)
 LEFT_2, RIGHT_2 = foot(0.15, 0.1), foot(0.3, -0.1)
 STEP = foot(0.25, -0.1, 0.1)  # a 10 cm step ahead of the right foot
 HAND = ContactPatch.rectangle([0.45, -0.25, 1.0], WALL, 0.05, 0.05, 0.7)  # on a wall ahead
+GRASP = ContactPatch.rectangle([0.35, 0.0, 1.0], np.eye(3), 0.02, 0.02, 0.7, bilateral=True)
 COM = np.array([0.0, 0.0, 0.65])
 
 SCENARIOS = {
@@ -50,6 +51,10 @@ SCENARIOS = {
             ([LEFT_2, RIGHT_2], 1.0),
         ],
         [0.225, 0.0, 0.65],
+    ),
+    "lean_on_grasp": (  # a gripper holds a bar ahead: the COM leaves the feet's support
+        [([LEFT, RIGHT, GRASP], 1.0), ([LEFT, GRASP], 1.0)],
+        [0.15, 0.05, 0.65],
     ),
     "step_up_hand_on_wall": (
         [([LEFT, RIGHT, HAND], 0.8), ([LEFT, HAND], 0.6), ([LEFT, STEP, HAND], 0.8)],
@@ -70,12 +75,15 @@ def solved(cls: type, scenario: str) -> MpcSolution:
 
 
 def vertex_rays(patch: ContactPatch) -> tuple[np.ndarray, np.ndarray]:
-    """Points (4*V, 3) and unit rays (4*V, 3) of the inner friction pyramid at every vertex."""
+    """Points and unit rays (R*V, 3) of the inner friction pyramid at every vertex."""
     t, b, n = patch.rotation.T
     k = patch.mu / np.sqrt(2.0)
-    rays = np.array([n + k * (sx * t + sy * b) for sx in (-1, 1) for sy in (-1, 1)])
-    rays /= np.linalg.norm(rays, axis=1, keepdims=True)
-    points = np.repeat(patch.vertices, 4, axis=0)
+    if patch.bilateral:  # a grasp pulls and pushes: any force
+        rays = np.vstack([np.eye(3), -np.eye(3)])
+    else:
+        rays = np.array([n + k * (sx * t + sy * b) for sx in (-1, 1) for sy in (-1, 1)])
+        rays /= np.linalg.norm(rays, axis=1, keepdims=True)
+    points = np.repeat(patch.vertices, len(rays), axis=0)
     return points, np.tile(rays, (len(patch.vertices), 1))
 
 

@@ -86,6 +86,8 @@ class ComPolytope(NamedTuple):
         rows = (wrench_cone[None, :, :3] + wrench_cone[None, :, 3:] @ arms).reshape(-1, 3)
         norms = np.linalg.norm(rows, axis=1)
         rows = rows[norms > 1e-9] / norms[norms > 1e-9, None]
+        if len(rows) == 0:  # a grasp: every acceleration is feasible
+            return np.zeros((0, 3)), np.zeros(0)
         facets = _irredundant(rows)
         if facets is None:
             return None
