@@ -68,7 +68,7 @@ class LinearizedCentroidalMPC:
         self._regions: dict[PhaseKey, np.ndarray | None] = {}
         self._wrench_cones: dict[PhaseKey, tuple[np.ndarray, np.ndarray]] = {}
         self._cones: dict[Any, tuple[ComPolytope, tuple[np.ndarray, np.ndarray] | None]] = {}
-        self._maps: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+        self._maps: dict[bytes, tuple[np.ndarray, ...]] = {}
 
     def solve(
         self,
@@ -129,7 +129,7 @@ class LinearizedCentroidalMPC:
             )
             return self._fail(horizon, reason, started, result.iterations)
         acc = result.x.reshape(n, 3)
-        Pp, Pv = self._knot_maps(horizon.steps)
+        Pp, Pv = self._knot_maps(horizon.steps)[:2]
         com_knots = p0 + horizon.t[:, None] * v0 + Pp @ acc
         vel_knots = v0 + Pv @ acc
         com_knots[-1], vel_knots[-1] = target, 0.0  # equal to solver precision
@@ -168,12 +168,20 @@ class LinearizedCentroidalMPC:
         self.previous = None
         return failed_solution(horizon, reason, time.perf_counter() - started, iterations, 1)
 
-    def _knot_maps(self, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _knot_maps(self, steps: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(Pp, Pv, H, gv, terminal) of a horizon: they depend on its steps only."""
         key = steps.tobytes()
         if key not in self._maps:
             if len(self._maps) > 64:  # horizons of many lengths: keep the cache small
                 self._maps.clear()
-            self._maps[key] = knot_maps(steps)
+            cfg, h = self.config, steps
+            Pp, Pv = knot_maps(steps)
+            V = Pv[1:]  # velocities at knots 1..N (per axis)
+            H1 = 2.0 * (cfg.acc_weight * np.diag(h) + cfg.vel_weight * (V.T * h) @ V)
+            eye = np.eye(3)
+            gv = 2.0 * cfg.vel_weight * (V.T * h).sum(axis=1)  # g = kron(gv, v0)
+            terminal = np.vstack([np.kron(Pp[-1], eye), np.kron(Pv[-1], eye)])
+            self._maps[key] = (Pp, Pv, np.kron(H1, eye), gv, terminal)
         return self._maps[key]
 
     def _region(self, patches: tuple[ContactPatch, ...], key: PhaseKey) -> np.ndarray | None:
@@ -238,12 +246,9 @@ class LinearizedCentroidalMPC:
         each interval's middle Bézier point, at each knot but the first and last, and at
         the first knot of each phase, then the acceleration cones (eq. 57).
         """
-        cfg, n, h = self.config, horizon.num_intervals, horizon.steps
-        Pp, Pv = self._knot_maps(h)
-        V = Pv[1:]  # velocities at knots 1..N (per axis)
-        H1 = 2.0 * (cfg.acc_weight * np.diag(h) + cfg.vel_weight * (V.T * h) @ V)
-        H = np.kron(H1, np.eye(3))
-        g = 2.0 * cfg.vel_weight * np.kron((V.T * h).sum(axis=1)[:, None], v0[None]).ravel()
+        n, h = horizon.num_intervals, horizon.steps
+        Pp, Pv, H, gv, terminal = self._knot_maps(h)
+        g = np.outer(gv, v0).ravel()
         free = p0 + horizon.t[:, None] * v0  # knot positions without controls
         phase = horizon.phase
         starts = np.flatnonzero(np.diff(phase)) + 1  # first interval of phases 1..P-1
@@ -262,7 +267,6 @@ class LinearizedCentroidalMPC:
         cone = np.zeros((int(sizes.sum()), 3 * n))
         row_of = np.repeat(np.arange(n), sizes)
         cone[np.arange(len(cone))[:, None], 3 * row_of[:, None] + np.arange(3)] = np.vstack(A_cones)
-        terminal = np.vstack([np.kron(Pp[-1], np.eye(3)), np.kron(Pv[-1], np.eye(3))])
         C = np.vstack([terminal, box, cone])
         equal = np.concatenate([target - free[-1], -v0])
         lower = np.concatenate([equal, (offset - e).ravel(), np.full(len(cone), -np.inf)])
