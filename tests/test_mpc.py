@@ -19,6 +19,7 @@ from mc_gym.controllers import (
     MpcSolution,
     NonlinearCentroidalMPC,
 )
+from mc_gym.controllers.mpc import MpcHorizon
 from mc_gym.controllers.mpc.centroidal_dynamics import centroidal_flow
 from mc_gym.exceptions import InvalidConfigurationError, InvalidHorizonError
 
@@ -404,3 +405,49 @@ def test_sample_interpolates_and_holds_the_target() -> None:
     com, vel, acc = solution.sample(solution.duration + 1.0)
     np.testing.assert_allclose(com, solution.com[-1])
     assert not vel.any() and not acc.any()
+
+
+def test_horizon_switches_contacts_on_knots() -> None:
+    """Each phase is cut into round(duration / timestep) equal intervals (at least one),
+    so that contact switches fall on knots and the horizon spans the phases exactly."""
+    horizon = MpcHorizon.build([([LEFT, RIGHT], 0.25), ([LEFT], 0.04), ([LEFT, RIGHT], 0.33)], 0.1)
+    np.testing.assert_array_equal(horizon.phase, [0, 0, 1, 2, 2, 2])
+    np.testing.assert_allclose(horizon.steps, [0.125, 0.125, 0.04, 0.11, 0.11, 0.11])
+    assert horizon.t[-1] == pytest.approx(0.62)
+
+
+@pytest.mark.parametrize("cls", FORMULATIONS)
+def test_receding_horizon_with_a_new_phase_warm_starts(cls: type) -> None:
+    """Replanning 0.3 s later with one more phase at the end (a receding horizon): the
+    previous plan still seeds the solve, and the new plan reaches the new target."""
+    phases = [([LEFT, RIGHT], 1.0), ([LEFT], 0.8)]
+    mpc = cls(MASS)
+    first = mpc.solve(COM, np.zeros(3), phases, [0.0, 0.1, 0.65])
+    later = [([LEFT, RIGHT], 0.7), ([LEFT], 0.8), ([LEFT, RIGHT], 0.8)]
+    target = [0.0, 0.0, 0.65]
+    kwargs = {} if cls is LinearizedCentroidalMPC else {"angular_momentum": np.zeros(3)}
+    again = mpc.solve(first.com[3], first.com_vel[3], later, target, **kwargs)
+    assert again.success, again.reason
+    assert again.warm_started
+    np.testing.assert_allclose(again.com[-1], target, atol=1e-6)
+
+
+def test_nonlinear_mpc_solves_with_proxqp_only() -> None:
+    """The multiple-shooting SQP needs ProxQP's sparse backend: another solver name is
+    rejected where the controller is made."""
+    with pytest.raises(InvalidConfigurationError) as error:
+        NonlinearCentroidalMPC(MASS, MpcConfig(solver="daqp"))
+    assert str(error.value) == (
+        "NonlinearCentroidalMPC solves its sparse QPs with ProxQP: "
+        "MpcConfig.solver must be None or 'proxqp', got 'daqp'"
+    )
+
+
+@pytest.mark.parametrize("solver", ["daqp", "proxqp"])
+@pytest.mark.parametrize("cls", [LinearizedMPC, LinearizedCentroidalMPC])
+def test_condensed_qps_agree_across_backends(cls: type, solver: str) -> None:
+    """The condensed QPs give the same plan with DAQP and ProxQP (the solver is a name)."""
+    phases, target = SCENARIOS["weight_shift"]
+    plan = cls(MASS, MpcConfig(solver=solver)).solve(COM, np.zeros(3), phases, target)
+    assert plan.success, plan.reason
+    np.testing.assert_allclose(plan.com, solved(cls, "weight_shift").com, atol=1e-4)
