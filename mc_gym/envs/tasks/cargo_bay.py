@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 from mc_gym.envs.contact_env import ContactEnv
 from mc_gym.envs.contact_env_config import ContactEnvConfig
+from mc_gym.envs.task_docs import task_docstring
 
 __all__ = ["CargoBayConfig", "CargoBayEnv"]
 
@@ -18,54 +19,13 @@ class CargoBayConfig(ContactEnvConfig):
 
 
 class CargoBayEnv(ContactEnv):
-    """Move through a confined aircraft bay: low ceiling, uneven floor panels, hand supports on the frames (§6.1).
-
-    ## Description
-
-    Move through a confined aircraft bay: low ceiling, uneven floor panels, hand supports on
-    the frames (§6.1). Each step adds or removes one contact; the IK-and-statics solver
-    finds the transition, and the low level realises it (the whole-body QP in MuJoCo by
-    default).
-
-    ## Action Space
-
-    ``Dict(move=Discrete(M), where=Box(-1, 1, (3,), float32))``, M = R (K + 1) for the
-    robot's R surfaces and K surface slots (G1: 9 × 9 = 81): add robot surface r on
-    slot k, or remove r; ``where`` places an add (see :mod:`mc_gym.envs.move_table`).
-    ``info["action_mask"]`` and ``action_masks()`` mark the moves that make sense.
-
-    ## Observation Space
-
-    A ``Dict`` of float32 ``Box`` es: robot state, stance, the K nearest surfaces with a
-    validity mask, goal (see :mod:`mc_gym.envs.observation`).
-
-    ## Rewards
-
-    Named terms in ``info["reward_terms"]``, scaled by ``rewards``: ``progress`` (per
-    metre of goal distance gained), ``success``, ``failed_move``, ``fall``, ``step_cost``.
-
-    ## Starting State
-
-    The robot standing on both feet at the bay's entrance. With scene_seed=None each reset
-    draws the scene's seed from the env's generator: reset(seed=...) reproduces the episode.
-
-    ## Episode End
-
-    Terminated when the COM within 0.3 m of the point over the last panel. Terminated on a
-    fall (low_level='wbc'). Truncated after 100 decisions.
-
-    ## Arguments
-
-    ``robot``, ``low_level`` (``"wbc"`` or ``"statics"``), ``mpc``, ``scene_seed``,
-    ``surface_slots``, ``reach``, ``yaw_range``, ``mask_distance``, ``rewards`` (a dict or
-    :class:`~mc_gym.envs.RewardWeights`), ``ik``, ``controller``, ``fsm``, and the
-    scenario parameters:
-    ``ceiling`` [m] ((0.95, 1.1)); ``panels`` (5); ``tilt`` [rad] (0.12); ``frame_spacing``
-    [m] (0.5).
-
-    ## Version History
-
-    * v0: initial version.
-    """
+    __doc__ = task_docstring(
+        task="mc_gym/CargoBay-v0",
+        summary="Move through a confined aircraft bay: low ceiling, uneven floor panels, hand supports on the frames (§6.1).",
+        start="stands on both feet at the bay's entrance.",
+        end="the COM is within 0.3 m of the point over the last panel.",
+        parameters="``ceiling`` [m] ((0.95, 1.1)); ``panels`` (5); ``tilt`` [rad] (0.12); ``frame_spacing`` [m] (0.5).",
+        scene="cargo_bay",
+    )
 
     config_class = CargoBayConfig

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 from mc_gym.envs.contact_env import ContactEnv
 from mc_gym.envs.contact_env_config import ContactEnvConfig
+from mc_gym.envs.task_docs import task_docstring
 
 __all__ = ["TiltedSpiralConfig", "TiltedSpiralEnv"]
 
@@ -18,55 +19,13 @@ class TiltedSpiralConfig(ContactEnvConfig):
 
 
 class TiltedSpiralEnv(ContactEnv):
-    """Climb a circular staircase whose steps are tilted by up to about 15 degrees (chapter Fig. 18), feet only.
-
-    ## Description
-
-    Climb a circular staircase whose steps are tilted by up to about 15 degrees (chapter
-    Fig. 18), feet only. Each step adds or removes one contact; the IK-and-statics solver
-    finds the transition, and the low level realises it (the whole-body QP in MuJoCo by
-    default).
-
-    ## Action Space
-
-    ``Dict(move=Discrete(M), where=Box(-1, 1, (3,), float32))``, M = R (K + 1) for the
-    robot's R surfaces and K surface slots (G1: 9 × 9 = 81): add robot surface r on
-    slot k, or remove r; ``where`` places an add (see :mod:`mc_gym.envs.move_table`).
-    ``info["action_mask"]`` and ``action_masks()`` mark the moves that make sense.
-
-    ## Observation Space
-
-    A ``Dict`` of float32 ``Box`` es: robot state, stance, the K nearest surfaces with a
-    validity mask, goal (see :mod:`mc_gym.envs.observation`).
-
-    ## Rewards
-
-    Named terms in ``info["reward_terms"]``, scaled by ``rewards``: ``progress`` (per
-    metre of goal distance gained), ``success``, ``failed_move``, ``fall``, ``step_cost``.
-
-    ## Starting State
-
-    The robot standing on both feet at the foot of the spiral. With scene_seed=None each
-    reset draws the scene's seed from the env's generator: reset(seed=...) reproduces the
-    episode.
-
-    ## Episode End
-
-    Terminated when both feet on the landing. Terminated on a fall (low_level='wbc').
-    Truncated after 80 decisions.
-
-    ## Arguments
-
-    ``robot``, ``low_level`` (``"wbc"`` or ``"statics"``), ``mpc``, ``scene_seed``,
-    ``surface_slots``, ``reach``, ``yaw_range``, ``mask_distance``, ``rewards`` (a dict or
-    :class:`~mc_gym.envs.RewardWeights`), ``ik``, ``controller``, ``fsm``, and the
-    scenario parameters:
-    ``steps`` (7); ``radius`` [m] (1.0); ``angle_step`` [rad] (0.38); ``rise`` [m] ((0.06,
-    0.10)); ``tilt`` [rad] (0.26).
-
-    ## Version History
-
-    * v0: initial version.
-    """
+    __doc__ = task_docstring(
+        task="mc_gym/TiltedSpiral-v0",
+        summary="Climb a circular staircase whose steps are tilted by up to about 15 degrees (chapter Fig. 18), feet only.",
+        start="stands on both feet at the foot of the spiral.",
+        end="both feet are on the landing.",
+        parameters="``steps`` (7); ``radius`` [m] (1.0); ``angle_step`` [rad] (0.38); ``rise`` [m] ((0.06, 0.10)); ``tilt`` [rad] (0.26).",
+        scene="tilted_spiral",
+    )
 
     config_class = TiltedSpiralConfig

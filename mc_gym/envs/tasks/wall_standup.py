@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 from mc_gym.envs.contact_env import ContactEnv
 from mc_gym.envs.contact_env_config import ContactEnvConfig
+from mc_gym.envs.task_docs import task_docstring
 
 __all__ = ["WallStandupConfig", "WallStandupEnv"]
 
@@ -18,54 +19,13 @@ class WallStandupConfig(ContactEnvConfig):
 
 
 class WallStandupEnv(ContactEnv):
-    """Stand up from sitting on the floor with a wall at hand (chapter Fig. 16): the seat, knees and hands are contacts.
-
-    ## Description
-
-    Stand up from sitting on the floor with a wall at hand (chapter Fig. 16): the seat,
-    knees and hands are contacts. Each step adds or removes one contact; the IK-and-statics
-    solver finds the transition, and the low level realises it (the whole-body QP in MuJoCo
-    by default).
-
-    ## Action Space
-
-    ``Dict(move=Discrete(M), where=Box(-1, 1, (3,), float32))``, M = R (K + 1) for the
-    robot's R surfaces and K surface slots (G1: 9 × 9 = 81): add robot surface r on
-    slot k, or remove r; ``where`` places an add (see :mod:`mc_gym.envs.move_table`).
-    ``info["action_mask"]`` and ``action_masks()`` mark the moves that make sense.
-
-    ## Observation Space
-
-    A ``Dict`` of float32 ``Box`` es: robot state, stance, the K nearest surfaces with a
-    validity mask, goal (see :mod:`mc_gym.envs.observation`).
-
-    ## Rewards
-
-    Named terms in ``info["reward_terms"]``, scaled by ``rewards``: ``progress`` (per
-    metre of goal distance gained), ``success``, ``failed_move``, ``fall``, ``step_cost``.
-
-    ## Starting State
-
-    The robot sitting on the floor, feet on it, the wall behind. With scene_seed=None each
-    reset draws the scene's seed from the env's generator: reset(seed=...) reproduces the
-    episode.
-
-    ## Episode End
-
-    Terminated when standing on both feet only, the COM at least 0.55 m high. Terminated on
-    a fall (low_level='wbc'). Truncated after 40 decisions.
-
-    ## Arguments
-
-    ``robot``, ``low_level`` (``"wbc"`` or ``"statics"``), ``mpc``, ``scene_seed``,
-    ``surface_slots``, ``reach``, ``yaw_range``, ``mask_distance``, ``rewards`` (a dict or
-    :class:`~mc_gym.envs.RewardWeights`), ``ik``, ``controller``, ``fsm``, and the
-    scenario parameters:
-    ``wall_offset`` [m] ((0.40, 0.55)).
-
-    ## Version History
-
-    * v0: initial version.
-    """
+    __doc__ = task_docstring(
+        task="mc_gym/WallStandup-v0",
+        summary="Stand up from sitting on the floor with a wall at hand (chapter Fig. 16): the seat, knees and hands are contacts.",
+        start="sits on the floor, feet on it, the wall behind.",
+        end="the robot stands on both feet only, the COM at least 0.55 m high.",
+        parameters="``wall_offset`` [m] ((0.40, 0.55)).",
+        scene="wall_standup",
+    )
 
     config_class = WallStandupConfig
