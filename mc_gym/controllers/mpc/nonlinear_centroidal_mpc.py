@@ -162,6 +162,13 @@ class NonlinearCentroidalMPC:
         qp.settings.eps_primal_inf = 1e-9  # the default 1e-4 flags feasible QPs here
         qp.settings.verbose = False
         qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.WARM_START
+        # Start the augmented Lagrangian with small penalties 1/mu: a start near the
+        # optimum (a shifted previous plan) then converges in a couple of iterations.
+        qp.settings.default_mu_eq, qp.settings.default_mu_in = (
+            (1e-6, 1e-4) if warm else (1e-5, 1e-3)
+        )
+        if warm:
+            qp.settings.default_rho = 1e-8
         qp_iterations, defect = 0, np.inf
         for sqp in range(cfg.max_iterations + 1):
             X = z[: 9 * (n + 1)].reshape(n + 1, 9)
