@@ -44,6 +44,8 @@ __all__ = ["ControlOutput", "WholeBodyController"]
 _GRAVITY = 9.81
 _FORCE_BOUND = 1e5  # [N] box on the force variables: keeps the QP bounded
 _JOINT_LIMITS = "joint-limit dampers"  # the family the box holds (the others are rows)
+_TORQUE_LIMITS = "torque limits"
+_TORQUE_TOLERANCE = 1e-6  # [N m] a torque limit met to DAQP's primal tolerance
 
 
 @dataclass(frozen=True)
@@ -169,7 +171,7 @@ class WholeBodyController:
             *self._equalities(state, JtT, contact_rows),
             *self._bounds(state, JtT.shape[1]),
         )
-        x = self._qp(problem)
+        x = self._minimiser(problem, families[_TORQUE_LIMITS])
         if x is None:
             blocking = [
                 name
@@ -188,6 +190,18 @@ class WholeBodyController:
             forces[contact.robot_surface] = f[offset : offset + count].reshape(-1, 3)
             offset += count
         return ControlOutput(tau, qdd, forces, True, "ok")
+
+    def _minimiser(self, problem: DenseQP, torque: Constraint) -> np.ndarray | None:
+        """The QP's minimiser. The torque limits (29), G's first rows, seldom bind: the QP
+        is solved without them, and again with them only when its torques leave them.
+        Either way it is the QP's minimiser: a convex cost's minimiser over a larger set
+        that lies in the smaller set minimises it there too (and when the larger set is
+        empty, so is the smaller)."""
+        rows = len(torque.h)
+        x = self._qp(problem._replace(G=problem.G[rows:], h=problem.h[rows:]))
+        if x is not None and np.any(torque.G @ x > torque.h + _TORQUE_TOLERANCE):
+            x = self._qp(problem)
+        return x
 
     def _qp(self, problem: DenseQP) -> np.ndarray | None:
         return solve_dense_qp(problem, self.config.solver)
@@ -244,7 +258,7 @@ class WholeBodyController:
         torque[: nv - 6, nv:] = -JtT[6:]
         torque[nv - 6 :] = -torque[: nv - 6]
         families = {
-            "torque limits": Constraint(
+            _TORQUE_LIMITS: Constraint(
                 torque, np.concatenate([self._tau_max - nle[6:], self._tau_max + nle[6:]])
             )
         }
