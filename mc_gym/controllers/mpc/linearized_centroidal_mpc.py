@@ -46,6 +46,8 @@ from mc_gym.controllers.mpc.mpc_solution import MpcSolution, failed_solution, sh
 
 __all__ = ["LinearizedCentroidalMPC"]
 
+_CACHE_SIZE = 512
+
 
 class LinearizedCentroidalMPC:
     """COM accelerations in per-phase robust acceleration cones; one QP (§5.5).
@@ -132,7 +134,6 @@ class LinearizedCentroidalMPC:
         Pp, Pv = self._knot_maps(horizon.steps)[:2]
         com_knots = p0 + horizon.t[:, None] * v0 + Pp @ acc
         vel_knots = v0 + Pv @ acc
-        com_knots[-1], vel_knots[-1] = target, 0.0  # equal to solver precision
         solution = MpcSolution(
             success=True,
             t=horizon.t,
@@ -213,6 +214,8 @@ class LinearizedCentroidalMPC:
         for p in range(count):
             key = (horizon.keys[p], rounded[p].tobytes(), rounded[p + 1].tobytes())
             if key not in self._cones:
+                if len(self._cones) > _CACHE_SIZE:  # long runs meet many polytopes
+                    self._cones.clear()
                 polytope = ComPolytope.around_segment(
                     rounded[p], rounded[p + 1], cfg.com_margin, cfg.height_margin
                 )

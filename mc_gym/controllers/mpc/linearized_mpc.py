@@ -210,9 +210,7 @@ class LinearizedMPC:
         states = free + S @ u
         r = (W @ u).reshape(n, 6)
         com_knots = np.column_stack([states[:, :2], z])
-        com_knots[-1] = target
         vel = np.column_stack([states[:, 2:4], vz])
-        vel[-1] = 0.0
         momentum = np.column_stack([states[:, 4:6], np.full(n + 1, np.nan)])
         solution = MpcSolution(
             success=True,

@@ -151,6 +151,8 @@ class MpcHorizon(NamedTuple):
         """
         key = (self.keys[-1], com_target.tobytes())
         if key not in cache:
+            if len(cache) > 512:  # a moving target: keep the cache small
+                cache.clear()
             cache[key] = in_static_equilibrium(self.patches[-1], com_target)
         if not cache[key]:
             raise InvalidHorizonError(
