@@ -22,10 +22,12 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from mc_gym.contact import ContactPatch
 from mc_gym.controllers.control_contact import ControlContact
 from mc_gym.controllers.control_state import ControlState
 from mc_gym.controllers.fsm_config import FSMConfig
 from mc_gym.controllers.min_jerk import min_jerk
+from mc_gym.controllers.mpc_com_reference import MpcComReference
 from mc_gym.controllers.tasks import AngularMomentumTask, BodyTask, ComTask, PostureTask, Task
 from mc_gym.controllers.whole_body_controller import WholeBodyController
 from mc_gym.exceptions import InvalidStanceError, McGymError
@@ -33,6 +35,7 @@ from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.planning.plan import Plan
 from mc_gym.planning.transition import apply_move
 from mc_gym.scenes import Scene
+from mc_gym.scenes.scene import contact_patches
 from mc_gym.stance import AddContact, Contact, ContactKind, Move, RemoveContact, Stance
 
 __all__ = ["ContactFSM"]
@@ -61,6 +64,8 @@ class ContactFSM:
         scene: the scene (target surfaces, their normals).
         plan: the plan (stances and transition configurations).
         config: timings and thresholds.
+        com_reference: a centroidal MPC that plans the COM through each step's contact
+            phases (None: minimum-jerk COM motions).
 
     Attributes:
         step: the current step i (1 … N); N + 1 once done.
@@ -76,8 +81,10 @@ class ContactFSM:
         scene: Scene,
         plan: Plan,
         config: FSMConfig | None = None,
+        com_reference: MpcComReference | None = None,
     ) -> None:
         check_chain(plan)
+        self.com_reference = com_reference
         self.controller, self.scene, self.plan = controller, scene, plan
         self.config = config or FSMConfig()
         robot = controller.robot
@@ -159,7 +166,7 @@ class ContactFSM:
         added, removed = self._change()
         elapsed = t - self._entered
         if self.state == "move_com":
-            s, _, _ = self._track_com(elapsed, self._com_time)
+            s, _, _ = self._track_com(elapsed, self._com_time, state)
             if removed is not None:
                 # Unload as far as the COM has actually come (never faster than the
                 # reference): a lagging COM still needs the contact.
@@ -192,6 +199,7 @@ class ContactFSM:
             assert added is not None and self.body_task is not None
             half = 0.5 * cfg.swing_duration
             self._track_body(elapsed, half)
+            self._follow_mpc(elapsed, state)
             if self.state == "go_to_waypoint":
                 if elapsed >= half:
                     self._leg = (self.body_task.target, self._landing)
@@ -249,6 +257,18 @@ class ContactFSM:
         self._com_time = max(
             self.config.com_duration, float(np.sqrt(5.77 * distance / self.config.com_acceleration))
         )
+        if self.com_reference is not None:
+            before, after = self.plan.stances[self.step - 1], self.plan.stances[self.step]
+            # Removing a contact: unload it over the first half, balance without it after.
+            phases = (
+                [(self._patches(before, state), self._com_time)]
+                if added is not None
+                else [
+                    (self._patches(before, state), 0.5 * self._com_time),
+                    (self._patches(after, state), 0.5 * self._com_time),
+                ]
+            )
+            self.com_reference.start(phases, self._com_goal, *self._com_state(state))
         self._enter("move_com", t)
 
     def _start_swing(self, added: Contact, t: float, state: ControlState) -> None:
@@ -269,6 +289,10 @@ class ContactFSM:
         self._landing_normal = surface.normal
         self._leg = (start, waypoint)
         self.body_task = BodyTask(self.robot, added.robot_surface, start)
+        if self.com_reference is not None:  # balance on the held contacts through the swing
+            held = Stance(c for c in self.plan.stances[self.step - 1])
+            phases = [(self._patches(held, state), self.config.swing_duration)]
+            self.com_reference.start(phases, self.com_task.target.copy(), *self._com_state(state))
         self._resting.discard(added.robot_surface)
         self.posture_task.target = self._q_i.copy()
         self._tasks()
@@ -331,13 +355,41 @@ class ContactFSM:
     def _surface_pose(self, state: ControlState, name: str) -> pin.SE3:
         return BodyTask(self.robot, name, pin.SE3.Identity()).pose(state)
 
-    def _track_com(self, elapsed: float, duration: float) -> tuple[float, float, float]:
+    def _track_com(
+        self, elapsed: float, duration: float, state: ControlState
+    ) -> tuple[float, float, float]:
+        """The COM reference: the MPC's when it plans this step, else minimum jerk;
+        returns the minimum-jerk phase (it paces the unloading of a removed contact)."""
         s, ds, dds = min_jerk(elapsed, duration)
+        if self._follow_mpc(elapsed, state):
+            return s, ds, dds
         delta = self._com_goal - self._com_start
         self.com_task.target = self._com_start + s * delta
         self.com_task.target_velocity = ds * delta
         self.com_task.target_acceleration = dds * delta
         return s, ds, dds
+
+    def _follow_mpc(self, elapsed: float, state: ControlState) -> bool:
+        """Set the COM task from the MPC's plan; False when no MPC plans this step."""
+        if self.com_reference is None:
+            return False
+        reference = self.com_reference.sample(elapsed, *self._com_state(state))
+        if reference is None:
+            return False
+        task = self.com_task
+        task.target, task.target_velocity, task.target_acceleration = reference
+        return True
+
+    @staticmethod
+    def _com_state(state: ControlState) -> tuple[np.ndarray, np.ndarray]:
+        """Measured COM position and velocity."""
+        return state.data.com[0].copy(), state.data.vcom[0].copy()
+
+    def _patches(self, stance: Stance, state: ControlState) -> list[ContactPatch]:
+        """World patches of a stance's contacts, the bodies where they are now."""
+        data = self.robot.scratch_data
+        pin.framesForwardKinematics(self.robot.model, data, state.q)
+        return contact_patches(self.robot, self.scene.surfaces, stance, data)
 
     def _track_body(self, elapsed: float, duration: float) -> None:
         assert self.body_task is not None

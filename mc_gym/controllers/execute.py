@@ -12,6 +12,7 @@ import numpy as np
 from mc_gym.controllers.contact_fsm import ContactFSM
 from mc_gym.controllers.controller_config import ControllerConfig
 from mc_gym.controllers.fsm_config import FSMConfig
+from mc_gym.controllers.mpc_com_reference import MpcComReference, make_mpc
 from mc_gym.controllers.whole_body_controller import WholeBodyController
 from mc_gym.exceptions import InvalidConfigurationError, InvalidStanceError
 from mc_gym.planning.plan import Plan
@@ -38,8 +39,12 @@ class ExecutionResult:
         wall_time: wall-clock time [s].
         steps: plan steps completed.
         timing: wall time [s] by part: ``fsm`` (state machine, its re-solved transitions
-            included), ``controller`` (QP assembly and solve), ``physics`` (MuJoCo).
-        log: per control tick, ``t``, ``com`` (MuJoCo's), ``forces`` (normal force per
+            and MPC solves included), ``controller`` (QP assembly and solve), ``physics``
+            (MuJoCo).
+        mpc: with an MPC, its ``solves``, ``failures`` (steps it could not plan, left to
+            the minimum-jerk reference) and ``solve_time`` [s] (part of ``fsm``).
+        log: per control tick, ``t``, ``com`` (MuJoCo's), ``com_target`` (the COM task's
+            reference), ``forces`` (normal force per
             robot surface from MuJoCo's contacts [N]), ``qp_ok``, ``tau``, ``state``;
             and the controller's ``qp_forces`` (world vertex forces per held contact).
     """
@@ -50,6 +55,7 @@ class ExecutionResult:
     wall_time: float
     steps: int
     timing: dict[str, float] = field(default_factory=dict)
+    mpc: dict[str, float] = field(default_factory=dict)
     log: dict[str, list] = field(default_factory=dict)
 
 
@@ -84,6 +90,8 @@ def execute_plan(
     fsm_config: FSMConfig | None = None,
     on_tick: Callable[[MujocoSim, float], None] | None = None,
     reset: bool = True,
+    mpc: str = "none",
+    replan_period: float = 0.1,
 ) -> ExecutionResult:
     """Run the plan until done or failed.
 
@@ -95,6 +103,10 @@ def execute_plan(
         on_tick: called after each control tick (e.g. to record video frames).
         reset: start from the plan's first configuration at rest; False goes on from
             the simulation's state (a Gymnasium task executes one step at a time).
+        mpc: ``"none"`` (minimum-jerk COM motions), or the centroidal MPC that plans
+            each step's COM motion, replanned every ``replan_period`` [s]:
+            ``"linear"`` (§5.3), ``"centroidal"`` (§5.5) or ``"nonlinear"`` (§5.2).
+        replan_period: MPC replanning period [s].
 
     Raises:
         InvalidStanceError: a plan for another robot or scene, or stances that do not chain.
@@ -104,14 +116,16 @@ def execute_plan(
     scene, robot = sim.scene, sim.robot
     assert scene is not None
     controller = WholeBodyController(robot, scene, controller_config)
-    fsm = ContactFSM(controller, scene, plan, fsm_config)
+    model = make_mpc(mpc, robot.mass)
+    reference = None if model is None else MpcComReference(model, replan_period)
+    fsm = ContactFSM(controller, scene, plan, fsm_config, reference)
     if reset:
         sim.set_configuration(plan.configurations[0])
     period = controller.config.period
     substeps = max(1, round(period / sim.model.opt.timestep))
     weight = robot.mass * _GRAVITY
     log: dict[str, list] = {
-        k: [] for k in ("t", "com", "forces", "qp_ok", "tau", "state", "qp_forces")
+        k: [] for k in ("t", "com", "com_target", "forces", "qp_ok", "tau", "state", "qp_forces")
     }
     anchors: dict[str, np.ndarray] = {}
     reason, t, ticks = "", 0.0, 0
@@ -141,6 +155,7 @@ def execute_plan(
         timing["controller"] += time.perf_counter() - tick
         log["t"].append(t)
         log["com"].append(sim.com())
+        log["com_target"].append(fsm.com_task.target.copy())
         log["forces"].append({n: float(np.linalg.norm(f)) for n, f in forces.items() if np.any(f)})
         log["qp_ok"].append(output.success)
         log["tau"].append(output.tau)
@@ -165,6 +180,10 @@ def execute_plan(
             reason = f"time budget of {budget:.0f} s spent in {fsm.describe()}"
     if not reason and fsm.done:
         reason = _final_check(sim, plan)
+    stats = {} if reference is None else {
+        "solves": reference.solves, "failures": reference.failures,
+        "solve_time": reference.solve_time,
+    }  # fmt: skip
     return ExecutionResult(
         success=not reason,
         reason=reason,
@@ -172,6 +191,7 @@ def execute_plan(
         wall_time=time.perf_counter() - started,
         steps=max(0, min(fsm.step, len(plan.stances)) - 1),
         timing=timing,
+        mpc=stats,
         log=log,
     )
 

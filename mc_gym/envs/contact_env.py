@@ -87,7 +87,7 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
         self.low_level: StaticsLowLevel | WbcLowLevel = (
             StaticsLowLevel(self.robot)
             if cfg.low_level == "statics"
-            else WbcLowLevel(self.robot, cfg.controller, cfg.fsm)
+            else WbcLowLevel(self.robot, cfg.controller, cfg.fsm, cfg.mpc)
         )
         self._data = self.robot.model.createData()
         self._viewer: Any = None

@@ -14,7 +14,7 @@ from mc_gym.planning.ik_statics_config import IKStaticsConfig
 __all__ = ["LOW_LEVELS", "ContactEnvConfig", "RewardWeights"]
 
 LOW_LEVELS = ("wbc", "statics")
-MPCS = ("none",)
+MPCS = ("none", "linear", "centroidal", "nonlinear")
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,9 @@ class ContactEnvConfig:
         robot: robot name (None: the scene's).
         low_level: ``"wbc"`` (FSM and whole-body QP in MuJoCo) or ``"statics"``
             (the transition configuration, no dynamics).
-        mpc: centroidal MPC under the whole-body QP (``"none"``).
+        mpc: the centroidal MPC that plans the COM under the whole-body QP (``"none"``,
+            ``"linear"``, ``"centroidal"``, ``"nonlinear"``; see
+            :func:`~mc_gym.controllers.execute_plan`).
         scene_parameters: scenario parameters (see ``mc-gym scenes``).
         scene_seed: the scene's seed; None draws one from the env's generator at
             every reset.

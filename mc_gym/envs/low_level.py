@@ -81,8 +81,10 @@ class WbcLowLevel:
     transition (the robot stays where it was); a fall is left as it is.
     """
 
-    def __init__(self, robot: Robot, controller: ControllerConfig, fsm: FSMConfig) -> None:
-        self.robot, self.controller, self.fsm = robot, controller, fsm
+    def __init__(
+        self, robot: Robot, controller: ControllerConfig, fsm: FSMConfig, mpc: str = "none"
+    ) -> None:
+        self.robot, self.controller, self.fsm, self.mpc = robot, controller, fsm, mpc
         self.sim: MujocoSim | None = None
 
     def reset(self, scene: Scene, q: np.ndarray) -> None:
@@ -109,8 +111,9 @@ class WbcLowLevel:
             {},
             dict(scene.parameters),
         )
-        result = execute_plan(sim, plan, self.controller, self.fsm, reset=False)
-        timing = {**result.timing, "judge": result.wall_time - sum(result.timing.values())}
+        result = execute_plan(sim, plan, self.controller, self.fsm, reset=False, mpc=self.mpc)
+        parts = ("fsm", "controller", "physics")
+        timing = {**result.timing, "judge": result.wall_time - sum(result.timing[k] for k in parts)}
         if result.success:
             return Outcome(True, "", "", self._measured(transition.stance), *self._state(), timing)
         failure = _failure(result.reason)
