@@ -451,3 +451,22 @@ def test_condensed_qps_agree_across_backends(cls: type, solver: str) -> None:
     plan = cls(MASS, MpcConfig(solver=solver)).solve(COM, np.zeros(3), phases, target)
     assert plan.success, plan.reason
     np.testing.assert_allclose(plan.com, solved(cls, "weight_shift").com, atol=1e-4)
+
+
+@pytest.mark.parametrize("cls", FORMULATIONS)
+def test_warm_start_from_a_measured_state_off_the_plan(cls: type) -> None:
+    """Replanning the rest of the horizon from a measured state 1 cm and 5 cm/s off the
+    plan (tracking error): the shrunk horizon still aligns with the previous plan in
+    time, warm-starts, and gives the cold solve's plan in fewer iterations."""
+    phases, target = SCENARIOS["walk"]
+    mpc = cls(MASS)
+    first = mpc.solve(COM, np.zeros(3), phases, target)
+    com = first.com[3] + [0.01, -0.005, 0.0]
+    com_vel = first.com_vel[3] + [0.05, 0.0, 0.0]
+    later = _shifted(phases, 0.3)
+    warm = mpc.solve(com, com_vel, later, target)
+    cold = cls(MASS).solve(com, com_vel, later, target)
+    assert warm.success and cold.success, (warm.reason, cold.reason)
+    assert warm.warm_started and not cold.warm_started
+    np.testing.assert_allclose(warm.com, cold.com, atol=1e-4)
+    assert (warm.qp_count, warm.iterations) <= (cold.qp_count, cold.iterations)

@@ -113,7 +113,11 @@ class LinearizedCentroidalMPC:
         n = horizon.num_intervals
         H, g, C, lower, upper = self._qp(horizon, p0, v0, target, polytopes, cones)
         start = None
-        index = shifted_intervals(self.previous, p0, v0, horizon) if warm_start else None
+        index = (
+            shifted_intervals(self.previous, self._previous_keys, p0, v0, horizon)
+            if warm_start
+            else None
+        )
         if index is not None and self.previous is not None:
             old, keys = self.previous, self._previous_keys
             same = np.array(

@@ -246,7 +246,7 @@ class LinearizedMPC:
     def _warm_start(
         self, horizon: MpcHorizon, p0: np.ndarray, v0: np.ndarray, offsets: np.ndarray
     ) -> np.ndarray | None:
-        index = shifted_intervals(self.previous, p0, v0, horizon)
+        index = shifted_intervals(self.previous, self._previous_keys, p0, v0, horizon)
         if index is None or self.previous is None:
             return None
         old, keys = self.previous, self._previous_keys

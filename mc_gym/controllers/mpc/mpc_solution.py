@@ -6,7 +6,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mc_gym.controllers.mpc.mpc_horizon import MpcHorizon
+from mc_gym.controllers.mpc.mpc_horizon import MpcHorizon, PhaseKey
 
 __all__ = ["MpcSolution", "failed_solution", "shifted_intervals"]
 
@@ -95,6 +95,7 @@ def failed_solution(
 
 def shifted_intervals(
     previous: MpcSolution | None,
+    previous_keys: tuple[PhaseKey, ...],
     com: np.ndarray,
     com_vel: np.ndarray,
     horizon: MpcHorizon,
@@ -102,25 +103,30 @@ def shifted_intervals(
 ) -> np.ndarray | None:
     """Map each new interval to the previous solution's interval at the same instant.
 
-    The time elapsed since the previous call is found from the state: the knot of
-    the previous plan nearest to ``(com, com_vel)`` (a receding horizon starts where
-    the last plan said the robot would be). Horizons that shrink at their end and
-    horizons that grow new phases are both handled.
+    The time elapsed since the previous call: when the new horizon ends like the
+    previous one (same last phase, no longer), it is the difference of their lengths
+    (a horizon shrinking towards a fixed end, e.g. replanning the rest of a step from
+    the measured state); otherwise the time of the previous knot nearest to
+    ``(com, com_vel)`` (a receding horizon that grew new phases starts where the last
+    plan said the robot would be).
 
     Returns:
         (N,) index of the previous interval for each new one, -1 where the previous
-        plan has none (beyond its end); None when no previous plan is close enough
-        (position and velocity within ``tolerance`` [m], [m/s]).
+        plan has none (beyond its end); None when neither rule applies (no previous
+        plan, or no knot with position and velocity within ``tolerance`` [m], [m/s]).
     """
-    if previous is None or not previous.success:
+    if previous is None or not previous.success or not previous_keys:
         return None
-    distance = np.linalg.norm(previous.com - com, axis=1) + np.linalg.norm(
-        previous.com_vel - com_vel, axis=1
-    )
-    start = int(np.argmin(distance))
-    if distance[start] > tolerance:
-        return None
-    midpoints = previous.t[start] + 0.5 * (horizon.t[:-1] + horizon.t[1:])
+    elapsed = float(previous.t[-1] - horizon.t[-1])
+    if previous_keys[-1] != horizon.keys[-1] or elapsed < -1e-9:
+        distance = np.linalg.norm(previous.com - com, axis=1) + np.linalg.norm(
+            previous.com_vel - com_vel, axis=1
+        )
+        start = int(np.argmin(distance))
+        if distance[start] > tolerance:
+            return None
+        elapsed = float(previous.t[start])
+    midpoints = elapsed + 0.5 * (horizon.t[:-1] + horizon.t[1:])
     index = np.searchsorted(previous.t, midpoints, side="right") - 1
     index[midpoints >= previous.t[-1]] = -1
     return index

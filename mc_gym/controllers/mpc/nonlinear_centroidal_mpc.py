@@ -283,7 +283,7 @@ class NonlinearCentroidalMPC:
             u[:, 2] = 1.0 / count  # weight (in units of m g) on the normals' z
             z[u_off[k] : u_off[k + 1]] = u.ravel()
         index = (
-            shifted_intervals(self.previous, x_init[:3], x_init[3:6], horizon)
+            shifted_intervals(self.previous, self._previous_keys, x_init[:3], x_init[3:6], horizon)
             if warm_start
             else None
         )
