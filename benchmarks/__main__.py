@@ -10,6 +10,7 @@ from benchmarks.controller_benchmarks import realtime_rows, success_rows, tick_r
 from benchmarks.env_benchmarks import decision_rows
 from benchmarks.ik_benchmarks import ik_rows, pure_ik_rows
 from benchmarks.mpc_benchmarks import mpc_rows
+from benchmarks.mpc_execution_benchmarks import mpc_execution_rows
 from benchmarks.search_benchmarks import search_rows
 from benchmarks.sim_benchmarks import step_overhead_rows, steps_per_second_rows
 from benchmarks.timing import print_table
@@ -33,6 +34,7 @@ def main() -> int:
         *realtime_rows(),
         *mpc_rows(),
         *success_rows(),
+        *mpc_execution_rows(),
         *decision_rows(),
     ]
     print_table(rows)

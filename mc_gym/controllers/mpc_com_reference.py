@@ -93,8 +93,10 @@ class MpcComReference:
         from the measured ``com`` and ``com_vel`` when due); None once inactive."""
         if self._solution is None:
             return None
+        # The tail of a horizon is left as planned: a replanning needs two intervals.
         remaining = self._ends[-1] - t
-        if t - self._solved_at >= self.replan_period and remaining > self.replan_period:
+        tail = max(self.replan_period, 2.0 * self.mpc.config.timestep)
+        if t - self._solved_at >= self.replan_period and remaining > tail:
             if not self._plan(t, com, com_vel):
                 return None
         assert self._solution is not None
