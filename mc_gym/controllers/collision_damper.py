@@ -128,22 +128,24 @@ def pair_rows(state: ControlState, pairs: CollisionConstraints) -> PairRows:
     if not witnesses:
         empty = np.zeros(0)
         return PairRows(np.zeros((0, state.nv)), empty, empty, empty)
-    # One entry per witness point (p1 with sign -1, p2 of a robot piece with sign +1).
-    rows, joints, points, normals = [], [], [], []
-    for row, (first, second, is_self, _, result) in enumerate(witnesses):
+    # One entry per witness point (p1 with sign -1, p2 of a robot piece with sign +1),
+    # a pair's entries one after the other from its start.
+    starts: list[int] = []
+    joints: list[int] = []
+    points, normals = [], []
+    for first, second, is_self, _, result in witnesses:
         normal = np.asarray(result.normal)
-        rows.append(row)
+        starts.append(len(joints))
         joints.append(pairs.robot_bodies[first].joint)
         points.append(result.getNearestPoint1())
         normals.append(-normal)
         if is_self:
-            rows.append(row)
             joints.append(pairs.robot_bodies[second].joint)
             points.append(result.getNearestPoint2())
             normals.append(normal)
     data, model = state.data, state.robot.model
-    unique, index = np.unique(joints, return_inverse=True)
-    unique = unique.tolist()  # pinocchio indexes with ints
+    unique = sorted(set(joints))
+    index = np.searchsorted(unique, joints)
     placements = [data.oMi[j] for j in unique]
     R = np.array([placement.rotation for placement in placements])[index]
     origin = np.array([placement.translation for placement in placements])[index]
@@ -154,16 +156,15 @@ def pair_rows(state: ControlState, pairs: CollisionConstraints) -> PairRows:
     n = np.einsum("kji,kj->ki", R, np.array(normals))
     r = np.einsum("kji,kj->ki", R, np.array(points) - origin)
     w = np.hstack([n, cross_rows(r, n)])
-    end_rows = np.einsum("ki,kin->kn", w, J)
     omega = V[:, 3:]
     point_velocity = V[:, :3] + cross_rows(omega, r)
     end_drift = np.einsum("ki,ki->k", w, A) + np.einsum(
         "ki,ki->k", n, cross_rows(omega, point_velocity)
     )
-    jacobian = np.zeros((len(witnesses), state.nv))
-    np.add.at(jacobian, rows, end_rows)
-    drift = np.zeros(len(witnesses))
-    np.add.at(drift, rows, end_drift)
-    distance = np.array([w[3] for w in witnesses])
-    influence = np.array([pairs.self_activation if w[2] else pairs.activation for w in witnesses])
+    jacobian = np.add.reduceat(np.einsum("ki,kin->kn", w, J), starts)
+    drift = np.add.reduceat(end_drift, starts)
+    distance = np.array([witness[3] for witness in witnesses])
+    influence = np.array(
+        [pairs.self_activation if witness[2] else pairs.activation for witness in witnesses]
+    )
     return PairRows(jacobian, drift, distance, influence)
