@@ -94,6 +94,7 @@ class WholeBodyController:
         self._collisions: CollisionDamper | None = None
         self._last_tau = np.zeros(robot.model.nv - 6)
         self._tau_max = robot.model.effortLimit[6:]
+        self._tau_limit = self._tau_max + _TORQUE_TOLERANCE
         self.set_contacts([])
 
     def set_contacts(
@@ -154,6 +155,11 @@ class WholeBodyController:
         """One tick: the QP at (q, v); on failure the last safe torques, flagged with
         the constraint families that make the QP infeasible.
 
+        The torque limits (29) seldom bind: the QP is solved without them, and again
+        with them only when its torques leave them. Either way the minimiser is the QP's:
+        a convex cost's minimiser over a larger set that lies in the smaller set minimises
+        it there too (and when the larger set is empty, so is the smaller).
+
         Args:
             q: configuration.
             v: velocity.
@@ -171,7 +177,12 @@ class WholeBodyController:
             *self._equalities(state, JtT, contact_rows),
             *self._bounds(state, JtT.shape[1]),
         )
-        x = self._minimiser(problem, families[_TORQUE_LIMITS])
+        x = self._qp(problem)
+        if x is None or np.any(np.abs(self._torques(state, JtT, x)) > self._tau_limit):
+            # the torque limits join (or, with no solution, are there to be diagnosed)
+            families = {_TORQUE_LIMITS: self._torque_limits(state, JtT), **families}
+            problem = problem._replace(**_stack(families.values())._asdict())
+            x = None if x is None else self._qp(problem)
         if x is None:
             blocking = [
                 name
@@ -181,7 +192,7 @@ class WholeBodyController:
             status = "QP infeasible" + (f" ({', '.join(blocking)})" if blocking else "")
             return ControlOutput(self._last_tau.copy(), np.zeros(nv), {}, False, status)
         qdd, z = x[:nv], x[nv:]
-        tau = state.data.M[6:] @ qdd + state.data.nle[6:] - JtT[6:] @ z
+        tau = self._torques(state, JtT, x)
         tau = np.clip(tau, -self._tau_max, self._tau_max)  # the QP meets limits to its tolerance
         self._last_tau = tau
         forces, f, offset = {}, self._force_map @ z, 0
@@ -191,17 +202,10 @@ class WholeBodyController:
             offset += count
         return ControlOutput(tau, qdd, forces, True, "ok")
 
-    def _minimiser(self, problem: DenseQP, torque: Constraint) -> np.ndarray | None:
-        """The QP's minimiser. The torque limits (29), G's first rows, seldom bind: the QP
-        is solved without them, and again with them only when its torques leave them.
-        Either way it is the QP's minimiser: a convex cost's minimiser over a larger set
-        that lies in the smaller set minimises it there too (and when the larger set is
-        empty, so is the smaller)."""
-        rows = len(torque.h)
-        x = self._qp(problem._replace(G=problem.G[rows:], h=problem.h[rows:]))
-        if x is not None and np.any(torque.G @ x > torque.h + _TORQUE_TOLERANCE):
-            x = self._qp(problem)
-        return x
+    def _torques(self, state: ControlState, JtT: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """The joint rows of the equations of motion (27) at the QP's (q̈, z)."""
+        nv = state.nv
+        return state.data.M[6:] @ x[:nv] + state.data.nle[6:] - JtT[6:] @ x[nv:]
 
     def _qp(self, problem: DenseQP) -> np.ndarray | None:
         return solve_dense_qp(problem, self.config.solver)
@@ -249,19 +253,20 @@ class WholeBodyController:
         b = np.concatenate([-state.data.nle[:6]] + [rows.b for rows in contact_rows])
         return Constraint(A, b)
 
-    def _inequalities(self, state: ControlState, JtT: np.ndarray) -> dict[str, Constraint]:
-        """Torque limits (29), friction (31), normal-force bounds and the collision dampers."""
-        cfg, nv, nz = self.config, state.nv, JtT.shape[1]
+    def _torque_limits(self, state: ControlState, JtT: np.ndarray) -> Constraint:
+        """Torque limits (29): :math:`|u| \\leq u_{\\max}` on the joint rows of (27)."""
+        nv, nz = state.nv, JtT.shape[1]
         M, nle = state.data.M, state.data.nle
-        torque = np.empty((2 * (nv - 6), nv + nz))
-        torque[: nv - 6, :nv] = M[6:]
-        torque[: nv - 6, nv:] = -JtT[6:]
-        torque[nv - 6 :] = -torque[: nv - 6]
-        families = {
-            _TORQUE_LIMITS: Constraint(
-                torque, np.concatenate([self._tau_max - nle[6:], self._tau_max + nle[6:]])
-            )
-        }
+        G = np.empty((2 * (nv - 6), nv + nz))
+        G[: nv - 6, :nv] = M[6:]
+        G[: nv - 6, nv:] = -JtT[6:]
+        G[nv - 6 :] = -G[: nv - 6]
+        return Constraint(G, np.concatenate([self._tau_max - nle[6:], self._tau_max + nle[6:]]))
+
+    def _inequalities(self, state: ControlState, JtT: np.ndarray) -> dict[str, Constraint]:
+        """Friction (31), normal-force bounds and the collision dampers (the torque limits,
+        :meth:`_torque_limits`, join when they bind)."""
+        cfg, nv, nz = self.config, state.nv, JtT.shape[1]
         friction = np.zeros((sum(len(c.friction) for c in self.contacts), nv + nz))
         forces, start, row = [], nv, 0
         for contact in self.contacts:
@@ -276,8 +281,10 @@ class WholeBodyController:
                 least = min(cfg.min_normal_force, contact.max_normal_force)
                 forces.append(Constraint(-normal[None], np.array([-least])))
             start += contact.variable_count
-        families["friction"] = Constraint(friction, np.zeros(len(friction)))
-        families["normal-force bounds"] = _stack(forces, nv + nz)
+        families = {
+            "friction": Constraint(friction, np.zeros(len(friction))),
+            "normal-force bounds": _stack(forces, nv + nz),
+        }
         if self._collisions is not None:
             damper = self._collisions.rows(state)
             G = np.zeros((len(damper.G), nv + nz))
