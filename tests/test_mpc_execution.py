@@ -36,14 +36,14 @@ def test_reference_reaches_the_target_and_replans_from_the_measured_state(walk) 
     com = robot.com(scene.q_start)
     target = com + np.array([0.0, 0.03, 0.0])
     reference = MpcComReference(LinearizedCentroidalMPC(robot.mass), replan_period=0.2)
-    assert reference.start([(patches, 1.2)], target, com, np.zeros(3))
-    p, v, _ = reference.sample(0.0, com, np.zeros(3))  # type: ignore[misc]
+    assert reference.start([(patches, 1.2)], target, com, np.zeros(3), np.zeros(3))
+    p, v, _ = reference.sample(0.0, com, np.zeros(3), np.zeros(3))  # type: ignore[misc]
     np.testing.assert_allclose(p, com, atol=1e-9)
     np.testing.assert_allclose(v, 0.0, atol=1e-9)
     pushed = com + np.array([0.0, 0.01, 0.0])
-    p, _, _ = reference.sample(0.4, pushed, np.zeros(3))  # type: ignore[misc]
+    p, _, _ = reference.sample(0.4, pushed, np.zeros(3), np.zeros(3))  # type: ignore[misc]
     np.testing.assert_allclose(p, pushed, atol=1e-9)  # replanned from where the COM is
-    p, v, _ = reference.sample(1.2, pushed, np.zeros(3))  # type: ignore[misc]
+    p, v, _ = reference.sample(1.2, pushed, np.zeros(3), np.zeros(3))  # type: ignore[misc]
     np.testing.assert_allclose(p, target, atol=1e-6)
     np.testing.assert_allclose(v, 0.0, atol=1e-6)
     assert reference.solves == 2 and reference.failures == 0

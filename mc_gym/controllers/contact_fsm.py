@@ -259,13 +259,14 @@ class ContactFSM:
         )
         if self.com_reference is not None:
             before, after = self.plan.stances[self.step - 1], self.plan.stances[self.step]
-            # Removing a contact: unload it over the first half, balance without it after.
+            # Removing a contact: the FSM unloads it as the COM comes; the plan's last
+            # quarter balances without it.
             phases = (
                 [(self._patches(before, state), self._com_time)]
                 if added is not None
                 else [
-                    (self._patches(before, state), 0.5 * self._com_time),
-                    (self._patches(after, state), 0.5 * self._com_time),
+                    (self._patches(before, state), 0.75 * self._com_time),
+                    (self._patches(after, state), 0.25 * self._com_time),
                 ]
             )
             self.com_reference.start(phases, self._com_goal, *self._com_state(state))
@@ -381,9 +382,10 @@ class ContactFSM:
         return True
 
     @staticmethod
-    def _com_state(state: ControlState) -> tuple[np.ndarray, np.ndarray]:
-        """Measured COM position and velocity."""
-        return state.data.com[0].copy(), state.data.vcom[0].copy()
+    def _com_state(state: ControlState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Measured COM position and velocity, and angular momentum about the COM."""
+        data = state.data
+        return data.com[0].copy(), data.vcom[0].copy(), data.hg.angular.copy()
 
     def _patches(self, stance: Stance, state: ControlState) -> list[ContactPatch]:
         """World patches of a stance's contacts, the bodies where they are now."""

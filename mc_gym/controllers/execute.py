@@ -12,6 +12,7 @@ import numpy as np
 from mc_gym.controllers.contact_fsm import ContactFSM
 from mc_gym.controllers.controller_config import ControllerConfig
 from mc_gym.controllers.fsm_config import FSMConfig
+from mc_gym.controllers.mpc import MpcConfig
 from mc_gym.controllers.mpc_com_reference import MpcComReference, make_mpc
 from mc_gym.controllers.whole_body_controller import WholeBodyController
 from mc_gym.exceptions import InvalidConfigurationError, InvalidStanceError
@@ -92,6 +93,7 @@ def execute_plan(
     reset: bool = True,
     mpc: str = "none",
     replan_period: float = 0.1,
+    mpc_config: MpcConfig | None = None,
 ) -> ExecutionResult:
     """Run the plan until done or failed.
 
@@ -107,6 +109,8 @@ def execute_plan(
             each step's COM motion, replanned every ``replan_period`` [s]:
             ``"linear"`` (§5.3), ``"centroidal"`` (§5.5) or ``"nonlinear"`` (§5.2).
         replan_period: MPC replanning period [s].
+        mpc_config: MPC settings (default:
+            :data:`~mc_gym.controllers.mpc_com_reference.EXECUTION_CONFIG`).
 
     Raises:
         InvalidStanceError: a plan for another robot or scene, or stances that do not chain.
@@ -116,7 +120,7 @@ def execute_plan(
     scene, robot = sim.scene, sim.robot
     assert scene is not None
     controller = WholeBodyController(robot, scene, controller_config)
-    model = make_mpc(mpc, robot.mass)
+    model = make_mpc(mpc, robot.mass, mpc_config)
     reference = None if model is None else MpcComReference(model, replan_period)
     fsm = ContactFSM(controller, scene, plan, fsm_config, reference)
     if reset:

@@ -24,11 +24,16 @@ from collections.abc import Sequence
 import numpy as np
 
 from mc_gym.contact import ContactPatch
-from mc_gym.controllers.mpc import LinearizedCentroidalMPC, LinearizedMPC, NonlinearCentroidalMPC
+from mc_gym.controllers.mpc import (
+    LinearizedCentroidalMPC,
+    LinearizedMPC,
+    MpcConfig,
+    NonlinearCentroidalMPC,
+)
 from mc_gym.controllers.mpc.mpc_solution import MpcSolution
 from mc_gym.exceptions import InvalidConfigurationError, McGymError
 
-__all__ = ["MPCS", "MpcComReference", "make_mpc"]
+__all__ = ["EXECUTION_CONFIG", "MPCS", "MpcComReference", "make_mpc"]
 
 Mpc = LinearizedMPC | LinearizedCentroidalMPC | NonlinearCentroidalMPC
 MPCS: dict[str, type[Mpc]] = {
@@ -38,13 +43,25 @@ MPCS: dict[str, type[Mpc]] = {
 }
 
 
-def make_mpc(name: str, mass: float) -> Mpc | None:
-    """The MPC named ``"linear"``, ``"centroidal"`` or ``"nonlinear"``; None for ``"none"``."""
+# The planner keeps a single-support COM within about 2 cm of the sole's axis (its
+# support polygons shrunk by 0.6): the linearized centroidal MPC's COM boxes must be
+# narrower than that, or their acceleration cones are empty.
+EXECUTION_CONFIG = MpcConfig(com_margin=0.01, grid=0.003)
+
+
+def make_mpc(name: str, mass: float, config: MpcConfig | None = None) -> Mpc | None:
+    """The MPC named ``"linear"``, ``"centroidal"`` or ``"nonlinear"``; None for ``"none"``.
+
+    Args:
+        name: the formulation.
+        mass: robot mass [kg].
+        config: its settings (default: :data:`EXECUTION_CONFIG`).
+    """
     if name == "none":
         return None
     if name not in MPCS:
         raise InvalidConfigurationError(f"mpc must be one of none, {', '.join(MPCS)}, got {name!r}")
-    return MPCS[name](mass)
+    return MPCS[name](mass, config or EXECUTION_CONFIG)
 
 
 class MpcComReference:
@@ -60,6 +77,8 @@ class MpcComReference:
         if not replan_period > 0:
             raise InvalidConfigurationError(f"replan_period must be positive, got {replan_period}")
         self.mpc, self.replan_period = mpc, replan_period
+        # The linearized centroidal MPC keeps L_G constant; the others start from it.
+        self._takes_momentum = not isinstance(mpc, LinearizedCentroidalMPC)
         self.solves, self.failures, self.solve_time = 0, 0, 0.0
         self._solution: MpcSolution | None = None
 
@@ -74,35 +93,39 @@ class MpcComReference:
         target: np.ndarray,
         com: np.ndarray,
         com_vel: np.ndarray,
+        angular_momentum: np.ndarray,
     ) -> bool:
-        """Plan a new step from time 0 (the step's start); False when the MPC cannot."""
+        """Plan a new step from time 0 (the step's start) and the measured COM position,
+        velocity and angular momentum :math:`L_G`; False when the MPC cannot."""
         self._ends = np.cumsum([duration for _, duration in phases])
         self._patches = [list(patches) for patches, _ in phases]
         self._target = np.asarray(target, dtype=float)
         self._solution = None
-        return self._plan(0.0, com, com_vel)
+        return self._plan(0.0, com, com_vel, angular_momentum)
 
     def stop(self) -> None:
         """The step no longer follows the MPC."""
         self._solution = None
 
     def sample(
-        self, t: float, com: np.ndarray, com_vel: np.ndarray
+        self, t: float, com: np.ndarray, com_vel: np.ndarray, angular_momentum: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         """COM position, velocity and acceleration at time t [s] of the step (replanning
-        from the measured ``com`` and ``com_vel`` when due); None once inactive."""
+        from the measured state when due); None once inactive."""
         if self._solution is None:
             return None
         # The tail of a horizon is left as planned: a replanning needs two intervals.
         remaining = self._ends[-1] - t
         tail = max(self.replan_period, 2.0 * self.mpc.config.timestep)
         if t - self._solved_at >= self.replan_period and remaining > tail:
-            if not self._plan(t, com, com_vel):
+            if not self._plan(t, com, com_vel, angular_momentum):
                 return None
         assert self._solution is not None
         return self._solution.sample(t - self._solved_at)
 
-    def _plan(self, t: float, com: np.ndarray, com_vel: np.ndarray) -> bool:
+    def _plan(
+        self, t: float, com: np.ndarray, com_vel: np.ndarray, angular_momentum: np.ndarray
+    ) -> bool:
         later = self._ends > t + 1e-9
         phases = [
             (patches, float(end - max(t, start)))
@@ -114,7 +137,12 @@ class MpcComReference:
         ]  # fmt: skip
         self.solves += 1
         try:
-            solution = self.mpc.solve(com, com_vel, phases, self._target)
+            if self._takes_momentum:
+                solution = self.mpc.solve(  # type: ignore[call-arg]
+                    com, com_vel, phases, self._target, angular_momentum=angular_momentum
+                )
+            else:
+                solution = self.mpc.solve(com, com_vel, phases, self._target)
         except McGymError:
             solution = None
         if solution is not None:
