@@ -113,6 +113,7 @@ class WholeBodyController:
         ]
         self._force_map = _block_diag([c.force_map for c in self.contacts])  # T
         self._fixed_cost = self._fixed_objective()
+        self._friction, self._normal_rows = self._contact_rows()
         if self.config.collisions:
             exempt = [
                 Contact(c.robot_surface, c.surface.name, None, ContactKind.FREE)
@@ -266,31 +267,36 @@ class WholeBodyController:
     def _inequalities(self, state: ControlState, JtT: np.ndarray) -> dict[str, Constraint]:
         """Friction (31), normal-force bounds and the collision dampers (the torque limits,
         :meth:`_torque_limits`, join when they bind)."""
-        cfg, nv, nz = self.config, state.nv, JtT.shape[1]
-        friction = np.zeros((sum(len(c.friction) for c in self.contacts), nv + nz))
-        forces, start, row = [], nv, 0
-        for contact in self.contacts:
-            block = slice(start, start + contact.variable_count)
-            friction[row : row + len(contact.friction), block] = contact.friction
-            row += len(contact.friction)
-            normal = np.zeros(nv + nz)
-            normal[block] = contact.normal_row
+        cfg, n = self.config, state.nv + JtT.shape[1]
+        forces = []
+        for contact, normal in zip(self.contacts, self._normal_rows, strict=True):
             if np.isfinite(contact.max_normal_force):
                 forces.append(Constraint(normal[None], np.array([contact.max_normal_force])))
             if not contact.bilateral and cfg.min_normal_force > 0:
                 least = min(cfg.min_normal_force, contact.max_normal_force)
                 forces.append(Constraint(-normal[None], np.array([-least])))
-            start += contact.variable_count
-        families = {
-            "friction": Constraint(friction, np.zeros(len(friction))),
-            "normal-force bounds": _stack(forces, nv + nz),
-        }
+        families = {"friction": self._friction, "normal-force bounds": _stack(forces, n)}
         if self._collisions is not None:
             damper = self._collisions.rows(state)
-            G = np.zeros((len(damper.G), nv + nz))
-            G[:, :nv] = damper.G
+            G = np.zeros((len(damper.G), n))
+            G[:, : state.nv] = damper.G
             families["collision dampers"] = Constraint(G, damper.h)
         return families
+
+    def _contact_rows(self) -> tuple[Constraint, list[np.ndarray]]:
+        """The rows fixed with the contacts, over (q̈, z): friction (31), and each
+        contact's summed normal force."""
+        nv, nz = self.robot.model.nv, self._force_map.shape[1]
+        friction = np.zeros((sum(len(c.friction) for c in self.contacts), nv + nz))
+        normals, start, row = [], nv, 0
+        for contact in self.contacts:
+            block = slice(start, start + contact.variable_count)
+            friction[row : row + len(contact.friction), block] = contact.friction
+            normal = np.zeros(nv + nz)
+            normal[block] = contact.normal_row
+            normals.append(normal)
+            row, start = row + len(contact.friction), start + contact.variable_count
+        return Constraint(friction, np.zeros(len(friction))), normals
 
     def _bounds(self, state: ControlState, nz: int) -> tuple[np.ndarray, np.ndarray]:
         """Box on (q̈, z): the joint-limit dampers on the joints' q̈; λ ≥ 0 in the V-form; a
