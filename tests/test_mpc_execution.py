@@ -69,3 +69,17 @@ def test_unknown_mpc_is_refused() -> None:
         make_mpc("mpc", 30.0)
     assert str(error.value) == "mpc must be one of none, linear, centroidal, nonlinear, got 'mpc'"
     assert make_mpc("none", 30.0) is None
+
+
+def test_a_one_interval_horizon_is_infeasible_not_an_error() -> None:
+    """The linearized MPC reports a one-interval horizon as infeasible (one constant
+    acceleration cannot meet a target at rest) instead of failing on a singular system."""
+    from mc_gym.contact import ContactPatch
+    from mc_gym.controllers import LinearizedMPC
+
+    foot = ContactPatch.rectangle([0, 0, 0], np.eye(3), 0.11, 0.05, 0.7)
+    solution = LinearizedMPC(33.3).solve(
+        np.array([0, 0, 0.7]), np.zeros(3), [([foot], 0.1)], np.array([0.0, 0.01, 0.7])
+    )
+    assert not solution.success
+    assert solution.reason == "a horizon of one interval cannot bring the COM to rest at its target"

@@ -128,6 +128,12 @@ class LinearizedMPC:
         horizon = MpcHorizon.build(phases, self.config.timestep)
         horizon.check_target(target, self._targets)
         m, cfg, n, h = self.mass, self.config, horizon.num_intervals, horizon.steps
+        if n < 2:  # one constant acceleration cannot meet both the height and rest
+            return self._fail(
+                horizon,
+                "a horizon of one interval cannot bring the COM to rest at its target",
+                started,
+            )
         z, vz, az = height_profile(p0[2], v0[2], target[2], h)
         if np.any(az <= -_G):
             return self._fail(
