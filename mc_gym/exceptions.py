@@ -11,7 +11,6 @@ __all__ = [
     "InvalidActionError",
     "InvalidConfigurationError",
     "InvalidHorizonError",
-    "InvalidHorizonError",
     "InvalidPatchError",
     "InvalidStanceError",
     "McGymError",
@@ -69,10 +68,6 @@ class InvalidConfigurationError(McGymError, ValueError):
 
 class TaskConfigError(McGymError, ValueError):
     """A Gymnasium task setting with a malformed value."""
-
-
-class InvalidHorizonError(McGymError, ValueError):
-    """A predictive-control request with a malformed field: phases, durations, state or target."""
 
 
 class InvalidHorizonError(McGymError, ValueError):
