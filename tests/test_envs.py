@@ -138,12 +138,12 @@ def test_a_successful_move_changes_the_stance_as_planned() -> None:
     env = _statics()
     table = env.unwrapped.moves
     env.reset(seed=0)
-    _, _, _, _, info = env.step(
+    obs, _, _, _, info = env.step(
         {"move": table.remove_index("right_foot"), "where": np.zeros(3, np.float32)}
     )
     assert info["failure"] == "" and info["stance"] == ["left_foot@floor"]
     slot = info["surfaces"].index("floor")
-    before = float(env.unwrapped._observation["goal"][3])
+    before = float(obs["goal"][3])
     floor = env.unwrapped.scene.surfaces["floor"]
     start = floor.to_world(env.unwrapped.scene.start.contact("right_foot").pose)[0]
     obs, _, _, _, info = env.step(
@@ -156,27 +156,25 @@ def test_a_successful_move_changes_the_stance_as_planned() -> None:
     assert info["reward_terms"]["progress"] == pytest.approx(before - obs["goal"][3], abs=1e-5)
 
 
-def test_where_inverts_the_placement() -> None:
-    """`MoveTable.where` inverts `MoveTable.move` for targets inside the reach window."""
+def test_action_for_inverts_decode_action() -> None:
+    """`ContactEnv.action_for` gives back an action that makes the same move as the one
+    `decode_action` read (adds inside the reach window, removals)."""
     env = _statics("mc_gym/Stairs-v0")
-    env.reset(seed=0)
+    _, info = env.reset(seed=0)
     base = env.unwrapped
-    table, data = base.moves, base._data
     rng = np.random.default_rng(2)
-    for slot, name in enumerate(base._slots):
-        if ("left_foot", name) not in base.scene.allowed_pairs:
-            continue
-        for _ in range(5):
-            where = rng.uniform(-0.9, 0.9, 3).astype(np.float32)
-            move = table.move(
-                base.robot, base.scene, data, base._slots, table.add_index("left_foot", slot), where
-            )
-            assert isinstance(move, AddContact) and move.target is not None
-            again = table.where(base.robot, base.scene, data, move, move.target)
-            redo = table.move(
-                base.robot, base.scene, data, base._slots, table.add_index("left_foot", slot), again
-            )
-            np.testing.assert_allclose(redo.target, move.target, atol=1e-5)  # type: ignore[union-attr]
+    adds = 0
+    for move in np.flatnonzero(info["action_mask"]):
+        for _ in range(3):
+            action = {"move": np.int64(move), "where": rng.uniform(-0.9, 0.9, 3).astype(np.float32)}
+            decoded = base.decode_action(action)
+            again = base.decode_action(base.action_for(decoded))
+            assert type(again) is type(decoded) and again.robot_surface == decoded.robot_surface
+            if isinstance(decoded, AddContact):
+                adds += 1
+                assert again.env_surface == decoded.env_surface
+                np.testing.assert_allclose(again.target, decoded.target, atol=1e-5)  # type: ignore[arg-type]
+    assert adds > 0
 
 
 def test_vector_envs() -> None:

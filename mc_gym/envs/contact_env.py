@@ -129,7 +129,7 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
         self, action: Mapping[str, Any]
     ) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
         """Apply one move (see the class docstring)."""
-        index, where = self._check(action)
+        index, _ = self._check(action)
         weights = self.config.rewards
         terms = dict.fromkeys(TERMS, 0.0)
         terms["step_cost"] = -weights.step_cost
@@ -138,7 +138,7 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
         if not self._mask[index]:
             failure, reason = "masked_move", f"{described} makes no sense in this stance"
         else:
-            move = self.moves.move(self.robot, self.scene, self._data, self._slots, index, where)
+            move = self.decode_action(action)
             started = time.perf_counter()
             transition = apply_move(
                 self.robot, self.scene, self.stance, self.q, move, config=self.config.ik
@@ -227,6 +227,15 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
             "stance": [f"{c.robot_surface}@{c.env_surface}" for c in self.stance],
             "surfaces": list(self._slots),
         }
+
+    def decode_action(self, action: Mapping[str, Any]) -> Move:
+        """The move an action makes now (an add with its target pose).
+
+        Raises:
+            InvalidActionError: an action outside the action space.
+        """
+        index, where = self._check(action)
+        return self.moves.move(self.robot, self.scene, self._data, self._slots, index, where)
 
     def action_for(self, move: Move) -> dict[str, Any]:
         """The native action that makes ``move`` now (an add aimed at its target; the
