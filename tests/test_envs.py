@@ -47,7 +47,7 @@ def test_check_env_and_random_soak(task: str) -> None:
         check_env(env.unwrapped, skip_render_check=True)
     rng = np.random.default_rng(0)
     obs, info = env.reset(seed=3)
-    for _ in range(8):
+    for _ in range(20):
         assert info["action_mask"].dtype == np.int8 and info["action_mask"].any()
         obs, reward, terminated, truncated, info = env.step(_random_action(env, info, rng))
         assert env.observation_space.contains(obs)
