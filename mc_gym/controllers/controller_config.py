@@ -15,7 +15,7 @@ class ControllerConfig:
 
     Attributes:
         period: control period :math:`\\bar t` [s] (500 Hz by default).
-        solver: qpsolvers backend.
+        solver: QP solver, a qpsolvers backend name (``daqp`` is called directly).
         friction_form: ``"H"`` (faces, eq. 31) or ``"V"`` (edges, eq. 30).
         friction_edges: sides of the linearized friction pyramid.
         contact_damping: damping of a contact's residual velocity [1/s] (eq. 28).

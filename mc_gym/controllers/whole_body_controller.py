@@ -16,7 +16,9 @@ so the QP is
 
 subject to the base rows above, fixed contacts (28), torque limits (29) on the joint
 rows, friction (30 or 31), a bound on each contact's summed normal force, and the
-joint-limit and collision velocity dampers (32-34).
+joint-limit and collision velocity dampers (32-34). The joint-limit dampers bound one
+joint's :math:`\ddot q` each: they are the QP's box. The torque limits, which seldom
+bind, join the QP only when its torques leave them (:meth:`WholeBodyController.solve`).
 """
 
 from __future__ import annotations
