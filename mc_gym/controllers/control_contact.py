@@ -109,11 +109,12 @@ class ControlContact:
             state.robot.model, data, self.joint, pin.ReferenceFrame.LOCAL
         )
         J = self.to_surface @ J_local
-        drift = self.to_surface @ data.a[self.joint].vector
+        # drift and velocity of the surface frame: the joint's, moved (J v = X v_joint)
+        motion = data.a[self.joint].vector + damping * data.v[self.joint].vector
         rotation = data.oMi[self.joint].rotation @ self.in_joint.rotation  # R_s
         wrenches = self.levers @ (rotation.T @ self.vertex_map)  # (N, 6, k)
         wrench_map = wrenches.transpose(1, 0, 2).reshape(6, -1)  # (6, N k)
-        return ContactRows(J, -drift - damping * (J @ state.v), J.T @ wrench_map)
+        return ContactRows(J, -(self.to_surface @ motion), J.T @ wrench_map)
 
     def _vertex_map(self) -> np.ndarray:
         """(3, k): world force of one vertex from its variables (one block of T)."""
