@@ -369,6 +369,18 @@ def test_bad_settings_raise(cls: type) -> None:
         cls(MASS, MpcConfig(timestep=0))
 
 
+def test_linearized_mpc_needs_a_wrench_weight() -> None:
+    """§5.3's controls outnumber the resultant components the dynamics see: without the
+    wrench regularisation its QP is not strictly convex, so a zero weight is rejected."""
+    with pytest.raises(InvalidConfigurationError) as error:
+        LinearizedMPC(MASS, MpcConfig(wrench_weight=0.0))
+    assert str(error.value) == (
+        "LinearizedMPC needs MpcConfig.wrench_weight > 0: a phase's controls outnumber the "
+        "resultant components its dynamics see, so only that weight makes the QP strictly "
+        "convex, got 0.0"
+    )
+
+
 def test_rk4_flow_jacobians_match_finite_differences() -> None:
     """The RK4 flow's Jacobians equal central finite differences, and the flow is exact
     for these polynomial dynamics (one substep equals eight)."""

@@ -31,7 +31,10 @@ of Proposition 4 is missing from eq. 46-48, so yaw slippage is not considered (a
 The cost of eq. 49 (:class:`MpcConfig`) condenses to eq. 50 and a single-shooting
 QP over the stacked controls U, eq. 51 plus the equalities of eq. 44 and the terminal
 state (eq. 43). Feed-forward height: the least-squares accelerations that take
-:math:`z_G` from its current value to the target's at rest.
+:math:`z_G` from its current value to the target's at rest. The states see each
+interval's controls through four resultant components only, so the QP is solved in
+least-distance form (:mod:`least_distance_qp`): an identity Hessian after a change of
+variables built from per-phase QR factors and one (4N, 4N) Cholesky factor.
 """
 
 from __future__ import annotations
@@ -46,13 +49,33 @@ from numpy.typing import ArrayLike
 from mc_gym.contact import ContactPatch
 from mc_gym.controllers.mpc.cop_controls import cop_controls
 from mc_gym.controllers.mpc.dense_qp import solve_dense_qp
+from mc_gym.controllers.mpc.least_distance_qp import (
+    RHO,
+    ResultantBasis,
+    least_distance_qp,
+    resultant_basis,
+)
 from mc_gym.controllers.mpc.mpc_config import MpcConfig, check_mass
 from mc_gym.controllers.mpc.mpc_horizon import MpcHorizon, PhaseKey, check_vector, knot_maps
 from mc_gym.controllers.mpc.mpc_solution import MpcSolution, failed_solution, shifted_intervals
+from mc_gym.exceptions import InvalidConfigurationError
 
 __all__ = ["LinearizedMPC", "height_profile"]
 
 _G = 9.81
+
+
+def _identity(size: int) -> np.ndarray:
+    """The Hessian of the least-distance form, made once per size."""
+    if size not in _IDENTITIES:
+        _IDENTITIES[size] = np.eye(size)
+    return _IDENTITIES[size]
+
+
+_IDENTITIES: dict[int, np.ndarray] = {}
+
+# (W, G, E) of :func:`cop_controls` and the controls' basis (:func:`resultant_basis`)
+_PhaseModel = tuple[np.ndarray, np.ndarray, np.ndarray, ResultantBasis]
 
 
 def height_profile(
@@ -88,10 +111,16 @@ class LinearizedMPC:
         self.mass = check_mass(mass)
         self.config = config if config is not None else MpcConfig.default_config()
         self.solver = self.config.solver or self.default_solver
+        if self.config.wrench_weight <= 0:
+            raise InvalidConfigurationError(
+                "LinearizedMPC needs MpcConfig.wrench_weight > 0: a phase's controls outnumber "
+                "the resultant components its dynamics see, so only that weight makes the QP "
+                f"strictly convex, got {self.config.wrench_weight!r}"
+            )
         self.previous: MpcSolution | None = None
         self._previous_keys: tuple[PhaseKey, ...] = ()
         self._targets: dict[Any, bool] = {}
-        self._models: dict[PhaseKey, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._models: dict[PhaseKey, _PhaseModel] = {}
         self._previous_u: list[np.ndarray] = []
 
     def solve(
@@ -145,29 +174,25 @@ class LinearizedMPC:
         models = [self._phase_model(horizon, p) for p in range(len(horizon.keys))]
         sizes = [models[p][0].shape[1] for p in horizon.phase]
         offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
-        n_u = int(offsets[-1])
-        W = np.zeros((6 * n, n_u))
-        for k, p in enumerate(horizon.phase):
-            W[6 * k : 6 * k + 6, offsets[k] : offsets[k + 1]] = models[p][0]
-        # Recursion x(k+1) = A_k x(k) + B_k r_k on x = (p_x, p_y, v_x, v_y, L_x, L_y), eq. 45.
+        # Recursion x(k+1) = A_k x(k) + B_k rho_k on x = (p_x, p_y, v_x, v_y, L_x, L_y),
+        # rho_k = (F_x, F_y, T_x, T_y) the resultant components that drive it; eq. 45.
+        A = np.tile(np.eye(6), (n, 1, 1))
+        A[:, 0, 2] = A[:, 1, 3] = h
+        A[:, 4, 1], A[:, 4, 3] = -fz * h, -fz * h**2 / 2
+        A[:, 5, 0], A[:, 5, 2] = fz * h, fz * h**2 / 2
+        B = np.zeros((n, 6, RHO))
+        B[:, 0, 0] = B[:, 1, 1] = h**2 / (2 * m)
+        B[:, 2, 0] = B[:, 3, 1] = h / m
+        B[:, 4, 2] = B[:, 5, 3] = h
+        B[:, 4, 1] = -fz * h**3 / (6 * m) + zint
+        B[:, 5, 0] = fz * h**3 / (6 * m) - zint
         Phi = np.zeros((n + 1, 6, 6))
-        Psi = np.zeros((n + 1, 6, 6 * n))
+        Psi = np.zeros((n + 1, 6, RHO * n))
         Phi[0] = np.eye(6)
         for k in range(n):
-            hk, f = h[k], fz[k]
-            A = np.eye(6)
-            A[0, 2] = A[1, 3] = hk
-            A[4, 1], A[4, 3] = -f * hk, -f * hk**2 / 2
-            A[5, 0], A[5, 2] = f * hk, f * hk**2 / 2
-            B = np.zeros((6, 6))
-            B[0, 0] = B[1, 1] = hk**2 / (2 * m)
-            B[2, 0] = B[3, 1] = hk / m
-            B[4, 3] = B[5, 4] = hk
-            B[4, 1] = -f * hk**3 / (6 * m) + zint[k]
-            B[5, 0] = f * hk**3 / (6 * m) - zint[k]
-            Phi[k + 1] = A @ Phi[k]
-            Psi[k + 1] = A @ Psi[k]
-            Psi[k + 1, :, 6 * k : 6 * k + 6] += B
+            Phi[k + 1] = A[k] @ Phi[k]
+            Psi[k + 1] = A[k] @ Psi[k]
+            Psi[k + 1, :, RHO * k : RHO * k + RHO] += B[k]
         L0 = (
             np.zeros(3)
             if angular_momentum is None
@@ -175,46 +200,53 @@ class LinearizedMPC:
         )
         x0 = np.array([p0[0], p0[1], v0[0], v0[1], L0[0], L0[1]])
         free = Phi @ x0  # (N + 1, 6)
-        S = np.zeros((n + 1, 6, n_u))  # states from the stacked controls: Psi W, W block-sparse
-        for k, p in enumerate(horizon.phase):
-            S[:, :, offsets[k] : offsets[k + 1]] = Psi[:, :, 6 * k : 6 * k + 6] @ models[p][0]
+        # Cost of eq. 49-50 on rho (Q, q) plus the regulariser d_k |u_k|^2 / 2.
         weights = np.repeat(h, 6) * np.tile([0, 0, cfg.vel_weight, cfg.vel_weight, 1, 1], n)
         weights[4::6] *= cfg.momentum_weight / m**2
         weights[5::6] *= cfg.momentum_weight / m**2
-        Sx = S[1:].reshape(6 * n, n_u)
-        acc_rows = W[np.add.outer(6 * np.arange(n), [0, 1]).ravel()] / m  # a_xy = F_xy / m
-        acc_w = np.repeat(h, 2) * cfg.acc_weight
-        reg = np.concatenate([np.full(sizes[k], h[k]) for k in range(n)]) * cfg.wrench_weight
-        H = 2.0 * (
-            (Sx.T * weights) @ Sx + (acc_rows.T * acc_w) @ acc_rows + np.diag(reg / (m * _G) ** 2)
+        Sx = Psi[1:].reshape(6 * n, RHO * n)
+        acc_w = np.outer(h * cfg.acc_weight / m**2, [1.0, 1.0, 0.0, 0.0]).ravel()  # a = F / m
+        Q = 2.0 * ((Sx.T * weights) @ Sx + np.diag(acc_w))
+        q = 2.0 * (Sx.T * weights) @ free[1:].ravel()
+        counts = np.bincount(horizon.phase, minlength=len(models))
+        qp = least_distance_qp(
+            [model[3] for model in models],
+            counts,
+            2.0 * h * cfg.wrench_weight / (m * _G) ** 2,
+            Q,
+            q,
+            Psi[-1],
         )
-        g = 2.0 * (Sx.T * weights) @ free[1:].ravel()
-        # Equalities: terminal state (eq. 43), vertical forces (eq. 44); then eq. 47-48.
+        # Rows: terminal state (eq. 43), vertical forces (eq. 44), then eq. 47-48.
         goal = np.array([target[0], target[1], 0.0, 0.0, 0.0, 0.0])
-        eq_rows = [S[-1], W[6 * np.arange(n) + 2]]
-        eq_rhs = [goal - free[-1], fz]
-        blocks = []
-        for k, p in enumerate(horizon.phase):
-            rows = models[p][1]
-            block = np.zeros((len(rows), n_u))
-            block[:, offsets[k] : offsets[k + 1]] = rows
-            blocks.append(block)
-        C = np.vstack(eq_rows + blocks)
-        rhs = np.concatenate(eq_rhs)
-        n_in = len(C) - len(rhs)
+        rhs = np.concatenate([goal - free[-1], fz])
+        n_in = len(qp.M) - len(rhs)
         lower = np.concatenate([rhs, np.full(n_in, -np.inf)])
         upper = np.concatenate([rhs, np.zeros(n_in)])
         start = self._warm_start(horizon, p0, v0, offsets) if warm_start else None
-        result = solve_dense_qp(H, g, C, lower, upper, len(rhs), self.solver, start)
+        result = solve_dense_qp(
+            _identity(len(qp.f)),
+            qp.f,
+            qp.M,
+            lower,
+            upper,
+            len(rhs),
+            self.solver,
+            None if start is None else qp.coordinates(start),
+        )
         if result.status != "optimal":
             reason = (
                 "no COM trajectory reaches com_target at rest within the horizon with forces in "
                 f"friction cones and COPs in the contact polygons (QP {result.status})"
             )
             return self._fail(horizon, reason, started, result.iterations)
-        u = result.x
-        states = free + S @ u
-        r = (W @ u).reshape(n, 6)
+        u = qp.controls(result.x)
+        # per phase, its intervals' controls (count, s): resultants and contact wrenches
+        runs = np.split(u, offsets[np.cumsum(counts)[:-1]])
+        controls = [run.reshape(c, -1) for run, c in zip(runs, counts, strict=True)]
+        r = np.vstack([U @ model[0].T for U, model in zip(controls, models, strict=True)])
+        wrenches = [U @ model[2].T for U, model in zip(controls, models, strict=True)]
+        states = free + Psi @ r[:, [0, 1, 3, 4]].ravel()
         com_knots = np.column_stack([states[:, :2], z])
         vel = np.column_stack([states[:, 2:4], vz])
         momentum = np.column_stack([states[:, 4:6], np.full(n + 1, np.nan)])
@@ -228,10 +260,7 @@ class LinearizedMPC:
             reason="",
             phase=horizon.phase,
             angular_momentum=momentum,
-            wrenches=tuple(
-                (models[p][2] @ u[offsets[k] : offsets[k + 1]]).reshape(-1, 6)
-                for k, p in enumerate(horizon.phase)
-            ),
+            wrenches=tuple(w.reshape(-1, 6) for run in wrenches for w in run),
             iterations=result.iterations,
             qp_count=1,
             warm_started=start is not None,
@@ -240,13 +269,14 @@ class LinearizedMPC:
         self._previous_u = [u[offsets[k] : offsets[k + 1]] for k in range(n)]
         return solution
 
-    def _phase_model(
-        self, horizon: MpcHorizon, p: int
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Controls of phase p (:func:`cop_controls`), cached by its contacts."""
+    def _phase_model(self, horizon: MpcHorizon, p: int) -> _PhaseModel:
+        """Controls of phase p (:func:`cop_controls`) and their basis, cached by its contacts."""
         key = horizon.keys[p]
         if key not in self._models:
-            self._models[key] = cop_controls(horizon.patches[p])
+            W, G, E = cop_controls(horizon.patches[p])
+            # local rows: the vertical force (eq. 44), then friction and COPs (eq. 47-48)
+            basis = resultant_basis(W[[0, 1, 3, 4]], W[2:3], G)
+            self._models[key] = (W, G, E, basis)
         return self._models[key]
 
     def _warm_start(
