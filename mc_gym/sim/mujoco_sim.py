@@ -210,11 +210,7 @@ class MujocoSim:
     @property
     def grasped(self) -> set[str]:
         """The robot surfaces whose grippers are closed."""
-        return {
-            name
-            for name, surface in self.robot.surfaces.items()
-            if surface.bilateral and self.data.eq_active[self.model.equality(f"grip_{name}").id]
-        }
+        return {name for name, weld in self._grip_welds.items() if self.data.eq_active[weld]}
 
     @staticmethod
     def _add_backdrop(spec: mujoco.MjSpec) -> None:
@@ -289,6 +285,11 @@ class MujocoSim:
             body = self.model.body(self.model.geom_bodyid[geom]).name
             if model.existFrame(body) and self.model.geom_bodyid[geom] != 0:
                 self._geom_joint[geom] = model.frames[model.getFrameId(body)].parentJoint
+        self._grip_welds = {  # gripper surface: its weld's equality id
+            name: self.model.equality(f"grip_{name}").id
+            for name, surface in self.robot.surfaces.items()
+            if surface.bilateral
+        }
         self._ctrl_range = self.model.actuator_ctrlrange[self._actuator_index]
         self._ctrl_low = self._ctrl_range[:, 0] - 1e-9
         self._ctrl_high = self._ctrl_range[:, 1] + 1e-9
