@@ -274,3 +274,22 @@ def _rsl_rl_config() -> dict:
         "critic": {"class_name": "MLPModel", "hidden_dims": [32, 32]},
         "multi_gpu": None,
     }
+
+
+def test_a_controller_failure_puts_the_simulation_back() -> None:
+    """With a QP made infeasible on purpose, the wbc step fails as `controller`, the
+    episode goes on, and MuJoCo's state is the one before the step."""
+    from mc_gym.controllers import ControllerConfig
+
+    env = gym.make("mc_gym/Walk-v0", controller=ControllerConfig(min_normal_force=1e4))
+    table = env.unwrapped.moves
+    env.reset(seed=0)
+    sim = env.unwrapped.low_level.sim
+    before = sim.data.qpos.copy()
+    _, reward, terminated, _, info = env.step(
+        {"move": table.remove_index("right_foot"), "where": np.zeros(3, np.float32)}
+    )
+    assert info["failure"] == "controller" and info["reason"].startswith("controller: QP")
+    assert not terminated and reward < 0
+    np.testing.assert_array_equal(sim.data.qpos, before)
+    assert sorted(info["stance"]) == ["left_foot@floor", "right_foot@floor"]
