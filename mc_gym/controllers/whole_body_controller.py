@@ -181,12 +181,14 @@ class WholeBodyController:
             *self._bounds(state, JtT.shape[1]),
         )
         x = self._qp(problem)
-        if x is None or np.any(np.abs(self._torques(state, JtT, x)) > self._tau_limit):
+        tau = None if x is None else self._torques(state, JtT, x)
+        if tau is None or np.any(np.abs(tau) > self._tau_limit):
             # the torque limits join (or, with no solution, are there to be diagnosed)
             families = {_TORQUE_LIMITS: self._torque_limits(state, JtT), **families}
             problem = problem._replace(**_stack(families.values())._asdict())
             x = None if x is None else self._qp(problem)
-        if x is None:
+            tau = None if x is None else self._torques(state, JtT, x)
+        if x is None or tau is None:
             blocking = [
                 name
                 for name in [*families, _JOINT_LIMITS]
@@ -195,7 +197,6 @@ class WholeBodyController:
             status = "QP infeasible" + (f" ({', '.join(blocking)})" if blocking else "")
             return ControlOutput(self._last_tau.copy(), np.zeros(nv), {}, False, status)
         qdd, z = x[:nv], x[nv:]
-        tau = self._torques(state, JtT, x)
         tau = np.clip(tau, -self._tau_max, self._tau_max)  # the QP meets limits to its tolerance
         self._last_tau = tau
         forces, f, offset = {}, self._force_map @ z, 0
