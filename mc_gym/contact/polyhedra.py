@@ -163,20 +163,28 @@ def _qhull_cone_facets(gens: np.ndarray, a: np.ndarray) -> np.ndarray:
     A = hull.equations[:, :-1] @ basis.T + hull.equations[:, -1:] * a[None, :]
     A /= np.linalg.norm(A, axis=1, keepdims=True)
     tight = np.abs(A @ gens) <= _TIGHT_TOL
-    masks, group = np.unique(tight, axis=0, return_inverse=True)
+    # Group Qhull's rows by their tight generators: packed bits sort like the masks.
+    packed = np.packbits(tight, axis=1)
+    keys = np.ascontiguousarray(packed).view(f"V{packed.shape[1]}").ravel()
+    _, first, group = np.unique(keys, return_index=True, return_inverse=True)
+    masks = tight[first]
+    # Every group's tight generators as the rows of one zero-padded stack, one SVD call:
+    # padding leaves the singular values (missing ones read as zero) and null space.
+    owner, member = np.nonzero(masks)
+    counts = np.bincount(owner, minlength=len(masks))
+    position = np.arange(len(owner)) - np.repeat(np.cumsum(counts) - counts, counts)
+    stacked = np.zeros((len(masks), max(dim, int(counts.max(initial=0))), dim))
+    stacked[owner, position] = gens.T[member]
+    _, singular, vt = np.linalg.svd(stacked, full_matrices=False)
+    normals = vt[:, dim - 1] * np.sign(np.einsum("ij,ij->i", vt[:, dim - 1], A[first]))[:, None]
+    supported = singular[:, dim - 2] > 1e-9  # else a lower face only: a redundant row
+    exact = (singular[:, dim - 1] <= _TIGHT_TOL) & ((normals @ gens).max(axis=1) <= _TOL)
     facets = []
-    for index, mask in enumerate(masks):
-        rows = A[group.ravel() == index]
-        _, singular, vt = np.linalg.svd(gens[:, mask].T)
-        if len(singular) < dim - 1 or singular[dim - 2] <= 1e-9:
-            continue  # supports a lower face only: a redundant row
-        normal = vt[dim - 1] * np.sign(vt[dim - 1] @ rows[0])
-        if (len(singular) < dim or singular[dim - 1] <= _TIGHT_TOL) and np.max(
-            normal @ gens
-        ) <= _TOL:
-            facets.append(normal)
+    for index in np.flatnonzero(supported):
+        if exact[index]:
+            facets.append(normals[index])
         else:  # thin facets too close to separate: Qhull's own rows
-            facets.extend(np.unique(np.round(rows, 12), axis=0))
+            facets.extend(np.unique(np.round(A[group.ravel() == index], 12), axis=0))
     A = np.array(facets).reshape(-1, dim)
     excess = (A @ gens).max(initial=0.0)
     if excess > _TOL:
