@@ -126,10 +126,16 @@ def cone_face_from_span(span: np.ndarray) -> np.ndarray:
 
 def _dual_interior_direction(gens: np.ndarray) -> np.ndarray | None:
     r"""A direction a with :math:`a^\top g > 0` for every generator, or None (not pointed)."""
-    mean = gens.mean(axis=1)
-    if np.min(mean @ gens) > 1e-6:
-        return mean / np.linalg.norm(mean)
     dim, count = gens.shape
+    candidates = [gens.mean(axis=1)]
+    if dim == 6:  # wrenches: also the mean of the distinct force directions, no torque
+        # (a stance with a hand on a wall defeats the plain mean: the feet outnumber it)
+        forces = gens[:3] / np.maximum(np.linalg.norm(gens[:3], axis=0), 1e-12)
+        distinct = np.unique(np.round(forces, 9), axis=1).mean(axis=1)
+        candidates.append(np.concatenate([distinct, np.zeros(3)]))
+    for candidate in candidates:  # cheap guesses, then the LP
+        if np.min(candidate @ gens) > 1e-6:
+            return candidate / np.linalg.norm(candidate)
     # max t  s.t.  a . g_i >= t,  -1 <= a <= 1
     cost = np.zeros(dim + 1)
     cost[-1] = -1.0
