@@ -103,6 +103,13 @@ def _irredundant(rows: np.ndarray) -> np.ndarray | None:
     """
     direction = _EZ
     if np.max(rows @ direction) > -1e-6:
+        # the rows' opposite mean is often deep inside (a thin single-support cone)
+        guess = -rows.mean(axis=0)
+        if np.linalg.norm(guess) > 1e-9:
+            guess /= np.linalg.norm(guess)
+            if np.max(rows @ guess) < -1e-3:
+                direction = guess
+    if np.max(rows @ direction) > -1e-6:
         n = len(rows)
         # max s  s.t.  R d + s <= 0, |d_i| <= 1: the deepest interior direction
         result = linprog(
