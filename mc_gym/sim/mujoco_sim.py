@@ -279,7 +279,11 @@ class MujocoSim:
             self.model.geom(g).name.split("_", 1)[-1] for g in range(self.model.ngeom)
         ]
         self._contacts_key: tuple[float, int] | None = None
-        self._contacts: list[tuple[int, str, np.ndarray]] = []
+        self._contacts: tuple[np.ndarray, np.ndarray, np.ndarray] = (
+            np.zeros(0, dtype=int),
+            np.zeros(0, dtype=int),
+            np.zeros((0, 3)),
+        )
         self._geom_joint = np.full(self.model.ngeom, -1, dtype=int)
         for geom in range(self.model.ngeom):
             body = self.model.body(self.model.geom_bodyid[geom]).name
@@ -350,34 +354,50 @@ class MujocoSim:
     def scene_contacts(self) -> list[tuple[int, str, np.ndarray]]:
         """Contacts between the robot and the scene: (pinocchio joint moving the robot
         body, scene surface or obstacle name, world force the scene exerts on the robot
-        [N]). Computed once per simulation state."""
-        key = (self.data.time, self.data.ncon)
-        if self._contacts_key == key:
-            return self._contacts
-        contacts = []
-        wrench = np.zeros(6)
-        ncon = self.data.ncon
-        geoms = np.column_stack([self.data.contact.geom1[:ncon], self.data.contact.geom2[:ncon]])
-        joints = self._geom_joint[geoms] if ncon else np.zeros((0, 2), dtype=int)
-        for k in np.flatnonzero((joints[:, 0] < 0) != (joints[:, 1] < 0)):  # robot-scene
-            mujoco.mj_contactForce(self.model, self.data, int(k), wrench)
-            frame = self.data.contact.frame[k].reshape(3, 3)  # rows: normal (1 -> 2), tangents
-            force = frame.T @ wrench[:3]  # on geom2, from geom1
-            robot_side = 1 if joints[k, 1] >= 0 else 0
-            name = self._geom_names[geoms[k, 1 - robot_side]]
-            contacts.append((int(joints[k, robot_side]), name, force if robot_side else -force))
-        self._contacts_key, self._contacts = key, contacts
-        return contacts
+        [N])."""
+        joints, others, forces = self._robot_scene_contacts()
+        return [
+            (int(joint), self._geom_names[other], force)
+            for joint, other, force in zip(joints, others, forces, strict=True)
+        ]
 
     def surface_forces(self) -> dict[str, np.ndarray]:
         """Per robot surface: the summed world force [N] the scene exerts on the links
         its frame's joint moves."""
-        by_joint: dict[int, np.ndarray] = {}
-        for joint, _, force in self.scene_contacts():
-            by_joint[joint] = by_joint.get(joint, np.zeros(3)) + force
-        return {
-            name: by_joint.get(joint, np.zeros(3)) for name, joint in self.surface_joints.items()
-        }
+        joints, _, forces = self._robot_scene_contacts()
+        by_joint = np.zeros((self.robot.model.njoints, 3))
+        np.add.at(by_joint, joints, forces)
+        return {name: by_joint[joint] for name, joint in self.surface_joints.items()}
+
+    def _robot_scene_contacts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The robot-scene contacts as arrays: pinocchio joint (K,), scene geom (K,),
+        world force on the robot (K, 3) [N]. Computed once per simulation state."""
+        key = (self.data.time, self.data.ncon)
+        if self._contacts_key != key:
+            contact = self.data.contact
+            geoms = np.column_stack([contact.geom1, contact.geom2])
+            joints = self._geom_joint[geoms]
+            k = np.flatnonzero((joints[:, 0] < 0) != (joints[:, 1] < 0))
+            robot = (joints[k, 1] >= 0).astype(int)  # the robot's side of each contact
+            # the force on geom2 from geom1 is the robot's when it is geom2
+            forces = self._contact_forces(k) * (2 * robot - 1)[:, None]
+            self._contacts = (joints[k, robot], geoms[k, 1 - robot], forces)
+            self._contacts_key = key
+        return self._contacts
+
+    def _contact_forces(self, contacts: np.ndarray) -> np.ndarray:
+        """World forces (K, 3) [N] on geom2 from geom1 of the given contacts, at once:
+        with this model's elliptic cones, ``mj_contactForce`` copies a contact's first
+        ``dim`` rows of ``efc_force`` (the normal, then the tangents) in its frame, whose
+        rows are the normal and the tangents; an excluded contact has no rows."""
+        contact = self.data.contact
+        address, dim = contact.efc_address[contacts], contact.dim[contacts]
+        axes = np.arange(3)
+        present = (address[:, None] >= 0) & (axes < dim[:, None])
+        local = np.zeros((len(contacts), 3))
+        local[present] = self.data.efc_force[(address[:, None] + axes)[present]]
+        frames = contact.frame[contacts].reshape(-1, 3, 3)
+        return np.einsum("kji,kj->ki", frames, local)
 
     def step(self, torques: Any, steps: int = 1) -> None:
         """Apply joint torques (pinocchio joint order, [N m]) for ``steps`` steps.
