@@ -25,6 +25,9 @@ region of the contacts both phases share, then the target). Single-support phase
 thus keep the COM over the stance foot: the conservatism the chapter warns about
 (eq. 56-58 is a strict subproblem of eq. 54-55). Cones depend on the contacts and the
 box only, and boxes are snapped to ``grid``, so a shifted horizon reuses them.
+The Hessian :math:`H = H_1 \otimes I_3` depends on the steps only: its Cholesky factor
+is cached with them and the solver gets the QP in least-distance form (identity
+Hessian, :math:`U = T w`), which DAQP solves without factorising anything.
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
+from scipy.linalg.lapack import dtrtri
 
 from mc_gym.contact import ContactPatch, contact_wrench_cone
 from mc_gym.controllers.mpc.com_polytope import ComPolytope
@@ -111,7 +115,7 @@ class LinearizedCentroidalMPC:
                 )
                 return self._fail(horizon, reason, started)
         n = horizon.num_intervals
-        H, g, C, lower, upper = self._qp(horizon, p0, v0, target, polytopes, cones)
+        g, C, lower, upper = self._qp(horizon, p0, v0, target, polytopes, cones)
         start = None
         index = (
             shifted_intervals(self.previous, self._previous_keys, p0, v0, horizon)
@@ -127,14 +131,25 @@ class LinearizedCentroidalMPC:
                 ]
             )
             start = np.where(same[:, None], old.com_acc[np.maximum(index, 0)], 0.0).ravel()
-        result = solve_dense_qp(H, g, C, lower, upper, 6, self.solver, start)
+        # Least-distance form: the solver sees w = T^-1 U, Hessian I (no factorisation).
+        T = self._knot_maps(horizon.steps)[2]
+        result = solve_dense_qp(
+            np.eye(3 * n),
+            T.T @ g,
+            C @ T,
+            lower,
+            upper,
+            6,
+            self.solver,
+            None if start is None else np.linalg.solve(T, start),
+        )
         if result.status != "optimal":
             reason = (
                 "no COM trajectory reaches com_target at rest within the horizon under the "
                 f"acceleration cones and COM polytopes (QP {result.status})"
             )
             return self._fail(horizon, reason, started, result.iterations)
-        acc = result.x.reshape(n, 3)
+        acc = (T @ result.x).reshape(n, 3)
         Pp, Pv = self._knot_maps(horizon.steps)[:2]
         com_knots = p0 + horizon.t[:, None] * v0 + Pp @ acc
         vel_knots = v0 + Pv @ acc
@@ -174,7 +189,7 @@ class LinearizedCentroidalMPC:
         return failed_solution(horizon, reason, time.perf_counter() - started, iterations, 1)
 
     def _knot_maps(self, steps: np.ndarray) -> tuple[np.ndarray, ...]:
-        """(Pp, Pv, H, gv, terminal) of a horizon: they depend on its steps only."""
+        """(Pp, Pv, T, gv, terminal) of a horizon: they depend on its steps only."""
         key = steps.tobytes()
         if key not in self._maps:
             if len(self._maps) > 64:  # horizons of many lengths: keep the cache small
@@ -186,7 +201,9 @@ class LinearizedCentroidalMPC:
             eye = np.eye(3)
             gv = 2.0 * cfg.vel_weight * (V.T * h).sum(axis=1)  # g = kron(gv, v0)
             terminal = np.vstack([np.kron(Pp[-1], eye), np.kron(Pv[-1], eye)])
-            self._maps[key] = (Pp, Pv, np.kron(H1, eye), gv, terminal)
+            # U = T w with T^T H T = I: H1 = L L^T, T = kron(L^-T, I3) (least-distance form)
+            inverse, _ = dtrtri(np.linalg.cholesky(H1), lower=1)
+            self._maps[key] = (Pp, Pv, np.kron(inverse.T, eye), gv, terminal)
         return self._maps[key]
 
     def _region(self, patches: tuple[ContactPatch, ...], key: PhaseKey) -> np.ndarray | None:
@@ -249,12 +266,15 @@ class LinearizedCentroidalMPC:
     ) -> tuple[np.ndarray, ...]:
         r"""Eq. 56-58 condensed: :math:`\tfrac12 U^\top H U + g^\top U`, :math:`l \leq C U \leq u`.
 
+        Returns g, C and the bounds; H (a function of the steps) is in :meth:`_knot_maps`
+        as the T that makes it the identity.
+
         Rows: the terminal state (6 equalities), then the COM in its phase's polytope at
         each interval's middle Bézier point, at each knot but the first and last, and at
         the first knot of each phase, then the acceleration cones (eq. 57).
         """
         n, h = horizon.num_intervals, horizon.steps
-        Pp, Pv, H, gv, terminal = self._knot_maps(h)
+        Pp, Pv, _, gv, terminal = self._knot_maps(h)
         g = np.outer(gv, v0).ravel()
         free = p0 + horizon.t[:, None] * v0  # knot positions without controls
         phase = horizon.phase
@@ -280,4 +300,4 @@ class LinearizedCentroidalMPC:
         upper = np.concatenate(
             [equal, (offset + e).ravel(), np.concatenate([cones[p][1] for p in phase])]
         )
-        return H, g, C, lower, upper
+        return g, C, lower, upper
