@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -51,6 +51,46 @@ from mc_gym.controllers.mpc.mpc_solution import MpcSolution, failed_solution, sh
 __all__ = ["LinearizedCentroidalMPC"]
 
 _CACHE_SIZE = 512
+
+
+class _HorizonMaps(NamedTuple):
+    r"""What a horizon's steps and phase boundaries fix, in the least-distance variables.
+
+    :math:`H = H_1 \otimes I_3` with :math:`H_1 = L L^\top`; :math:`U = T w`,
+    :math:`T = L^{-\top} \otimes I_3`, makes the Hessian the identity.
+
+    Attributes:
+        Pp: (N + 1, N) knot positions from the accelerations, per axis (:func:`knot_maps`).
+        Pv: (N + 1, N) knot velocities, per axis.
+        factor: (N, N) :math:`L^\top` (w from U).
+        inverse: (N, N) :math:`L^{-\top}` (U from w).
+        linear: (N,) the linear cost is ``kron(linear, v0)`` on w.
+        terminal: (6, 3N) x(N) from w.
+        times: (K,) times [s] of the points kept in their polytopes: each interval's
+            middle Bézier point, the inner knots, the first knot of each phase.
+        points: (K, N) their positions from w, per axis.
+        owner: (K,) the phase whose polytope holds each point.
+    """
+
+    Pp: np.ndarray
+    Pv: np.ndarray
+    factor: np.ndarray
+    inverse: np.ndarray
+    linear: np.ndarray
+    terminal: np.ndarray
+    times: np.ndarray
+    points: np.ndarray
+    owner: np.ndarray
+
+
+def _identity(size: int) -> np.ndarray:
+    """The Hessian of the least-distance form, made once per size."""
+    if size not in _IDENTITIES:
+        _IDENTITIES[size] = np.eye(size)
+    return _IDENTITIES[size]
+
+
+_IDENTITIES: dict[int, np.ndarray] = {}
 
 
 class LinearizedCentroidalMPC:
@@ -74,7 +114,7 @@ class LinearizedCentroidalMPC:
         self._regions: dict[PhaseKey, np.ndarray | None] = {}
         self._wrench_cones: dict[PhaseKey, tuple[np.ndarray, np.ndarray]] = {}
         self._cones: dict[Any, tuple[ComPolytope, tuple[np.ndarray, np.ndarray] | None]] = {}
-        self._maps: dict[bytes, tuple[np.ndarray, ...]] = {}
+        self._maps: dict[bytes, _HorizonMaps] = {}
 
     def solve(
         self,
@@ -124,35 +164,23 @@ class LinearizedCentroidalMPC:
         )
         if index is not None and self.previous is not None:
             old, keys = self.previous, self._previous_keys
-            same = np.array(
-                [
-                    bool(j >= 0 and keys[old.phase[j]] == horizon.keys[horizon.phase[k]])
-                    for k, j in enumerate(index)
-                ]
-            )
+            # same contacts: phase keys compared once per pair of phases, not per interval
+            equal = np.array([[key == new for new in horizon.keys] for key in keys])
+            same = (index >= 0) & equal[old.phase[np.maximum(index, 0)], horizon.phase]
             start = np.where(same[:, None], old.com_acc[np.maximum(index, 0)], 0.0).ravel()
-        # Least-distance form: the solver sees w = T^-1 U, Hessian I (no factorisation).
-        T = self._knot_maps(horizon.steps)[2]
-        result = solve_dense_qp(
-            np.eye(3 * n),
-            T.T @ g,
-            C @ T,
-            lower,
-            upper,
-            6,
-            self.solver,
-            None if start is None else np.linalg.solve(T, start),
-        )
+        maps = self._horizon_maps(horizon)
+        if start is not None:  # w = kron(L^T, I3) U
+            start = (maps.factor @ start.reshape(n, 3)).ravel()
+        result = solve_dense_qp(_identity(3 * n), g, C, lower, upper, 6, self.solver, start)
         if result.status != "optimal":
             reason = (
                 "no COM trajectory reaches com_target at rest within the horizon under the "
                 f"acceleration cones and COM polytopes (QP {result.status})"
             )
             return self._fail(horizon, reason, started, result.iterations)
-        acc = (T @ result.x).reshape(n, 3)
-        Pp, Pv = self._knot_maps(horizon.steps)[:2]
-        com_knots = p0 + horizon.t[:, None] * v0 + Pp @ acc
-        vel_knots = v0 + Pv @ acc
+        acc = maps.inverse @ result.x.reshape(n, 3)
+        com_knots = p0 + horizon.t[:, None] * v0 + maps.Pp @ acc
+        vel_knots = v0 + maps.Pv @ acc
         solution = MpcSolution(
             success=True,
             t=horizon.t,
@@ -188,22 +216,36 @@ class LinearizedCentroidalMPC:
         self.previous = None
         return failed_solution(horizon, reason, time.perf_counter() - started, iterations, 1)
 
-    def _knot_maps(self, steps: np.ndarray) -> tuple[np.ndarray, ...]:
-        """(Pp, Pv, T, gv, terminal) of a horizon: they depend on its steps only."""
-        key = steps.tobytes()
+    def _horizon_maps(self, horizon: MpcHorizon) -> _HorizonMaps:
+        """The maps of :class:`_HorizonMaps`, cached by the steps and phase boundaries."""
+        key = horizon.steps.tobytes() + horizon.phase.tobytes()
         if key not in self._maps:
             if len(self._maps) > 64:  # horizons of many lengths: keep the cache small
                 self._maps.clear()
-            cfg, h = self.config, steps
-            Pp, Pv = knot_maps(steps)
+            cfg, h, n = self.config, horizon.steps, horizon.num_intervals
+            Pp, Pv = knot_maps(h)
             V = Pv[1:]  # velocities at knots 1..N (per axis)
             H1 = 2.0 * (cfg.acc_weight * np.diag(h) + cfg.vel_weight * (V.T * h) @ V)
-            eye = np.eye(3)
-            gv = 2.0 * cfg.vel_weight * (V.T * h).sum(axis=1)  # g = kron(gv, v0)
-            terminal = np.vstack([np.kron(Pp[-1], eye), np.kron(Pv[-1], eye)])
-            # U = T w with T^T H T = I: H1 = L L^T, T = kron(L^-T, I3) (least-distance form)
-            inverse, _ = dtrtri(np.linalg.cholesky(H1), lower=1)
-            self._maps[key] = (Pp, Pv, np.kron(inverse.T, eye), gv, terminal)
+            factor = np.linalg.cholesky(H1)
+            inverse = dtrtri(factor, lower=1)[0].T  # L^-T: U = kron(L^-T, I3) w
+            gv = 2.0 * cfg.vel_weight * (V.T * h).sum(axis=1)  # g = kron(gv, v0) on U
+            starts = np.flatnonzero(np.diff(horizon.phase)) + 1  # first interval of phases 1..
+            knots = np.arange(1, n)
+            times = np.concatenate([horizon.t[:-1] + 0.5 * h, horizon.t[knots], horizon.t[starts]])
+            points = np.vstack([Pp[:-1] + 0.5 * h[:, None] * Pv[:-1], Pp[knots], Pp[starts]])
+            owner = np.concatenate([horizon.phase, horizon.phase[knots - 1], horizon.phase[starts]])
+            end = np.vstack([Pp[-1], Pv[-1]]) @ inverse  # x(N) rows, per axis
+            self._maps[key] = _HorizonMaps(
+                Pp,
+                Pv,
+                factor.T,
+                inverse,
+                inverse.T @ gv,
+                np.kron(end, np.eye(3)),
+                times,
+                points @ inverse,
+                owner,
+            )
         return self._maps[key]
 
     def _region(self, patches: tuple[ContactPatch, ...], key: PhaseKey) -> np.ndarray | None:
@@ -264,40 +306,32 @@ class LinearizedCentroidalMPC:
         polytopes: list[ComPolytope],
         cones: list[Any],
     ) -> tuple[np.ndarray, ...]:
-        r"""Eq. 56-58 condensed: :math:`\tfrac12 U^\top H U + g^\top U`, :math:`l \leq C U \leq u`.
-
-        Returns g, C and the bounds; H (a function of the steps) is in :meth:`_knot_maps`
-        as the T that makes it the identity.
+        r"""Eq. 56-58 condensed, in least-distance form: :math:`\tfrac12 \|w\|^2 + g^\top w`,
+        :math:`l \leq C w \leq u`, :math:`U = T w` (:class:`_HorizonMaps`).
 
         Rows: the terminal state (6 equalities), then the COM in its phase's polytope at
         each interval's middle Bézier point, at each knot but the first and last, and at
         the first knot of each phase, then the acceleration cones (eq. 57).
         """
-        n, h = horizon.num_intervals, horizon.steps
-        Pp, Pv, _, gv, terminal = self._knot_maps(h)
-        g = np.outer(gv, v0).ravel()
-        free = p0 + horizon.t[:, None] * v0  # knot positions without controls
-        phase = horizon.phase
-        starts = np.flatnonzero(np.diff(phase)) + 1  # first interval of phases 1..P-1
-        knots = np.arange(1, n)
-        scalar = np.vstack([Pp[:-1] + 0.5 * h[:, None] * Pv[:-1], Pp[knots], Pp[starts]])
-        free_points = np.vstack([free[:-1] + 0.5 * h[:, None] * v0, free[knots], free[starts]])
-        owner = np.concatenate([phase, phase[knots - 1], phase[starts]])
+        n, maps = horizon.num_intervals, self._horizon_maps(horizon)
+        g = np.outer(maps.linear, v0).ravel()
+        free = p0 + horizon.t[-1] * v0  # the last knot without controls
+        owner = maps.owner
         R = np.array([p.rotation for p in polytopes])[owner]
         c = np.array([p.center for p in polytopes])[owner]
         e = np.array([p.half_extents for p in polytopes])[owner]
         # R^T (p_free + kron(row, I3) U): entry ((k, a), (j, d)) = row[k, j] R[k][d, a]
-        box = np.einsum("kj,kda->kajd", scalar, R).reshape(-1, 3 * n)
-        offset = np.einsum("kda,kd->ka", R, c - free_points)
-        A_cones = [cones[p][0] for p in phase]
+        box = np.einsum("kj,kda->kajd", maps.points, R).reshape(-1, 3 * n)
+        offset = np.einsum("kda,kd->ka", R, c - p0 - maps.times[:, None] * v0)
+        A_cones = [cones[p][0] for p in horizon.phase]
         sizes = np.array([len(A) for A in A_cones])
-        cone = np.zeros((int(sizes.sum()), 3 * n))
-        row_of = np.repeat(np.arange(n), sizes)
-        cone[np.arange(len(cone))[:, None], 3 * row_of[:, None] + np.arange(3)] = np.vstack(A_cones)
-        C = np.vstack([terminal, box, cone])
-        equal = np.concatenate([target - free[-1], -v0])
+        # a cone row r of interval k: A_r u_k, u_k = sum_j L^-T[k, j] w_j
+        cone = maps.inverse[np.repeat(np.arange(n), sizes), :, None] * np.vstack(A_cones)[:, None]
+        cone = cone.reshape(-1, 3 * n)
+        C = np.vstack([maps.terminal, box, cone])
+        equal = np.concatenate([target - free, -v0])
         lower = np.concatenate([equal, (offset - e).ravel(), np.full(len(cone), -np.inf)])
         upper = np.concatenate(
-            [equal, (offset + e).ravel(), np.concatenate([cones[p][1] for p in phase])]
+            [equal, (offset + e).ravel(), np.concatenate([cones[p][1] for p in horizon.phase])]
         )
         return g, C, lower, upper
