@@ -32,6 +32,8 @@ from mc_gym.contact.spatial import skew_matrices
 __all__ = ["ComPolytope"]
 
 _EZ = np.array([0.0, 0.0, 1.0])
+_XY = np.eye(3)[:2]
+_SIGNS = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).reshape(3, -1).T  # box corners
 
 
 class ComPolytope(NamedTuple):
@@ -61,8 +63,7 @@ class ComPolytope(NamedTuple):
 
     def vertices(self) -> np.ndarray:
         """(8, 3) corners [m]."""
-        signs = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).reshape(3, -1).T
-        return self.center + (signs * self.half_extents) @ self.rotation.T
+        return self.center + (_SIGNS * self.half_extents) @ self.rotation.T
 
     def contains(self, point: np.ndarray, tol: float = 1e-9) -> bool:
         """Whether ``point`` lies in the box."""
@@ -123,7 +124,9 @@ def _irredundant(rows: np.ndarray) -> np.ndarray | None:
             return None
         direction = result.x[:3] / np.linalg.norm(result.x[:3])
     scaled = rows / -(rows @ direction)[:, None]
-    basis = np.linalg.svd(direction[None, :])[2][1:]
+    # an orthonormal basis of the plane normal to the direction (the hull's vertices,
+    # kept in row order, do not depend on which one)
+    basis = _XY if direction is _EZ else np.linalg.svd(direction[None, :])[2][1:]
     try:
         hull = ConvexHull(scaled @ basis.T)
     except QhullError:
