@@ -34,7 +34,17 @@ def _unique_unit_columns(span: np.ndarray) -> np.ndarray:
     units = span[:, norms > 1e-12] / norms[norms > 1e-12]
     # Merge generators equal to 12 digits: cdd is slow on duplicates and rounding
     # makes exactly degenerate inputs (coplanar feet) exactly degenerate again.
-    return np.unique(np.round(units, 12), axis=1)
+    return _unique_columns(np.round(units, 12))
+
+
+def _unique_columns(matrix: np.ndarray) -> np.ndarray:
+    """``np.unique(matrix, axis=1)``: distinct columns in lexicographic order, by one
+    lexsort (``np.unique`` sorts a structured view, ten times slower on a few columns)."""
+    if matrix.shape[1] == 0:
+        return matrix
+    ordered = matrix[:, np.lexsort(matrix[::-1])]
+    distinct = np.any(ordered[:, 1:] != ordered[:, :-1], axis=0)
+    return ordered[:, np.concatenate([[True], distinct])]
 
 
 def _h_rows(matrix: cdd.Matrix, dim: int) -> np.ndarray:
@@ -131,7 +141,7 @@ def _dual_interior_direction(gens: np.ndarray) -> np.ndarray | None:
     if dim == 6:  # wrenches: also the mean of the distinct force directions, no torque
         # (a stance with a hand on a wall defeats the plain mean: the feet outnumber it)
         forces = gens[:3] / np.maximum(np.linalg.norm(gens[:3], axis=0), 1e-12)
-        distinct = np.unique(np.round(forces, 9), axis=1).mean(axis=1)
+        distinct = _unique_columns(np.round(forces, 9)).mean(axis=1)
         candidates.append(np.concatenate([distinct, np.zeros(3)]))
     for candidate in candidates:  # cheap guesses, then the LP
         if np.min(candidate @ gens) > 1e-6:
