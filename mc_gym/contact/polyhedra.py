@@ -184,19 +184,18 @@ def _qhull_cone_facets(gens: np.ndarray, a: np.ndarray) -> np.ndarray:
     keys = np.ascontiguousarray(packed).view(f"V{packed.shape[1]}").ravel()
     _, first, group = np.unique(keys, return_index=True, return_inverse=True)
     masks = tight[first]
-    # Every group's tight generators as the rows of one zero-padded stack, one SVD call:
+    # Every group's tight generators as the rows of one zero-padded stack, one call:
     # padding leaves the singular values (missing ones read as zero) and null space.
     owner, member = np.nonzero(masks)
     counts = np.bincount(owner, minlength=len(masks))
     position = np.arange(len(owner)) - np.repeat(np.cumsum(counts) - counts, counts)
     stacked = np.zeros((len(masks), max(dim, int(counts.max(initial=0))), dim))
     stacked[owner, position] = gens.T[member]
-    _, singular, vt = np.linalg.svd(stacked, full_matrices=False)
-    normals = vt[:, dim - 1] * np.sign(np.einsum("ij,ij->i", vt[:, dim - 1], A[first]))[:, None]
-    supported = singular[:, dim - 2] > 1e-9  # else a lower face only: a redundant row
-    exact = (singular[:, dim - 1] <= _TIGHT_TOL) & ((normals @ gens).max(axis=1) <= _TOL)
+    supported, small, null = _null_spaces(stacked)
+    normals = null * np.sign(np.einsum("ij,ij->i", null, A[first]))[:, None]
+    exact = small & ((normals @ gens).max(axis=1) <= _TOL)
     facets = []
-    for index in np.flatnonzero(supported):
+    for index in np.flatnonzero(supported):  # others support a lower face: redundant
         if exact[index]:
             facets.append(normals[index])
         else:  # thin facets too close to separate: Qhull's own rows
@@ -206,6 +205,36 @@ def _qhull_cone_facets(gens: np.ndarray, a: np.ndarray) -> np.ndarray:
     if excess > _TOL:
         raise PolyhedronError(f"Qhull gave a facet that excludes a generator by {excess:.3g}")
     return A
+
+
+def _null_spaces(stacked: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r"""Per (k, d) matrix X of the stack: rank at least d - 1, rank below d, null vector.
+
+    With singular values :math:`s_1 \geq \dots \geq s_d` (zeros where k < d):
+    :math:`s_{d-1} > 10^{-9}` (the rows span a hyperplane), :math:`s_d \leq` the
+    tight tolerance (they lie on it), and the last right singular vector. An SVD per
+    matrix costs twice the eigen-decomposition of the Gram matrix :math:`X^\top X`,
+    whose eigenvectors :math:`v_1, v_2` (smallest first) answer wherever they are sure,
+    by residuals computed on X itself (Courant-Fischer: :math:`s_d \leq \|X v_1\|`,
+    :math:`s_{d-1} \leq \|X [v_1 v_2]\|_F`): a hyperplane when :math:`\lambda_2 > 10^{-6}`
+    (:math:`s_{d-1} > 10^{-3}`, :math:`v_1` accurate to round-off) and
+    :math:`\|X v_1\| \leq` the tolerance; a lower face when
+    :math:`\|X [v_1 v_2]\|_F \leq 10^{-9}`. The few others get the SVD.
+    """
+    dim = stacked.shape[2]
+    values, vectors = np.linalg.eigh(np.matmul(stacked.transpose(0, 2, 1), stacked))
+    null = vectors[:, :, 0]
+    residuals = np.matmul(stacked, vectors[:, :, :2])  # X v_1, X v_2
+    hyperplane = (values[:, 1] > 1e-6) & (np.linalg.norm(residuals[:, :, 0], axis=1) <= _TIGHT_TOL)
+    lower = np.linalg.norm(residuals, axis=(1, 2)) <= 1e-9
+    spanning, small = hyperplane.copy(), hyperplane.copy()
+    doubt = np.flatnonzero(~hyperplane & ~lower)
+    if len(doubt):
+        _, singular, vt = np.linalg.svd(stacked[doubt], full_matrices=False)
+        spanning[doubt] = singular[:, dim - 2] > 1e-9  # else a lower face only
+        small[doubt] = singular[:, dim - 1] <= _TIGHT_TOL
+        null[doubt] = vt[:, dim - 1]
+    return spanning, small, null
 
 
 def polygon_from_halfplanes(A: np.ndarray, b: np.ndarray) -> np.ndarray:
