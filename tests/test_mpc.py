@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from mc_gym.contact import ContactPatch
+from mc_gym.contact import ContactPatch, contact_wrench_cone
 from mc_gym.controllers import (
     LinearizedCentroidalMPC,
     LinearizedMPC,
@@ -21,6 +21,7 @@ from mc_gym.controllers import (
 )
 from mc_gym.controllers.mpc import MpcHorizon
 from mc_gym.controllers.mpc.centroidal_dynamics import centroidal_flow
+from mc_gym.controllers.mpc.phase_wrench_cone import phase_wrench_cone
 from mc_gym.exceptions import InvalidConfigurationError, InvalidHorizonError
 
 MASS = 33.0
@@ -367,6 +368,18 @@ def test_bad_settings_raise(cls: type) -> None:
         InvalidConfigurationError, match=r"^MpcConfig\.timestep must be positive and finite, got 0$"
     ):
         cls(MASS, MpcConfig(timestep=0))
+
+
+@pytest.mark.parametrize("patch", [LEFT, STEP, HAND])
+def test_single_rectangle_wrench_cone_in_closed_form(patch: ContactPatch) -> None:
+    """The closed-form cone of one rectangle (Prop. 3) the centroidal MPC uses in single
+    support has the same facets as the facet enumeration of its vertex rays."""
+    point = np.array([0.1, -0.2, 0.6])
+    closed = phase_wrench_cone([patch], point)
+    enumerated = contact_wrench_cone([patch], point)
+    assert closed.shape == enumerated.shape == (16, 6)
+    distance = np.abs(closed[:, None, :] - enumerated[None, :, :]).max(axis=2)
+    assert distance.min(axis=0).max() < 1e-9 and distance.min(axis=1).max() < 1e-9
 
 
 def test_linearized_mpc_needs_a_wrench_weight() -> None:

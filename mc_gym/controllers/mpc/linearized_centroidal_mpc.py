@@ -40,13 +40,14 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.linalg.lapack import dtrtri
 
-from mc_gym.contact import ContactPatch, contact_wrench_cone
+from mc_gym.contact import ContactPatch
 from mc_gym.controllers.mpc.com_polytope import ComPolytope
 from mc_gym.controllers.mpc.com_references import project_on_polygon, static_region
 from mc_gym.controllers.mpc.dense_qp import solve_dense_qp
 from mc_gym.controllers.mpc.mpc_config import MpcConfig, check_mass
 from mc_gym.controllers.mpc.mpc_horizon import MpcHorizon, PhaseKey, check_vector, knot_maps
 from mc_gym.controllers.mpc.mpc_solution import MpcSolution, failed_solution, shifted_intervals
+from mc_gym.controllers.mpc.phase_wrench_cone import phase_wrench_cone
 
 __all__ = ["LinearizedCentroidalMPC"]
 
@@ -294,7 +295,7 @@ class LinearizedCentroidalMPC:
     ) -> tuple[np.ndarray, np.ndarray]:
         if key not in self._wrench_cones:
             origin = np.mean([patch.center for patch in patches], axis=0)
-            self._wrench_cones[key] = (contact_wrench_cone(patches, origin), origin)
+            self._wrench_cones[key] = (phase_wrench_cone(patches, origin), origin)
         return self._wrench_cones[key]
 
     def _qp(
