@@ -33,7 +33,7 @@ class QpResult(NamedTuple):
 
 
 def solve_dense_qp(
-    H: np.ndarray,
+    H: np.ndarray | None,
     g: np.ndarray,
     C: np.ndarray,
     lower: np.ndarray,
@@ -45,7 +45,8 @@ def solve_dense_qp(
     """Solve the QP of the module docstring.
 
     Args:
-        H: (n, n) positive-definite Hessian.
+        H: (n, n) positive-definite Hessian; None for the identity (a least-distance
+            problem, which DAQP solves without factorising it).
         g: (n,) linear cost.
         C: (m, n) constraint rows; the first ``num_eq`` are equalities
             (``lower == upper`` there).
@@ -58,6 +59,8 @@ def solve_dense_qp(
     Returns:
         The status, the solution and the backend's iteration count.
     """
+    if H is None:
+        H = _identity(len(g))
     if solver == "daqp":
         sense = np.zeros(len(lower), dtype=np.int32)
         sense[:num_eq] = 5
@@ -97,6 +100,16 @@ def solve_dense_qp(
             return QpResult("infeasible", np.zeros(n), iterations)
         return QpResult(f"proxqp {status.name}", np.zeros(n), iterations)
     return _qpsolvers(H, g, C, lower, upper, num_eq, solver, start)
+
+
+def _identity(size: int) -> np.ndarray:
+    """The identity Hessian, made once per size (the backends only read it)."""
+    if size not in _IDENTITIES:
+        _IDENTITIES[size] = np.eye(size)
+    return _IDENTITIES[size]
+
+
+_IDENTITIES: dict[int, np.ndarray] = {}
 
 
 def _qpsolvers(

@@ -84,16 +84,6 @@ class _HorizonMaps(NamedTuple):
     owner: np.ndarray
 
 
-def _identity(size: int) -> np.ndarray:
-    """The Hessian of the least-distance form, made once per size."""
-    if size not in _IDENTITIES:
-        _IDENTITIES[size] = np.eye(size)
-    return _IDENTITIES[size]
-
-
-_IDENTITIES: dict[int, np.ndarray] = {}
-
-
 class LinearizedCentroidalMPC:
     """COM accelerations in per-phase robust acceleration cones; one QP (§5.5).
 
@@ -172,7 +162,7 @@ class LinearizedCentroidalMPC:
         maps = self._horizon_maps(horizon)
         if start is not None:  # w = kron(L^T, I3) U
             start = (maps.factor @ start.reshape(n, 3)).ravel()
-        result = solve_dense_qp(_identity(3 * n), g, C, lower, upper, 6, self.solver, start)
+        result = solve_dense_qp(None, g, C, lower, upper, 6, self.solver, start)
         if result.status != "optimal":
             reason = (
                 "no COM trajectory reaches com_target at rest within the horizon under the "

@@ -65,15 +65,6 @@ __all__ = ["LinearizedMPC", "height_profile"]
 _G = 9.81
 
 
-def _identity(size: int) -> np.ndarray:
-    """The Hessian of the least-distance form, made once per size."""
-    if size not in _IDENTITIES:
-        _IDENTITIES[size] = np.eye(size)
-    return _IDENTITIES[size]
-
-
-_IDENTITIES: dict[int, np.ndarray] = {}
-
 # (W, G, E) of :func:`cop_controls` and the controls' basis (:func:`resultant_basis`)
 _PhaseModel = tuple[np.ndarray, np.ndarray, np.ndarray, ResultantBasis]
 
@@ -225,7 +216,7 @@ class LinearizedMPC:
         upper = np.concatenate([rhs, np.zeros(n_in)])
         start = self._warm_start(horizon, p0, v0, offsets) if warm_start else None
         result = solve_dense_qp(
-            _identity(len(qp.f)),
+            None,  # the identity: least-distance form
             qp.f,
             qp.M,
             lower,
