@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -160,7 +161,7 @@ def execute_plan(
         log["t"].append(t)
         log["com"].append(sim.com())
         log["com_target"].append(fsm.com_task.target.copy())
-        log["forces"].append({n: float(np.linalg.norm(f)) for n, f in forces.items() if np.any(f)})
+        log["forces"].append({n: math.hypot(*f) for n, f in forces.items() if f.any()})
         log["qp_ok"].append(output.success)
         log["tau"].append(output.tau)
         log["state"].append(fsm.state)
