@@ -50,14 +50,15 @@ def test_reference_reaches_the_target_and_replans_from_the_measured_state(walk) 
 
 
 def test_a_short_walk_executes_with_the_mpc(walk) -> None:
-    """With mpc="centroidal" the planner's short walk executes in MuJoCo, the MPC plans
-    steps (its COM reference differs from the minimum-jerk one) and its statistics are
-    reported."""
+    """With the default MPC (linearized centroidal) the planner's short walk executes in
+    MuJoCo, the MPC plans steps (its COM reference differs from the minimum-jerk one of
+    mpc="none") and its statistics are reported."""
     robot, scene, plan = walk
-    result = execute_plan(MujocoSim(robot, scene), plan, mpc="centroidal")
+    result = execute_plan(MujocoSim(robot, scene), plan)
     assert result.success, result.reason
     assert result.mpc["solves"] > result.mpc["failures"] >= 0
-    plain = execute_plan(MujocoSim(robot, scene), plan)
+    plain = execute_plan(MujocoSim(robot, scene), plan, mpc="none")
+    assert plain.success and plain.mpc == {}
     n = min(len(plain.log["com_target"]), len(result.log["com_target"]))
     gap = np.abs(np.array(plain.log["com_target"][:n]) - np.array(result.log["com_target"][:n]))
     assert gap.max() > 1e-3

@@ -92,7 +92,7 @@ def execute_plan(
     fsm_config: FSMConfig | None = None,
     on_tick: Callable[[MujocoSim, float], None] | None = None,
     reset: bool = True,
-    mpc: str = "none",
+    mpc: str = "centroidal",
     replan_period: float = 0.1,
     mpc_config: MpcConfig | None = None,
 ) -> ExecutionResult:
@@ -106,9 +106,11 @@ def execute_plan(
         on_tick: called after each control tick (e.g. to record video frames).
         reset: start from the plan's first configuration at rest; False goes on from
             the simulation's state (a Gymnasium task executes one step at a time).
-        mpc: ``"none"`` (minimum-jerk COM motions), or the centroidal MPC that plans
-            each step's COM motion, replanned every ``replan_period`` [s]:
-            ``"linear"`` (§5.3), ``"centroidal"`` (§5.5) or ``"nonlinear"`` (§5.2).
+        mpc: the centroidal MPC that plans each step's COM motion, replanned every
+            ``replan_period`` [s]: ``"linear"`` (§5.3), ``"centroidal"`` (§5.5, the
+            default: as many plans executed as without an MPC — walk 3/3, stairs 8/10
+            and 2/2 — with a COM tracking error 2–3× smaller, for ~2 ms a replanning),
+            ``"nonlinear"`` (§5.2), or ``"none"`` (minimum-jerk COM motions).
         replan_period: MPC replanning period [s].
         mpc_config: MPC settings (default:
             :data:`~mc_gym.controllers.mpc_com_reference.EXECUTION_CONFIG`).

@@ -51,8 +51,8 @@ class ContactEnvConfig:
         robot: robot name (None: the scene's).
         low_level: ``"wbc"`` (FSM and whole-body QP in MuJoCo) or ``"statics"``
             (the transition configuration, no dynamics).
-        mpc: the centroidal MPC that plans the COM under the whole-body QP (``"none"``,
-            ``"linear"``, ``"centroidal"``, ``"nonlinear"``; see
+        mpc: the centroidal MPC that plans the COM under the whole-body QP
+            (``"centroidal"``, ``"linear"``, ``"nonlinear"`` or ``"none"``; see
             :func:`~mc_gym.controllers.execute_plan`).
         scene_parameters: scenario parameters (see ``mc-gym scenes``).
         scene_seed: the scene's seed; None draws one from the env's generator at
@@ -70,7 +70,7 @@ class ContactEnvConfig:
     scene: str = "stairs"
     robot: str | None = None
     low_level: str = "wbc"
-    mpc: str = "none"
+    mpc: str = "centroidal"
     scene_parameters: dict[str, Any] = field(default_factory=dict)
     scene_seed: int | None = None
     surface_slots: int = 8

@@ -82,7 +82,7 @@ class WbcLowLevel:
     """
 
     def __init__(
-        self, robot: Robot, controller: ControllerConfig, fsm: FSMConfig, mpc: str = "none"
+        self, robot: Robot, controller: ControllerConfig, fsm: FSMConfig, mpc: str = "centroidal"
     ) -> None:
         self.robot, self.controller, self.fsm, self.mpc = robot, controller, fsm, mpc
         self.sim: MujocoSim | None = None
