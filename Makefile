@@ -43,8 +43,9 @@ lint: $(STAMP)
 test: lint
 	$(RUN) $(PY) -m pytest -q
 
+# One BLAS thread: the goals are per core, and BLAS threads fight over two cores.
 bench: $(STAMP)
-	$(RUN) $(PY) -m benchmarks
+	$(RUN) OPENBLAS_NUM_THREADS=1 $(PY) -m benchmarks
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache
