@@ -77,8 +77,6 @@ class MpcComReference:
         if not replan_period > 0:
             raise InvalidConfigurationError(f"replan_period must be positive, got {replan_period}")
         self.mpc, self.replan_period = mpc, replan_period
-        # The linearized centroidal MPC keeps L_G constant; the others start from it.
-        self._takes_momentum = not isinstance(mpc, LinearizedCentroidalMPC)
         self.solves, self.failures, self.solve_time = 0, 0, 0.0
         self._solution: MpcSolution | None = None
 
@@ -137,12 +135,9 @@ class MpcComReference:
         ]  # fmt: skip
         self.solves += 1
         try:
-            if self._takes_momentum:
-                solution = self.mpc.solve(  # type: ignore[call-arg]
-                    com, com_vel, phases, self._target, angular_momentum=angular_momentum
-                )
-            else:
-                solution = self.mpc.solve(com, com_vel, phases, self._target)
+            solution = self.mpc.solve(
+                com, com_vel, phases, self._target, angular_momentum=angular_momentum
+            )
         except McGymError:
             solution = None
         if solution is not None:

@@ -114,8 +114,9 @@ class LinearizedCentroidalMPC:
         phases: Sequence[tuple[Sequence[ContactPatch], float]],
         com_target: ArrayLike,
         warm_start: bool = True,
+        angular_momentum: ArrayLike | None = None,
     ) -> MpcSolution:
-        """Plan the COM through ``phases`` to ``com_target``, at rest at the end.
+        r"""Plan the COM through ``phases`` to ``com_target``, at rest at the end.
 
         Args:
             com: current COM position [m].
@@ -123,6 +124,9 @@ class LinearizedCentroidalMPC:
             phases: (patches, duration [s]) per contact phase, in order.
             com_target: COM position at the end of the horizon [m].
             warm_start: seed the QP with the previous solution, shifted.
+            angular_momentum: current :math:`L_G` [kg m²/s], accepted for the common
+                interface and not used: this formulation plans with
+                :math:`\dot L_G = 0` (eq. 52), whatever :math:`L_G` is.
 
         Returns:
             The plan; ``success=False`` with a reason when no plan satisfies the
