@@ -117,17 +117,18 @@ def _local_corners(geometry: coal.CollisionGeometry) -> np.ndarray:
     )
 
 
-def _box_gaps(
-    low_a: np.ndarray, high_a: np.ndarray, low_b: np.ndarray, high_b: np.ndarray
-) -> np.ndarray:
-    """Distances between axis-aligned boxes, row by row (0 when they overlap)."""
-    return np.linalg.norm(np.maximum(np.maximum(low_a - high_b, low_b - high_a), 0.0), axis=1)
+def _boxes_near(boxes_a: np.ndarray, boxes_b: np.ndarray, distance: float) -> np.ndarray:
+    """Whether axis-aligned boxes (rows ``[low; high]``, (N, 6)) are within ``distance``
+    of each other, row by row (squared gaps: no square roots)."""
+    gap = np.maximum(boxes_a[:, :3] - boxes_b[:, 3:], boxes_b[:, :3] - boxes_a[:, 3:])
+    np.maximum(gap, 0.0, out=gap)
+    return np.einsum("ij,ij->i", gap, gap) <= distance * distance
 
 
 def _world_aabb(body: _Body) -> np.ndarray:
-    """(2, 3) world AABB of an environment body."""
+    """(6,) world AABB ``[low; high]`` of an environment body."""
     world = _local_corners(body.geometry) @ body.placement.rotation.T + body.placement.translation
-    return np.array([world.min(axis=0), world.max(axis=0)])
+    return np.concatenate([world.min(axis=0), world.max(axis=0)])
 
 
 def _environment(scene: Scene) -> list[_Body]:
@@ -193,7 +194,7 @@ class CollisionConstraints:
         self._env = np.array(self.env_pairs, dtype=int).reshape(-1, 2)
         self._self = np.array(self.self_pairs, dtype=int).reshape(-1, 2)
         self._robot_corners = np.array([_local_corners(b.geometry) for b in self.robot_bodies])
-        self._env_boxes = np.array([_world_aabb(b) for b in self.env_bodies]).reshape(-1, 2, 3)
+        self._env_boxes = np.array([_world_aabb(b) for b in self.env_bodies]).reshape(-1, 6)
         self._functors: dict[tuple[int, int, bool], coal.ComputeDistance] = {}
         self._env_transforms = [
             coal.Transform3s(b.placement.rotation, b.placement.translation) for b in self.env_bodies
@@ -242,18 +243,13 @@ class CollisionConstraints:
         rotations = np.array([T.rotation for T in placements])
         translations = np.array([T.translation for T in placements])
         corners = np.einsum("bij,bkj->bki", rotations, self._robot_corners) + translations[:, None]
-        low, high = corners.min(axis=1), corners.max(axis=1)
+        boxes = np.hstack([corners.min(axis=1), corners.max(axis=1)])
         i, j = self._env.T
-        env = self._env_boxes[j]
-        env_gaps = _box_gaps(low[i], high[i], env[:, 0], env[:, 1])
+        env_near = _boxes_near(boxes[i], self._env_boxes[j], self.activation)
         a, b = self._self.T
-        self_gaps = _box_gaps(low[a], high[a], low[b], high[b])
-        active = [
-            (int(i[k]), int(j[k]), False) for k in np.flatnonzero(env_gaps <= self.activation)
-        ]
-        active += [
-            (int(a[k]), int(b[k]), True) for k in np.flatnonzero(self_gaps <= self.self_activation)
-        ]
+        self_near = _boxes_near(boxes[a], boxes[b], self.self_activation)
+        active = [(int(i[k]), int(j[k]), False) for k in np.flatnonzero(env_near)]
+        active += [(int(a[k]), int(b[k]), True) for k in np.flatnonzero(self_near)]
         return active
 
     def evaluate_pairs(
