@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import bisect
 from typing import NamedTuple
 
 import numpy as np
@@ -63,8 +64,9 @@ class MpcSolution(NamedTuple):
         """
         if time >= self.t[-1]:
             return self.com[-1].copy(), np.zeros(3), np.zeros(3)
-        k = int(np.clip(np.searchsorted(self.t, time, side="right") - 1, 0, len(self.t) - 2))
-        tau = max(time - self.t[k], 0.0)
+        # Python's bisect and min/max: np.clip's dispatch costs more than the search.
+        k = min(max(bisect.bisect_right(self.t, time) - 1, 0), len(self.t) - 2)
+        tau = max(time - float(self.t[k]), 0.0)
         acc = self.com_acc[k]
         vel = self.com_vel[k] + tau * acc
         return self.com[k] + tau * self.com_vel[k] + 0.5 * tau**2 * acc, vel, acc.copy()
