@@ -45,6 +45,19 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
         render_mode: ``"rgb_array"``, ``"human"`` or None.
         config: the task's settings; or keywords, the config's fields by name and
             anything else a scenario parameter.
+
+    Attributes:
+        config: the settings.
+        robot: the robot.
+        scene: the episode's scene.
+        stance: the current stance.
+        q: the current configuration (pinocchio's convention).
+        v: the current velocity (zero with ``low_level="statics"``).
+        moves: the move table of the action.
+        low_level: what realises the transitions (its ``sim`` is MuJoCo's, once built).
+        timing: wall time [s] spent since construction by part: ``ik``, ``low_level``,
+            ``observation``, and with ``low_level="wbc"`` the execution's ``fsm``,
+            ``controller``, ``physics`` and ``judge``.
     """
 
     metadata = {  # noqa: RUF012 (Gymnasium's attribute)
