@@ -142,7 +142,7 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
         self, action: Mapping[str, Any]
     ) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
         """Apply one move (see the class docstring)."""
-        index, _ = self._check(action)
+        index, where = self._check(action)
         weights = self.config.rewards
         terms = dict.fromkeys(TERMS, 0.0)
         terms["step_cost"] = -weights.step_cost
@@ -151,7 +151,7 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
         if not self._mask[index]:
             failure, reason = "masked_move", f"{described} makes no sense in this stance"
         else:
-            move = self.decode_action(action)
+            move = self._move(index, where)
             started = time.perf_counter()
             transition = apply_move(
                 self.robot, self.scene, self.stance, self.q, move, config=self.config.ik
@@ -247,7 +247,9 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
         Raises:
             InvalidActionError: an action outside the action space.
         """
-        index, where = self._check(action)
+        return self._move(*self._check(action))
+
+    def _move(self, index: int, where: np.ndarray) -> Move:
         return self.moves.move(self.robot, self.scene, self._data, self._slots, index, where)
 
     def action_for(self, move: Move) -> dict[str, Any]:

@@ -8,13 +8,14 @@ from typing import Any
 
 from mc_gym.controllers.controller_config import ControllerConfig
 from mc_gym.controllers.fsm_config import FSMConfig
+from mc_gym.controllers.mpc_com_reference import MPCS
 from mc_gym.exceptions import TaskConfigError
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 
 __all__ = ["LOW_LEVELS", "ContactEnvConfig", "RewardWeights"]
 
 LOW_LEVELS = ("wbc", "statics")
-MPCS = ("none", "linear", "centroidal", "nonlinear")
+MPC_NAMES = ("none", *MPCS)
 
 
 @dataclass(frozen=True)
@@ -87,8 +88,8 @@ class ContactEnvConfig:
             raise TaskConfigError(
                 f"low_level must be one of {', '.join(LOW_LEVELS)}, got {self.low_level!r}"
             )
-        if self.mpc not in MPCS:
-            raise TaskConfigError(f"mpc must be one of {', '.join(MPCS)}, got {self.mpc!r}")
+        if self.mpc not in MPC_NAMES:
+            raise TaskConfigError(f"mpc must be one of {', '.join(MPC_NAMES)}, got {self.mpc!r}")
         if not (isinstance(self.surface_slots, int) and self.surface_slots >= 1):
             raise TaskConfigError(
                 f"surface_slots must be a positive integer, got {self.surface_slots!r}"
