@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.optimize import linprog
+from scipy.spatial.transform import Rotation
 
 from mc_gym.contact import ContactPatch, contact_wrench_cone
 from mc_gym.controllers import (
@@ -23,6 +24,7 @@ from mc_gym.controllers.mpc import MpcHorizon
 from mc_gym.controllers.mpc.centroidal_dynamics import centroidal_flow
 from mc_gym.controllers.mpc.phase_wrench_cone import phase_wrench_cone
 from mc_gym.exceptions import InvalidConfigurationError, InvalidHorizonError
+from tests.conftest import random_stance
 
 MASS = 33.0
 G = np.array([0.0, 0.0, -9.81])
@@ -370,16 +372,49 @@ def test_bad_settings_raise(cls: type) -> None:
         cls(MASS, MpcConfig(timestep=0))
 
 
-@pytest.mark.parametrize("patch", [LEFT, STEP, HAND])
-def test_single_rectangle_wrench_cone_in_closed_form(patch: ContactPatch) -> None:
-    """The closed-form cone of one rectangle (Prop. 3) the centroidal MPC uses in single
-    support has the same facets as the facet enumeration of its vertex rays."""
-    point = np.array([0.1, -0.2, 0.6])
-    closed = phase_wrench_cone([patch], point)
-    enumerated = contact_wrench_cone([patch], point)
-    assert closed.shape == enumerated.shape == (16, 6)
-    distance = np.abs(closed[:, None, :] - enumerated[None, :, :]).max(axis=2)
-    assert distance.min(axis=0).max() < 1e-9 and distance.min(axis=1).max() < 1e-9
+def _coplanar_soles(rng: np.random.Generator, rectangle_hull: bool) -> list[ContactPatch]:
+    """Two or three soles in one random tilted plane, quarter turns apart, one friction:
+    side by side with a common length (their hull a rectangle) or scattered."""
+    R = Rotation.from_rotvec(rng.uniform(-0.3, 0.3, 3)).as_matrix()
+    origin, mu = rng.uniform(-0.5, 0.5, 3), rng.uniform(0.3, 1.0)
+    count, X = int(rng.integers(2, 4)), rng.uniform(0.05, 0.15)
+    gaps = np.cumsum(rng.uniform(0.0, 0.2, count))
+    patches = []
+    for index in range(count):
+        Y = rng.uniform(0.03, 0.08)
+        x = 0.0 if rectangle_hull else rng.uniform(-0.1, 0.1)
+        center = origin + R[:, :2] @ [x, 2 * 0.08 * index + gaps[index]]
+        turn = Rotation.from_rotvec([0, 0, 0.5 * np.pi * rng.integers(4)]).as_matrix()
+        half = (X, Y) if abs(turn[0, 0]) > 0.5 else (Y, X)  # a quarter turn swaps the sides
+        patches.append(ContactPatch.rectangle(center, R @ turn, half[0], half[1], mu))
+    return patches
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_phase_wrench_cone_matches_enumeration(seed: int) -> None:
+    """The phase cone (Prop. 3 in closed form for coplanar soles whose hull is a
+    rectangle, facet enumeration otherwise) has the facets of the enumeration of all
+    the stance's vertex rays: single rectangles, coplanar soles with and without a
+    rectangular hull, random stances."""
+    rng = np.random.default_rng(seed)
+    rectangles = [[LEFT], [STEP], [HAND], [LEFT, RIGHT], _coplanar_soles(rng, True)]
+    others = [_coplanar_soles(rng, False), random_stance(rng, 2)]
+    point = rng.uniform(-0.5, 0.5, 3)
+    for patches in rectangles + others:
+        closed = phase_wrench_cone(patches, point)
+        enumerated = contact_wrench_cone(patches, point)
+        assert closed.shape == enumerated.shape
+        assert len(closed) == 16 or not any(patches is stance for stance in rectangles)
+        distance = np.abs(closed[:, None, :] - enumerated[None, :, :]).max(axis=2)
+        assert distance.min(axis=0).max() < 1e-8 and distance.min(axis=1).max() < 1e-8
+
+
+def test_rectangle_hull_closed_form_is_taken() -> None:
+    """Soles side by side give Prop. 3's sixteen rows; a foot ahead of the other (a
+    hexagonal hull) needs the enumeration's extra facets."""
+    assert phase_wrench_cone([LEFT, RIGHT], COM).shape == (16, 6)
+    ahead = foot(0.15, 0.1)
+    assert len(phase_wrench_cone([ahead, RIGHT], COM)) > 16
 
 
 def test_linearized_mpc_needs_a_wrench_weight() -> None:
