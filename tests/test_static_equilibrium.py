@@ -14,6 +14,7 @@ from mc_gym.contact import (
     StaticEquilibriumRegion,
     contact_wrench_cone,
     in_static_equilibrium,
+    static_equilibrium_halfplanes,
     static_equilibrium_polygon,
 )
 from mc_gym.contact.polyhedra import polygon_from_halfplanes
@@ -180,3 +181,35 @@ def test_matches_hpp_centroidal_dynamics() -> None:
         assert (robustness >= 0) == (margin < 0)
         checked += 1
     assert checked > 100
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_halfplanes_of_the_cone_give_the_polygon(seed: int) -> None:
+    """The half-planes read on the wrench cone (no LP) cut Bretl-Lall's polygon, by the
+    polar hull from an interior point and by cddlib alike, and hold exactly the COMs
+    the equilibrium LP accepts."""
+    rng = np.random.default_rng(seed)
+    patches = random_stance(rng, int(rng.integers(1, 4)))
+    point = rng.uniform(-0.5, 0.5, 3)
+    A, b = static_equilibrium_halfplanes(contact_wrench_cone(patches, point), point)
+    expected = static_equilibrium_polygon(patches)
+    centers = [patch.center[:2] for patch in patches]
+    for polygon in (polygon_from_halfplanes(A, b), polygon_from_halfplanes(A, b, centers)):
+        assert len(polygon) == len(expected)
+        _same_polygon(polygon, expected, 1e-6)
+    for com in rng.uniform(-0.6, 0.6, (20, 2)):
+        margin = float(np.max(A @ com - b))
+        if abs(margin) > 1e-6:
+            assert (margin < 0) == in_static_equilibrium(patches, np.append(com, 0.7))
+
+
+def test_polar_polygon_reports_unbounded_regions() -> None:
+    """From an interior point, half-planes that leave a direction open are reported as
+    unbounded, as cddlib does."""
+    A = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]])
+    b = np.ones(3)
+    for interior in ((), [np.zeros(2)]):
+        with pytest.raises(
+            UnboundedRegionError, match=r"^the half-planes leave the region unbounded$"
+        ):
+            polygon_from_halfplanes(A, b, interior)

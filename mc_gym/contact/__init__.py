@@ -22,6 +22,7 @@ from mc_gym.contact.rectangle_wrench_cone import (
 from mc_gym.contact.static_equilibrium import (
     StaticEquilibriumRegion,
     in_static_equilibrium,
+    static_equilibrium_halfplanes,
     static_equilibrium_polygon,
 )
 from mc_gym.contact.support_areas import GRAVITY, com_acceleration_cone, zmp_support_area
@@ -39,6 +40,7 @@ __all__ = [
     "in_friction_cone",
     "in_static_equilibrium",
     "rectangle_wrench_cone",
+    "static_equilibrium_halfplanes",
     "static_equilibrium_polygon",
     "tangent_basis",
     "wrench_span",

@@ -9,10 +9,12 @@ rather than handing a wrong cone to a planner.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import cdd
 import numpy as np
 from scipy.optimize import linprog
-from scipy.spatial import ConvexHull
+from scipy.spatial import ConvexHull, QhullError
 
 from mc_gym.exceptions import PolyhedronError, UnboundedRegionError
 
@@ -237,12 +239,21 @@ def _null_spaces(stacked: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return spanning, small, null
 
 
-def polygon_from_halfplanes(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+def polygon_from_halfplanes(
+    A: np.ndarray, b: np.ndarray, interior: Sequence[np.ndarray] = ()
+) -> np.ndarray:
     r"""Vertices of the polygon :math:`\{x \in \mathbb{R}^2 : A x \leq b\}`.
+
+    With a point :math:`x_0` strictly inside (the first of ``interior`` that is), the
+    edges are the vertices of the 2-D hull of the polar points :math:`a_i / (b_i - a_i
+    \cdot x_0)` (Qhull, in hull order), the polygon's vertices the intersections of
+    consecutive edges, and the polygon is bounded iff the origin lies strictly inside
+    that hull. Otherwise cddlib's double description.
 
     Args:
         A: (m, 2) half-plane normals.
         b: (m,) offsets.
+        interior: candidate interior points (2,), tried in order.
 
     Returns:
         (K, 2) vertices counter-clockwise, (0, 2) when the polygon is empty.
@@ -259,6 +270,12 @@ def polygon_from_halfplanes(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     if np.any(b[~keep] < -_TOL):
         return np.zeros((0, 2))
     A, b = A[keep] / scale[keep, None], b[keep] / scale[keep]
+    for point in interior:
+        slack = b - A @ point
+        if slack.min() > 1e-6:
+            polygon = _polar_polygon(A / slack[:, None])
+            if polygon is not None:
+                return point + polygon
     matrix = cdd.matrix_from_array(
         np.column_stack([b, -A]).tolist(), rep_type=cdd.RepType.INEQUALITY
     )
@@ -269,6 +286,25 @@ def polygon_from_halfplanes(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     if np.any(gens[:, 0] < 0.5):
         raise UnboundedRegionError("the half-planes leave the region unbounded")
     return counter_clockwise(gens[:, 1:])
+
+
+def _polar_polygon(polar: np.ndarray) -> np.ndarray | None:
+    r"""Vertices (CCW) of :math:`\{y : p_i \cdot y \leq 1\}`; None where Qhull fails.
+
+    Polar points on one hull edge are lines through one corner: it is kept once.
+    """
+    try:
+        hull = ConvexHull(polar)
+    except QhullError:
+        return None
+    if np.max(hull.equations[:, 2]) > -1e-9:
+        raise UnboundedRegionError("the half-planes leave the region unbounded")
+    p = polar[hull.vertices]  # counter-clockwise: so are the consecutive edges' corners
+    q = np.roll(p, -1, axis=0)
+    det = p[:, 0] * q[:, 1] - p[:, 1] * q[:, 0]
+    corners = np.column_stack([q[:, 1] - p[:, 1], p[:, 0] - q[:, 0]]) / det[:, None]
+    distinct = np.abs(corners - np.roll(corners, -1, axis=0)).max(axis=1) > 1e-9
+    return corners[distinct] if distinct.any() else corners[:1]
 
 
 def counter_clockwise(points: np.ndarray) -> np.ndarray:

@@ -36,9 +36,15 @@ from mc_gym.contact.contact_patch import ContactPatch
 from mc_gym.contact.contact_wrench_cone import wrench_span
 from mc_gym.contact.linear_program import EqualityLP
 from mc_gym.contact.validation import patch_list
+from mc_gym.contact.validation import point as check_point
 from mc_gym.exceptions import InvalidPatchError, SolverError, UnboundedRegionError
 
-__all__ = ["StaticEquilibriumRegion", "in_static_equilibrium", "static_equilibrium_polygon"]
+__all__ = [
+    "StaticEquilibriumRegion",
+    "in_static_equilibrium",
+    "static_equilibrium_halfplanes",
+    "static_equilibrium_polygon",
+]
 
 _EDGE_TOL = 1e-7  # [m] distance beyond an edge that makes a new vertex
 _MAX_LPS = 1000
@@ -170,6 +176,35 @@ def in_static_equilibrium(
     span = wrench_span(patches, origin, edges, inner)
     rhs = np.array([0.0, 0.0, 1.0, c[1] - origin[1], origin[0] - c[0], 0.0])
     return EqualityLP(span, rhs).maximize(np.zeros(span.shape[1])).status == "optimal"
+
+
+def static_equilibrium_halfplanes(
+    wrench_cone: np.ndarray, point: ArrayLike
+) -> tuple[np.ndarray, np.ndarray]:
+    r"""Static equilibrium read on the multi-contact wrench cone (Prop. 5): no LP.
+
+    At rest the contact wrench at O balances the weight (eq. 15, :math:`m g = 1`),
+    :math:`w_O = [e_z; (c_y - O_y, O_x - c_x, 0)]`, so :math:`A_O w_O \leq 0` is, row
+    by row, the half-plane
+
+    .. math::
+
+        (-A_{\tau_y}, A_{\tau_x}) \cdot (c - O) \leq -A_{f_z},
+
+    whose intersection is the polygon of the module docstring, exactly.
+
+    Args:
+        wrench_cone: (L, 6) :math:`A_O` (:func:`~mc_gym.contact.contact_wrench_cone`).
+        point: O [m], the point ``wrench_cone`` is taken at.
+
+    Returns:
+        (A, b), (L, 2) and (L,): the COM (x, y) is in equilibrium iff ``A @ c <= b``;
+        each row's value ``A @ c - b`` is :math:`A_O w_O`.
+    """
+    A_O = np.asarray(wrench_cone, dtype=float)
+    origin = check_point(point)
+    A = np.column_stack([-A_O[:, 4], A_O[:, 3]])
+    return A, A @ origin[:2] - A_O[:, 2]
 
 
 class StaticEquilibriumRegion:

@@ -5,7 +5,9 @@ and its end. The first is the current COM and the last the target; at a switch t
 reference is the straight COM-to-target line, evaluated at the switch time, projected
 on the static-equilibrium polygon of the contacts both phases share (scaled about its
 centroid, so that the polytope fits inside with its margin): the COM can rest there
-whichever phase holds it. Walking thus sways the COM over each stance foot.
+whichever phase holds it. Walking thus sways the COM over each stance foot. The
+polygon is cut from the shared contacts' wrench cone (Prop. 5), which the phases
+compute anyway, rather than by Bretl-Lall's LPs.
 """
 
 from __future__ import annotations
@@ -14,26 +16,41 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from mc_gym.contact import ContactPatch, static_equilibrium_polygon
+from mc_gym.contact import static_equilibrium_halfplanes
+from mc_gym.contact.polyhedra import polygon_from_halfplanes
 from mc_gym.exceptions import McGymError, UnboundedRegionError
 
 __all__ = ["project_on_polygon", "static_region"]
 
 
-def static_region(patches: Sequence[ContactPatch], shrink: float) -> np.ndarray | None:
-    """Static-equilibrium polygon (K, 2) of ``patches`` scaled by ``shrink`` about its centroid.
+def static_region(
+    wrench_cone: np.ndarray,
+    origin: np.ndarray,
+    shrink: float,
+    interior: Sequence[np.ndarray] = (),
+) -> np.ndarray | None:
+    """Static-equilibrium polygon (K, 2) of a cone scaled by ``shrink`` about its centroid.
 
-    None when the region is unbounded (a grasp holds the robot anywhere); the patch
-    centers' mean when it is empty or degenerate.
+    Args:
+        wrench_cone: (L, 6) :math:`A_O` of the contacts.
+        origin: O [m], the point of ``wrench_cone``: the patch centers' mean.
+        shrink: scale of the polygon about its centroid.
+        interior: (x, y) points likely inside the polygon (patch centers), which
+            spare cddlib (:func:`~mc_gym.contact.polyhedra.polygon_from_halfplanes`).
+
+    Returns:
+        None when the region is unbounded (a grasp holds the robot anywhere); O when it
+        is empty or degenerate.
     """
     try:
-        polygon = static_equilibrium_polygon(patches)
+        A, b = static_equilibrium_halfplanes(wrench_cone, origin)
+        polygon = polygon_from_halfplanes(A, b, interior)
     except UnboundedRegionError:
         return None
     except McGymError:
         polygon = np.zeros((0, 2))
     if len(polygon) == 0:
-        return np.mean([patch.center[:2] for patch in patches], axis=0)[None]
+        return origin[None, :2].copy()
     centroid = polygon.mean(axis=0)
     return np.asarray(centroid + shrink * (polygon - centroid))
 

@@ -140,7 +140,12 @@ class LinearizedCentroidalMPC:
         p0, v0 = check_vector(com, "com"), check_vector(com_vel, "com_vel")
         target = check_vector(com_target, "com_target")
         horizon = MpcHorizon.build(phases, self.config.timestep)
-        horizon.check_target(target, self._targets)
+        last = len(horizon.keys) - 1
+        horizon.check_target(
+            target,
+            self._targets,
+            self._wrench_cone(horizon.patches[last], horizon.keys[last]),
+        )
         polytopes, cones = self._phase_cones(horizon, p0, target)
         for phase_index, cone in enumerate(cones):
             if cone is None:
@@ -245,7 +250,9 @@ class LinearizedCentroidalMPC:
 
     def _region(self, patches: tuple[ContactPatch, ...], key: PhaseKey) -> np.ndarray | None:
         if key not in self._regions:
-            self._regions[key] = static_region(patches, self.config.reference_shrink)
+            A_O, origin = self._wrench_cone(patches, key)
+            interior = [origin[:2], *(patch.center[:2] for patch in patches)]
+            self._regions[key] = static_region(A_O, origin, self.config.reference_shrink, interior)
         return self._regions[key]
 
     def _phase_cones(

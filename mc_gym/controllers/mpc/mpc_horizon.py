@@ -17,12 +17,14 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mc_gym.contact import ContactPatch, in_static_equilibrium
+from mc_gym.contact import ContactPatch, in_static_equilibrium, static_equilibrium_halfplanes
 from mc_gym.exceptions import InvalidHorizonError
 
 __all__ = ["MpcHorizon", "PhaseKey", "check_vector", "knot_maps", "patch_key"]
 
 PhaseKey = tuple[Any, ...]
+
+_EQUILIBRIUM_TOL = 1e-9  # on A_O w_O, unit rows, weight 1
 
 
 def patch_key(patch: ContactPatch) -> tuple[Any, ...]:
@@ -140,11 +142,23 @@ class MpcHorizon(NamedTuple):
         t = np.concatenate([[0.0], np.cumsum(steps)])
         return cls(tuple(all_patches), tuple(keys), np.array(durations), steps, phase, t)
 
-    def check_target(self, com_target: np.ndarray, cache: dict[Any, bool]) -> None:
+    def check_target(
+        self,
+        com_target: np.ndarray,
+        cache: dict[Any, bool],
+        wrench_cone: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> None:
         """Raise unless the last phase can hold the COM at rest at ``com_target``.
 
         A horizon ends with the COM at the target, at rest: the robot must then stay
-        there, which static equilibrium on the last phase's contacts allows (one LP).
+        there, which static equilibrium on the last phase's contacts allows (one LP,
+        or the half-planes of :func:`static_equilibrium_halfplanes` when the caller has
+        the phase's wrench cone).
+
+        Args:
+            com_target: COM position at the end of the horizon [m].
+            cache: answers so far, by last phase and target.
+            wrench_cone: (A_O, O) of the last phase's contacts, if computed.
 
         Raises:
             InvalidHorizonError: the target is not in static equilibrium.
@@ -153,7 +167,11 @@ class MpcHorizon(NamedTuple):
         if key not in cache:
             if len(cache) > 512:  # a moving target: keep the cache small
                 cache.clear()
-            cache[key] = in_static_equilibrium(self.patches[-1], com_target)
+            if wrench_cone is None:
+                cache[key] = in_static_equilibrium(self.patches[-1], com_target)
+            else:
+                A, b = static_equilibrium_halfplanes(*wrench_cone)
+                cache[key] = bool(np.all(A @ com_target[:2] - b <= _EQUILIBRIUM_TOL))
         if not cache[key]:
             raise InvalidHorizonError(
                 f"com_target {np.round(com_target, 4)} is not in static equilibrium on the "
