@@ -16,10 +16,12 @@ from mc_gym.controllers import (
     WholeBodyController,
     execute_plan,
 )
+from mc_gym.controllers.collision_witnesses import CollisionWitnesses
 from mc_gym.controllers.min_jerk import min_jerk
 from mc_gym.controllers.tasks import AngularMomentumTask, BodyTask, ComTask, PostureTask
 from mc_gym.exceptions import InvalidConfigurationError, InvalidStanceError
-from mc_gym.planning import Plan, StanceSearch
+from mc_gym.planning import Contact, Plan, StanceSearch
+from mc_gym.planning.collision_constraints import CollisionConstraints
 from mc_gym.robots import load_robot
 from mc_gym.scenes import load_scene
 from mc_gym.sim import MujocoSim
@@ -162,6 +164,47 @@ def test_task_jacobians_and_drifts_match_finite_differences(walk, index: int) ->
     np.testing.assert_allclose(
         now.jacobian @ a + now.drift, (ahead.velocity - behind.velocity) / (2 * h), atol=1e-3
     )
+
+
+def test_damper_pairs_match_the_planner_narrow_phase_and_finite_differences(walk) -> None:
+    """Along a slow random motion (the coherence bound skipping pairs), the dampers'
+    pairs within their influence distance are the planner's collision constraints'
+    (every pair through coal), distance for distance; and each row's dd/dq, applied to
+    a velocity, is the time derivative of that pair's coal distance (to GJK's tolerance)."""
+    robot, scene = walk
+    model = robot.model
+    contacts = [Contact(c.robot_surface, c.env_surface, None, "free") for c in scene.start]
+    pairs = CollisionConstraints(
+        robot, scene, contacts, margin=0.0, activation=0.05, self_activation=0.02
+    )
+    witnesses = CollisionWitnesses(pairs)
+    rng = np.random.default_rng(0)
+    data = model.createData()
+    q = pin.integrate(model, scene.q_start, 0.1 * rng.normal(size=model.nv))
+    step = 0.004 * rng.normal(size=model.nv)
+    h = 1e-3  # coal's distances are exact to ~1e-6 m; the witness points slide
+    for _ in range(40):
+        q = pin.integrate(model, q, step)
+        v = rng.normal(size=model.nv)
+        rows = witnesses.rows(ControlState.compute(robot, data, q, v))
+        peer = pairs.witnesses(data)
+        np.testing.assert_allclose(rows.distance, [w[3] for w in peer], atol=1e-12)
+        near = [w[:3] for w in peer]
+        ahead, behind = (
+            pairs.evaluate_pairs(
+                _kinematics(model, pin.integrate(model, q, s * h * v)), near, False
+            )[0]
+            for s in (1, -1)
+        )
+        np.testing.assert_allclose(
+            rows.jacobian @ v, (behind - ahead) / (2 * h), rtol=5e-2, atol=2e-3
+        )
+
+
+def _kinematics(model: pin.Model, q: np.ndarray) -> pin.Data:
+    data = model.createData()
+    pin.forwardKinematics(model, data, q)
+    return data
 
 
 def test_collision_damper_keeps_a_foot_off_a_stair_edge() -> None:

@@ -27,28 +27,15 @@ feasible. An environment body has :math:`J_{p_2} = 0`.
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
-import pinocchio as pin
 
-from mc_gym.contact.spatial import cross_rows
+from mc_gym.controllers.collision_witnesses import CollisionWitnesses, PairRows
 from mc_gym.controllers.control_state import Constraint, ControlState
 from mc_gym.planning.collision_constraints import CollisionConstraints
 
-__all__ = ["CollisionDamper", "PairRows"]
+__all__ = ["CollisionDamper"]
 
 _CREEP = 2e-3  # [m/s] approach speed always allowed (numerical drift of held bodies)
-
-
-class PairRows(NamedTuple):
-    r"""Distance rows of the active pairs: :math:`\partial d / \partial q` (K, nv), the
-    drift :math:`n^\top \dot J \dot q` (K,), the distance (K,) and :math:`d_i` (K,)."""
-
-    jacobian: np.ndarray
-    drift: np.ndarray
-    distance: np.ndarray
-    influence: np.ndarray
 
 
 class CollisionDamper:
@@ -79,6 +66,7 @@ class CollisionDamper:
         refresh: int = 1,
     ) -> None:
         self.pairs, self.period, self.security = pairs, period, security
+        self._witnesses = CollisionWitnesses(pairs)
         self.damping, self.deceleration, self.refresh = damping, deceleration, max(1, refresh)
         self._rows: PairRows | None = None
         self._age = 0
@@ -86,7 +74,7 @@ class CollisionDamper:
     def rows(self, state: ControlState) -> Constraint:
         r""":math:`G \ddot q \leq h` at the state."""
         if self._rows is None or self._age >= self.refresh:
-            self._rows, self._age = pair_rows(state, self.pairs), 0
+            self._rows, self._age = self._witnesses.rows(state), 0
         else:
             rows = self._rows
             carried = rows.distance + self.period * (rows.jacobian @ state.v)
@@ -106,65 +94,3 @@ class CollisionDamper:
         allowed = np.maximum(allowed, _CREEP)
         # -(t dd/dq) qdd <= d_dot + t drift + allowed
         return Constraint(-self.period * jacobian, rate + self.period * drift + allowed)
-
-
-def pair_rows(state: ControlState, pairs: CollisionConstraints) -> PairRows:
-    r"""Narrow phase and rows of eq. 33-34 for the pairs within their influence distance.
-
-    A witness point :math:`p` on the body of joint :math:`j` (placement :math:`(R, o)`),
-    with :math:`n` the normal away from it, is taken in the joint frame:
-    :math:`n_j = R^\top n`, :math:`r = R^\top (p - o)`, the joint's twist :math:`V = (v, \omega)`
-    and drift acceleration :math:`A = (a, \alpha)`. With :math:`w = [n_j;\ r \times n_j]`,
-
-    .. math::
-
-        n^\top J_p = w^\top J_j^{\text{local}}, \qquad
-        n^\top \dot J_p \dot q = w^\top A + n_j^\top (\omega \times v_p), \quad
-        v_p = v + \omega \times r
-
-    (the point's acceleration :math:`a + \alpha \times r + \omega \times v_p`).
-    """
-    witnesses = pairs.witnesses(state.data)
-    if not witnesses:
-        empty = np.zeros(0)
-        return PairRows(np.zeros((0, state.nv)), empty, empty, empty)
-    # One entry per witness point (p1 with sign -1, p2 of a robot piece with sign +1),
-    # a pair's entries one after the other from its start.
-    starts: list[int] = []
-    joints: list[int] = []
-    points, normals = [], []
-    for first, second, is_self, _, result in witnesses:
-        normal = np.asarray(result.normal)
-        starts.append(len(joints))
-        joints.append(pairs.robot_bodies[first].joint)
-        points.append(result.getNearestPoint1())
-        normals.append(-normal)
-        if is_self:
-            joints.append(pairs.robot_bodies[second].joint)
-            points.append(result.getNearestPoint2())
-            normals.append(normal)
-    data, model = state.data, state.robot.model
-    unique = sorted(set(joints))
-    index = np.searchsorted(unique, joints)
-    placements = [data.oMi[j] for j in unique]
-    R = np.array([placement.rotation for placement in placements])[index]
-    origin = np.array([placement.translation for placement in placements])[index]
-    V = np.array([data.v[j].vector for j in unique])[index]
-    A = np.array([data.a[j].vector for j in unique])[index]
-    local = pin.ReferenceFrame.LOCAL
-    J = np.array([pin.getJointJacobian(model, data, j, local) for j in unique])[index]
-    n = np.einsum("kji,kj->ki", R, np.array(normals))
-    r = np.einsum("kji,kj->ki", R, np.array(points) - origin)
-    w = np.hstack([n, cross_rows(r, n)])
-    omega = V[:, 3:]
-    point_velocity = V[:, :3] + cross_rows(omega, r)
-    end_drift = np.einsum("ki,ki->k", w, A) + np.einsum(
-        "ki,ki->k", n, cross_rows(omega, point_velocity)
-    )
-    jacobian = np.add.reduceat(np.einsum("ki,kin->kn", w, J), starts)
-    drift = np.add.reduceat(end_drift, starts)
-    distance = np.array([witness[3] for witness in witnesses])
-    influence = np.array(
-        [pairs.self_activation if witness[2] else pairs.activation for witness in witnesses]
-    )
-    return PairRows(jacobian, drift, distance, influence)
