@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from mc_gym.contact import ContactPatch
 from mc_gym.exceptions import InvalidPatchError, McGymError
@@ -111,3 +112,23 @@ def test_bad_rectangle_sizes() -> None:
         ContactPatch.rectangle([0, 0, 0], np.eye(3), 0.1, -0.1, 0.5)
     with pytest.raises(InvalidPatchError, match="det = -1"):
         ContactPatch.rectangle([0, 0, 0], np.diag([1.0, 1.0, -1.0]), 0.1, 0.1, 0.5)
+
+
+def test_shares_friction_plane() -> None:
+    """Two unilateral patches share a friction plane when their vertices are coplanar and
+    their vertex rays coincide: a quarter turn of a square pyramid keeps them, an eighth
+    turn, another friction, another height or a grasp does not."""
+    tilt = Rotation.from_rotvec([0.2, -0.1, 0.3]).as_matrix()
+
+    def sole(x: float, yaw: float = 0.0, mu: float = 0.7, z: float = 0.0, bilateral=False):
+        R = tilt @ Rotation.from_rotvec([0, 0, yaw]).as_matrix()
+        return ContactPatch.rectangle(tilt @ [x, 0, z], R, 0.1, 0.05, mu, bilateral)
+
+    base = sole(0.0)
+    assert base.shares_friction_plane(sole(0.3))
+    assert base.shares_friction_plane(sole(0.3, yaw=0.5 * np.pi))
+    assert not base.shares_friction_plane(sole(0.3, yaw=0.25 * np.pi))
+    assert base.shares_friction_plane(sole(0.3, yaw=0.25 * np.pi), edges=8)
+    assert not base.shares_friction_plane(sole(0.3, mu=0.5))
+    assert not base.shares_friction_plane(sole(0.3, z=0.01))
+    assert not base.shares_friction_plane(sole(0.3, bilateral=True))

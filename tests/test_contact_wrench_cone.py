@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from mc_gym.contact import ContactPatch, contact_wrench_cone, rectangle_wrench_cone, wrench_span
+from mc_gym.contact.polyhedra import cone_face_from_span
 from mc_gym.exceptions import InvalidPatchError
 from tests.conftest import random_stance, vertex_force_lp
 
@@ -98,3 +99,24 @@ def test_bilateral_patch_contains_pulling_wrenches() -> None:
     assert contact_wrench_cone([grasp], [0, 0, 1]).shape == (0, 6)
     with pytest.raises(InvalidPatchError, match=r"^patches must hold at least one ContactPatch"):
         contact_wrench_cone([], [0, 0, 0])
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_coplanar_patches_enter_by_their_hull(seed: int) -> None:
+    """Soles in one tilted plane with one friction cone give, from the vertices of their
+    joint hull only, the facets of the enumeration of every vertex's rays."""
+    rng = np.random.default_rng(seed)
+    R = Rotation.from_rotvec(rng.uniform(-0.3, 0.3, 3)).as_matrix()
+    origin = rng.uniform(-0.3, 0.3, 3)
+    patches = []
+    for index in range(int(rng.integers(2, 4))):
+        turn = Rotation.from_rotvec([0, 0, 0.5 * np.pi * rng.integers(4)]).as_matrix()
+        offset = R[:, :2] @ [rng.uniform(-0.1, 0.1), 0.2 * index]
+        patches.append(ContactPatch.rectangle(origin + offset, R @ turn, 0.1, 0.05, 0.6))
+    point = rng.uniform(-0.5, 0.5, 3)
+    A = contact_wrench_cone(patches, point)
+    span = wrench_span(patches, point)
+    full = cone_face_from_span(span)
+    assert A.shape == full.shape
+    distance = np.abs(A[:, None, :] - full[None, :, :]).max(axis=2)
+    assert distance.min(axis=0).max() < 1e-8 and distance.min(axis=1).max() < 1e-8

@@ -15,6 +15,7 @@ __all__ = ["ContactPatch"]
 
 _PLANARITY_TOL = 1e-6  # [m] distance of a vertex to the patch plane
 _CONVEXITY_TOL = 1e-12  # [m^2] signed area of a vertex triangle
+_SAME_TOL = 1e-12  # [m], [-]: one plane, one friction cone
 
 
 def _readonly(array: np.ndarray) -> np.ndarray:
@@ -146,6 +147,27 @@ class ContactPatch:
         if self.bilateral:
             return np.zeros((0, 3))
         return friction_cone_face(self.normal, self.mu, edges, inner, self.rotation[:, 0])
+
+    def shares_friction_plane(
+        self, other: ContactPatch, edges: int = 4, inner: bool = True
+    ) -> bool:
+        """Whether both patches are unilateral, with the same friction cone at every vertex
+        (the same rays of eq. 20), and all their vertices lie in one plane.
+
+        A force at a convex combination of such vertices is then the same combination
+        of forces at the vertices (eq. 21): only the vertices of their joint convex hull
+        generate the wrench cone.
+        """
+        if self.bilateral or other.bilateral:
+            return False
+        mine, theirs = self.force_span(edges, inner), other.force_span(edges, inner)
+        if mine.shape != theirs.shape:
+            return False
+        gaps = np.abs(mine[:, :, None] - theirs[:, None, :]).max(axis=0)
+        if gaps.min(axis=0).max() > _SAME_TOL or gaps.min(axis=1).max() > _SAME_TOL:
+            return False
+        heights = np.vstack([self.vertices, other.vertices]) @ self.normal
+        return bool(np.ptp(heights) <= _SAME_TOL)
 
     def local_vertices(self) -> np.ndarray:
         """Vertices in the patch frame centred at :attr:`center`: (N, 2) [m]."""

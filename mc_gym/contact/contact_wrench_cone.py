@@ -11,7 +11,10 @@ The resultant contact wrench taken at a point O,
 
 sums vertex forces in their friction cones (rays :math:`u_{ij}`, eq. 20). Facet
 enumeration of these generators gives the matrix :math:`A_O` of Prop. 5 with
-:math:`A_O w_O \leq 0` (eq. 22).
+:math:`A_O w_O \leq 0` (eq. 22). Patches in one plane with one friction cone
+(:meth:`ContactPatch.shares_friction_plane`, two soles on a floor) enter by the
+vertices of their joint convex hull only: a force at any other of their vertices is a
+convex combination of forces at those, the same cone from fewer generators.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
+from scipy.spatial import ConvexHull
 
 from mc_gym.contact.contact_patch import ContactPatch
 from mc_gym.contact.polyhedra import cone_face_from_span
@@ -81,7 +85,7 @@ def contact_wrench_cone(
     vertices = np.vstack([patch.vertices for patch in patches])
     centroid = vertices.mean(axis=0)
     size = max(float(np.linalg.norm(vertices - centroid, axis=1).max()), 1e-3)
-    scaled = wrench_span(patches, centroid, edges, inner)
+    scaled = wrench_span(patches, centroid, edges, inner)[:, _hull_columns(patches, edges, inner)]
     scaled[3:] /= size
     A_C = cone_face_from_span(scaled)
     A_C[:, 3:] /= size
@@ -89,3 +93,29 @@ def contact_wrench_cone(
     M[3:, :3] = -skew(centroid - origin)
     A_O = A_C @ M
     return A_O / np.linalg.norm(A_O, axis=1, keepdims=True)
+
+
+def _hull_columns(patches: list[ContactPatch], edges: int, inner: bool) -> np.ndarray:
+    """Mask of the :func:`wrench_span` columns to keep: all, but for vertices inside the
+    joint hull of patches that share their friction plane."""
+    keep = [np.ones(len(patch.vertices), dtype=bool) for patch in patches]
+    grouped = np.zeros(len(patches), dtype=bool)
+    for i, patch in enumerate(patches):
+        if grouped[i]:
+            continue
+        group = [i] + [
+            j
+            for j in range(i + 1, len(patches))
+            if not grouped[j] and patch.shares_friction_plane(patches[j], edges, inner)
+        ]
+        grouped[group] = True
+        if len(group) > 1:
+            points = np.vstack([patches[j].vertices for j in group]) @ patch.rotation[:, :2]
+            on_hull = np.zeros(len(points), dtype=bool)
+            on_hull[ConvexHull(points).vertices] = True
+            for j, part in zip(
+                group, np.split(on_hull, np.cumsum([len(keep[j]) for j in group])[:-1]), strict=True
+            ):
+                keep[j] = part
+    rays = [patch.force_span(edges, inner).shape[1] for patch in patches]
+    return np.concatenate([np.repeat(mask, count) for mask, count in zip(keep, rays, strict=True)])

@@ -2,9 +2,9 @@ r"""The contact wrench cone of a phase's contacts, at a point (§2.2.2, Prop. 3 
 
 Generic stances: facet enumeration of the span of their vertex forces
 (:func:`~mc_gym.contact.contact_wrench_cone`). Unilateral patches in one plane, with
-one friction pyramid (same normal, tangent axes equal up to quarter turns, same
-:math:`\mu`), whose vertices' convex hull is a rectangle of that frame (a sole; two
-soles side by side): a force at a point of the hull is the same convex combination
+one friction pyramid (:meth:`~mc_gym.contact.ContactPatch.shares_friction_plane`),
+whose vertices' convex hull is a rectangle of that pyramid's frame (a sole; two soles
+side by side): a force at a point of the hull is the same convex combination
 of forces at its corners, :math:`[u; \overrightarrow{OP} \times u] = \sum_c \alpha_c
 [u; \overrightarrow{OV_c} \times u]` (eq. 21), so the stance has the cone of that
 rectangle, Prop. 3's sixteen rows in closed form, in the rectangle frame at its center
@@ -64,15 +64,9 @@ def _rectangle_hull(
     """(center C, frame R, X, Y) of the rectangle spanned by coplanar patches with one
     friction pyramid, when their vertices' hull is that rectangle; else None."""
     first = patches[0]
-    if any(patch.bilateral or patch.mu != first.mu for patch in patches):
+    if first.bilateral or not all(first.shares_friction_plane(patch) for patch in patches[1:]):
         return None
     R = first.rotation
-    # R^T R_i: the same normal, tangent axes a signed permutation (a quarter turn)
-    turns = np.array([R.T @ patch.rotation for patch in patches])
-    if np.abs(turns[:, 2, 2] - 1.0).max() > _TOL:
-        return None
-    if np.abs(np.abs(turns[:, :2, :2]).sum(axis=2) - 1.0).max() > _TOL:
-        return None
     local = np.vstack([patch.vertices for patch in patches]) @ R  # (t, b, n) coordinates
     if np.ptp(local[:, 2]) > _TOL:
         return None
