@@ -98,6 +98,8 @@ class ContactFSM:
         self.step, self.state, self.done, self.failure = 0, "start", False, ""
         self._q_previous = plan.configurations[0]
         self._entered = 0.0
+        self._changed_step = -1
+        self._changed: tuple[Contact | None, Contact | None] = (None, None)
         self._held = [self._control_contact(c) for c in plan.stances[0]]
         self.grasped = {c.robot_surface for c in self._held if c.bilateral}
         controller.set_contacts(self._held)
@@ -105,10 +107,14 @@ class ContactFSM:
 
     # --- helpers --------------------------------------------------------------------
 
+    def _bilateral(self, contact: Contact) -> bool:
+        """A gripper on a graspable surface."""
+        surface = self.scene.surfaces[contact.env_surface]
+        return self.robot.surfaces[contact.robot_surface].bilateral and surface.graspable
+
     def _control_contact(self, contact: Contact) -> ControlContact:
         surface = self.scene.surfaces[contact.env_surface]
-        bilateral = self.robot.surfaces[contact.robot_surface].bilateral and surface.graspable
-        return ControlContact(contact.robot_surface, surface, bilateral)
+        return ControlContact(contact.robot_surface, surface, self._bilateral(contact))
 
     def _tasks(self) -> None:
         tasks: list[Task] = [self.com_task, self.posture_task, self.momentum_task]
@@ -127,12 +133,13 @@ class ContactFSM:
         return None if self.body_task is None else self.body_task.surface
 
     def _change(self) -> tuple[Contact | None, Contact | None]:
-        """(added, removed) contact of the current step."""
-        before = set(self.plan.stances[self.step - 1].contacts)
-        after = set(self.plan.stances[self.step].contacts)
-        added = next(iter(after - before), None)
-        removed = next(iter(before - after), None)
-        return added, removed
+        """(added, removed) contact of the current step (found once a step)."""
+        if self._changed_step != self.step:
+            before = set(self.plan.stances[self.step - 1].contacts)
+            after = set(self.plan.stances[self.step].contacts)
+            self._changed = (next(iter(after - before), None), next(iter(before - after), None))
+            self._changed_step = self.step
+        return self._changed
 
     def _enter(self, state: str, t: float) -> None:
         self.state, self._entered = state, t
@@ -202,7 +209,7 @@ class ContactFSM:
             self._follow_mpc(elapsed, state)
             if self.state == "go_to_waypoint":
                 if elapsed >= half:
-                    self._leg = (self.body_task.target, self._landing)
+                    self._set_leg(self.body_task.target, self._landing)
                     self.controller.set_contacts(
                         self._held,
                         [Contact(added.robot_surface, added.env_surface, None, ContactKind.FREE)],
@@ -211,7 +218,7 @@ class ContactFSM:
                 return
             normal = self.scene.surfaces[added.env_surface].normal
             pressed = float(surface_forces[added.robot_surface] @ normal)
-            grasp = self._control_contact(added).bilateral
+            grasp = self._bilateral(added)
             position, angle = self.body_task.distance(state)
             reached = position < cfg.grasp_tolerance and angle < 10 * cfg.grasp_tolerance
             if pressed > cfg.touchdown_force * self.weight or (grasp and reached):
@@ -285,10 +292,10 @@ class ContactFSM:
             0.5 * (start.translation + target.translation)
             + (0.5 * rise + self.config.step_height) * surface.normal,
         )
-        depth = 0.0 if self._control_contact(added).bilateral else self.config.approach_depth
+        depth = 0.0 if self._bilateral(added) else self.config.approach_depth
         self._landing = pin.SE3(target.rotation, target.translation - depth * surface.normal)
         self._landing_normal = surface.normal
-        self._leg = (start, waypoint)
+        self._set_leg(start, waypoint)
         self.body_task = BodyTask(self.robot, added.robot_surface, start)
         if self.com_reference is not None:  # balance on the held contacts through the swing
             held = Stance(c for c in self.plan.stances[self.step - 1])
@@ -393,14 +400,18 @@ class ContactFSM:
         pin.framesForwardKinematics(self.robot.model, data, state.q)
         return contact_patches(self.robot, self.scene.surfaces, stance, data)
 
+    def _set_leg(self, start: pin.SE3, goal: pin.SE3) -> None:
+        """A leg of the swing, from start to goal: its translation and rotation vector
+        (in the start frame and in the world)."""
+        turn = pin.log3(start.rotation.T @ goal.rotation)
+        delta = goal.translation - start.translation
+        self._leg = (start, delta, turn, start.rotation @ turn)
+
     def _track_body(self, elapsed: float, duration: float) -> None:
         assert self.body_task is not None
         s, ds, dds = min_jerk(elapsed, duration)
-        start, goal = self._leg
-        delta = goal.translation - start.translation
-        turn = pin.log3(start.rotation.T @ goal.rotation)
+        start, delta, turn, spin = self._leg
         target = pin.SE3(start.rotation @ pin.exp3(s * turn), start.translation + s * delta)
-        spin = start.rotation @ turn
         velocity = np.concatenate([ds * delta, ds * spin])
         if self.state == "go_to_contact" and elapsed > duration:
             # Not down yet: keep descending towards the surface until the touchdown.

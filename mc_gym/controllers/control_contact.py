@@ -70,7 +70,9 @@ class ControlContact:
     normal_row: np.ndarray = field(init=False)  # s with s z the summed normal force [N]
     in_joint: pin.SE3 = field(init=False)
     vertices: np.ndarray = field(init=False)  # (N, 3) in the joint frame
-    levers: np.ndarray = field(init=False)  # (N, 6, 3): [I; [p_i]x], p_i in the surface frame
+    levers: np.ndarray = field(
+        init=False
+    )  # (6, N, 3): [I; [p_i]x] by row, p_i in the surface frame
     vertex_map: np.ndarray = field(init=False)  # (3, k): world force of a vertex's variables
 
     def bind(
@@ -89,7 +91,9 @@ class ControlContact:
         self.to_surface = self.in_joint.inverse().action
         in_surface = (self.vertices - self.in_joint.translation) @ self.in_joint.rotation
         identity = np.broadcast_to(np.eye(3), (self.vertex_count, 3, 3))
-        self.levers = np.concatenate([identity, skew_matrices(in_surface)], axis=1)
+        levers = np.concatenate([identity, skew_matrices(in_surface)], axis=1)
+        self.levers = np.ascontiguousarray(levers.transpose(1, 0, 2))
+        self._surface_rotation = self.in_joint.rotation.copy()  # in the joint frame
         self.form, self.edges = form, edges
         self.vertex_map = self._vertex_map()
         self.force_map = np.kron(np.eye(self.vertex_count), self.vertex_map)
@@ -111,9 +115,8 @@ class ControlContact:
         J = self.to_surface @ J_local
         # drift and velocity of the surface frame: the joint's, moved (J v = X v_joint)
         motion = data.a[self.joint].vector + damping * data.v[self.joint].vector
-        rotation = data.oMi[self.joint].rotation @ self.in_joint.rotation  # R_s
-        wrenches = self.levers @ (rotation.T @ self.vertex_map)  # (N, 6, k)
-        wrench_map = wrenches.transpose(1, 0, 2).reshape(6, -1)  # (6, N k)
+        rotation = data.oMi[self.joint].rotation @ self._surface_rotation  # R_s
+        wrench_map = (self.levers @ (rotation.T @ self.vertex_map)).reshape(6, -1)  # (6, N k)
         return ContactRows(J, -(self.to_surface @ motion), J.T @ wrench_map)
 
     def _vertex_map(self) -> np.ndarray:

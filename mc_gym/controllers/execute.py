@@ -163,7 +163,9 @@ def execute_plan(
         log["t"].append(t)
         log["com"].append(sim.com())
         log["com_target"].append(fsm.com_task.target.copy())
-        log["forces"].append({n: math.hypot(*f) for n, f in forces.items() if f.any()})
+        log["forces"].append(
+            {n: norm for n, f in forces.items() if (norm := math.hypot(*f.tolist()))}
+        )
         log["qp_ok"].append(output.success)
         log["tau"].append(output.tau)
         log["state"].append(fsm.state)
@@ -218,9 +220,9 @@ def _judge(
             del anchors[name]
     for name in held:
         position, _ = sim.surface_pose(name)
-        anchor = anchors.setdefault(name, position)
-        if np.linalg.norm(position - anchor) > _SLIP:
-            return f"{fsm.describe()}: {name} slipped {np.linalg.norm(position - anchor):.3f} m"
+        slip = math.dist(position, anchors.setdefault(name, position))
+        if slip > _SLIP:
+            return f"{fsm.describe()}: {name} slipped {slip:.3f} m"
     if sim.com()[2] < fsm.com_task.target[2] - _FALL:
         return f"{fsm.describe()}: fell (COM {sim.com()[2]:.2f} m high)"
     model = sim.robot.model
@@ -229,8 +231,8 @@ def _judge(
         joint = surface_joint[name]
         allowed |= {joint, model.parents[joint]}
     for joint, other, force in sim.scene_contacts():
-        if joint not in allowed and np.linalg.norm(force) > _BUMP * weight:
-            return f"{fsm.describe()}: {model.names[int(joint)]} hit {other} ({np.linalg.norm(force):.0f} N)"
+        if joint not in allowed and (norm := math.hypot(*force.tolist())) > _BUMP * weight:
+            return f"{fsm.describe()}: {model.names[int(joint)]} hit {other} ({norm:.0f} N)"
     return ""
 
 

@@ -57,9 +57,13 @@ class BodyTask(Task):
         """Target pose with optional world-frame feed-forward twist and acceleration
         (linear, angular), expressed in the target frame's axes."""
         self.target = target
-        rotate = np.kron(np.eye(2), target.rotation.T)
-        self.target_velocity = None if velocity is None else rotate @ velocity
-        self.target_acceleration = None if acceleration is None else rotate @ acceleration
+        rotation = target.rotation  # rows v R: R^T v for the linear and angular halves
+        self.target_velocity = (
+            None if velocity is None else (np.reshape(velocity, (2, 3)) @ rotation).ravel()
+        )
+        self.target_acceleration = (
+            None if acceleration is None else (np.reshape(acceleration, (2, 3)) @ rotation).ravel()
+        )
 
     def pose(self, state: ControlState) -> pin.SE3:
         """World pose of the surface frame."""
