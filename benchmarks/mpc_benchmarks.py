@@ -3,7 +3,8 @@
 Three 2 s horizons over 2-4 contact phases of a 33 kg G1-like robot (soles 0.2 m x
 0.1 m, μ = 0.7): a weight shift (2 phases), one step (3 phases) and a step-up onto a
 10 cm step with a hand on a wall (4 phases). *Cold*: the first solve of a new
-controller (contact cones, polytopes and condensing computed, no warm start).
+controller on newly built patches (contact cones, static regions, polytopes and
+condensing computed, no warm start, nothing cached from an earlier solve).
 *Warm*: the re-solve one interval (0.1 s) later from the planned state, on the
 horizon shortened accordingly (caches and the shifted previous solution reused).
 Each figure is the median over the scenarios and repetitions.
@@ -62,9 +63,10 @@ def _shifted(phases: list[tuple[list[ContactPatch], float]], elapsed: float) -> 
 
 def _times(cls: type, repeat: int) -> tuple[list[float], list[float], list[str]]:
     cold, warm, notes = [], [], []
-    for name, (phases, target) in scenarios().items():
+    for name in scenarios():
         cold_s, warm_s, iters = [], [], (0, 0)
         for _ in range(repeat):
+            phases, target = scenarios()[name]  # new patches: no per-patch caches either
             mpc = cls(MASS)
             started = time.perf_counter()
             first = mpc.solve(COM, np.zeros(3), phases, target)
