@@ -34,6 +34,7 @@ ROBOTS_DIR = SHARE / "example-robot-data" / "robots"
 OUT_DIR = Path(__file__).resolve().parents[1] / "configs" / "robots"
 BAND, COM_GOAL = 0.005, 0.04  # face band [m]; COM margin aimed at by the fit [m]
 AX = {"x": 0, "y": 1, "z": 2}
+ARCH_LENGTH = 0.03  # [m] of the sole strip under the ankle that stands on a ladder rung
 Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]] | None
 
 # surface -> (frame, mesh links, outward normal axis, box in frame limiting the face, bilateral)
@@ -474,6 +475,14 @@ def verify(
     return float(np.abs(h - off).max() * 1e3), float(ang), margin, -floor * 1e3, hits
 
 
+def arch(sole: np.ndarray) -> np.ndarray:
+    """The sole rectangle cut to its ``ARCH_LENGTH`` strip across the foot, centred below
+    the ankle (the frame origin), same winding."""
+    V = sole.copy()
+    V[:, 0] = np.where(V[:, 0] < V[:, 0].mean(), -ARCH_LENGTH / 2, ARCH_LENGTH / 2)
+    return V
+
+
 def write_yaml(
     name: str,
     rob: Robot,
@@ -501,6 +510,16 @@ def write_yaml(
             f"    frame: {frame}",
             f"    vertices: [{vs}]  # outward normal {axis}",
             f"    bilateral: {str(bil).lower()}",
+        ]
+    for side in ("left", "right"):
+        frame, _links, axis, _box, _bil = rob.surf_spec[f"{side}_foot"]
+        V = arch(rob.surfaces[f"{side}_foot"])
+        vs = ", ".join("[" + ", ".join(f"{c:.4f}" for c in v) + "]" for v in V)
+        L += [
+            f"  {side}_foot_arch:  # the sole's strip under the ankle: on a ladder rung",
+            f"    frame: {frame}",
+            f"    vertices: [{vs}]  # outward normal {axis}",
+            "    bilateral: false",
         ]
     L.append("postures:  # radians; joints left out are 0")
     for p, j in posts.items():

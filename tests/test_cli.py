@@ -100,7 +100,7 @@ def test_tasks_lists_every_task_with_its_spaces(capsys: pytest.CaptureFixture[st
     assert main(["tasks"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     assert [line.split()[0] for line in lines] == list(TASK_IDS)
-    assert all("Discrete(81)" in line for line in lines)
+    assert all("Discrete(99)" in line for line in lines)
 
 
 def test_rollout_prints_each_move_and_writes_a_video(

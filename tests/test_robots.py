@@ -9,6 +9,7 @@ import pytest
 from mc_gym.contact import ContactPatch, in_static_equilibrium
 from mc_gym.exceptions import RobotError
 from mc_gym.robots import ROBOT_SURFACE_NAMES, RobotSurface, list_robots, load_robot
+from mc_gym.robots.robot import padded_surfaces
 
 
 @pytest.mark.parametrize(("name", "nv", "mass"), [("g1", 35, 33.34), ("talos", 38, 90.3)])
@@ -79,3 +80,24 @@ def test_g1_hand_variant_has_palm_surfaces() -> None:
     assert robot.model.nq > load_robot("g1").model.nq
     assert robot.surfaces["left_hand"].frame == "left_hand_palm_link"
     assert robot.surfaces["right_hand"].bilateral
+
+
+@pytest.mark.parametrize("name", ["g1", "talos"])
+def test_a_foot_arch_is_a_strip_of_its_sole_on_the_same_body(name: str) -> None:
+    """Each arch lies in its sole's plane, inside it, 3 cm long, under the ankle; sole and
+    arch are body mates, and only the sole has a contact pad."""
+    robot = load_robot(name)
+    for side in ("left", "right"):
+        sole, arch = robot.surfaces[f"{side}_foot"], robot.surfaces[f"{side}_foot_arch"]
+        assert arch.frame == sole.frame
+        assert np.allclose(arch.vertices[:, 2], sole.vertices[0, 2])
+        assert np.ptp(arch.vertices[:, 0]) == pytest.approx(0.03)
+        assert arch.vertices[:, 0].mean() == pytest.approx(0.0)
+        assert np.allclose(np.ptp(arch.vertices[:, 1]), np.ptp(sole.vertices[:, 1]))
+        assert robot.body_mates[f"{side}_foot"] == {f"{side}_foot_arch"}
+        assert robot.body_mates[f"{side}_foot_arch"] == {f"{side}_foot"}
+    assert robot.body_mates["left_hand"] == frozenset()
+    assert set(padded_surfaces(robot.surfaces)) == set(robot.surfaces) - {
+        "left_foot_arch",
+        "right_foot_arch",
+    }

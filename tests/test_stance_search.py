@@ -52,11 +52,40 @@ def test_apply_move_removes_then_adds(short_walk) -> None:
     assert added.success, added.reason
     assert added.stance.robot_surfaces == ("left_foot", "right_foot")
     with pytest.raises(
-        InvalidStanceError, match=r"^left_foot is already in contact: it cannot be added$"
+        InvalidStanceError,
+        match=r"^left_foot \(or another surface of its body\) is already in contact: it cannot be added$",
     ):
         apply_move(robot, scene, scene.start, scene.q_start, AddContact("left_foot", "floor"))
     with pytest.raises(InvalidStanceError, match=r"^the last contact cannot be removed$"):
         apply_move(robot, scene, removed.stance, removed.q, RemoveContact("right_foot"))
+
+
+def test_a_foot_arch_stands_on_a_ladder_rung() -> None:
+    """Hands on a rung, the sole lifted: its arch, not the sole while it is down, goes on
+    the first rung, and the whole arch lies on the 4 cm deep rung."""
+    scene = load_scene("ladder", seed=0)
+    robot = load_robot(scene.robot)
+    stance, q = scene.start, scene.q_start
+    assert not any(m.robot_surface == "left_foot_arch" for m in moves(stance, scene))
+    with pytest.raises(InvalidStanceError, match=r"^left_foot_arch \(or another surface"):
+        apply_move(robot, scene, stance, q, AddContact("left_foot_arch", "rung_1"))
+    for move in (
+        AddContact("left_hand", "rung_3"),
+        AddContact("right_hand", "rung_3"),
+        RemoveContact("left_foot"),
+        AddContact("left_foot_arch", "rung_1"),
+    ):
+        transition = apply_move(robot, scene, stance, q, move)
+        assert transition.success, (move, transition.reason)
+        stance, q = transition.stance, transition.q
+    assert AddContact("left_foot", "floor") not in moves(stance, scene)
+    rung = scene.surfaces["rung_1"]
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    local = (robot.surface_vertices(data, "left_foot_arch") - rung.center) @ rung.rotation
+    corners = (rung.vertices - rung.center) @ rung.rotation
+    assert np.abs(local[:, 2]).max() < 2e-3
+    assert np.all(np.abs(local[:, :2]) <= np.abs(corners[:, :2]).max(axis=0) + 2e-3)
 
 
 def verify_plan(robot, scene, plan: Plan) -> None:

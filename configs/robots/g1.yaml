@@ -41,6 +41,14 @@ surfaces:
     frame: pelvis
     vertices: [[-0.0240, -0.0270, -0.1523], [-0.0240, 0.0271, -0.1523], [0.0249, 0.0271, -0.1523], [0.0249, -0.0270, -0.1523]]  # outward normal -z
     bilateral: false
+  left_foot_arch:  # the sole's strip under the ankle: on a ladder rung
+    frame: left_ankle_roll_link
+    vertices: [[-0.0150, -0.0377, -0.0354], [-0.0150, 0.0378, -0.0354], [0.0150, 0.0378, -0.0354], [0.0150, -0.0377, -0.0354]]  # outward normal -z
+    bilateral: false
+  right_foot_arch:  # the sole's strip under the ankle: on a ladder rung
+    frame: right_ankle_roll_link
+    vertices: [[-0.0150, -0.0378, -0.0354], [-0.0150, 0.0377, -0.0354], [0.0150, 0.0377, -0.0354], [0.0150, -0.0378, -0.0354]]  # outward normal -z
+    bilateral: false
 postures:  # radians; joints left out are 0
   # contacts: [left_foot, right_foot]
   stand: {left_hip_pitch_joint: -0.2002, left_hip_roll_joint: -0.0269, left_hip_yaw_joint: 0.0129, left_knee_joint: 0.3993, left_ankle_pitch_joint: -0.201, left_ankle_roll_joint: 0.0297, right_hip_pitch_joint: -0.2002, right_hip_roll_joint: 0.0269, right_hip_yaw_joint: -0.0129, right_knee_joint: 0.3993, right_ankle_pitch_joint: -0.201, right_ankle_roll_joint: -0.0297, waist_pitch_joint: 0.0002, left_shoulder_pitch_joint: -0.0001, left_shoulder_roll_joint: 0.15, left_elbow_joint: 1.2, right_shoulder_pitch_joint: -0.0001, right_shoulder_roll_joint: -0.15, right_elbow_joint: 1.2}

@@ -40,6 +40,14 @@ surfaces:
     frame: base_link
     vertices: [[-0.0762, -0.1034, -0.3220], [-0.0762, 0.1034, -0.3220], [0.0225, 0.1034, -0.3220], [0.0225, -0.1034, -0.3220]]  # outward normal -z
     bilateral: false
+  left_foot_arch:  # the sole's strip under the ankle: on a ladder rung
+    frame: left_sole_link
+    vertices: [[-0.0150, -0.0620, -0.0004], [-0.0150, 0.0621, -0.0004], [0.0150, 0.0621, -0.0004], [0.0150, -0.0620, -0.0004]]  # outward normal -z
+    bilateral: false
+  right_foot_arch:  # the sole's strip under the ankle: on a ladder rung
+    frame: right_sole_link
+    vertices: [[-0.0150, -0.0621, -0.0004], [-0.0150, 0.0620, -0.0004], [0.0150, 0.0620, -0.0004], [0.0150, -0.0621, -0.0004]]  # outward normal -z
+    bilateral: false
 postures:  # radians; joints left out are 0
   # contacts: [left_foot, right_foot]
   stand: {leg_left_1_joint: 0.0011, leg_left_2_joint: 0.0223, leg_left_3_joint: -0.2999, leg_left_4_joint: 0.6001, leg_left_5_joint: -0.2995, leg_left_6_joint: -0.0223, leg_right_1_joint: -0.0011, leg_right_2_joint: -0.0222, leg_right_3_joint: -0.2999, leg_right_4_joint: 0.6002, leg_right_5_joint: -0.2996, leg_right_6_joint: 0.0222, arm_left_2_joint: 0.15, arm_left_4_joint: -0.3, arm_right_2_joint: -0.15, arm_right_4_joint: -0.3}

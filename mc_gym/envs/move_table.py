@@ -99,19 +99,20 @@ class MoveTable:
     ) -> np.ndarray:
         """(M,) int8: 1 where the move makes sense in this stance.
 
-        An add needs a filled slot, an allowed pair, a robot surface not in contact and
+        An add needs a filled slot, an allowed pair, a robot surface whose body makes no
+        contact (:meth:`Scene.busy`) and
         the surface within ``mask_distance`` of the body (when no add is that near, the
         distance is not required); a remove needs the contact and another one left.
         ``data`` holds the frame placements at the current configuration.
         """
         mask = np.zeros(self.size, dtype=np.int8)
         allowed = set(scene.allowed_pairs)
-        used = set(stance.robot_surfaces)
+        used, busy = set(stance.robot_surfaces), scene.busy(stance)
         near = np.zeros(self.size, dtype=bool)
         for r in self.robot_surfaces:
-            if r in used:
-                if len(stance) > 1:
-                    mask[self.remove_index(r)] = 1
+            if r in used and len(stance) > 1:
+                mask[self.remove_index(r)] = 1
+            if r in busy:
                 continue
             position = robot.surface_placement(data, r).translation
             for k, name in enumerate(surfaces):

@@ -12,7 +12,7 @@ __all__ = ["task_docstring"]
 _SHARED = {
     "Action Space": (
         "``Dict(move=Discrete(M), where=Box(-1, 1, (3,), float32))``, M = R (K + 1) for the "
-        "robot's R surfaces and K surface slots (G1: 9 × 9 = 81): add robot surface r on "
+        "robot's R surfaces and K surface slots (G1: 11 × 9 = 99): add robot surface r on "
         "slot k, or remove r; ``where`` places an add (:mod:`mc_gym.envs.move_table`). "
         '``info["action_mask"]`` and ``action_masks()`` mark the moves that make sense.'
     ),

@@ -53,7 +53,7 @@ class IKStaticsConfig:
     gamma: float = 1e-2
     base_weight: float = 0.1
     damping: float = 1e-4
-    max_iterations: int = 60
+    max_iterations: int = 150
     stall_iterations: int = 6
     stall_ratio: float = 0.9
     trust_radius: float = 0.3

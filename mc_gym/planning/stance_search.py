@@ -202,7 +202,9 @@ class StanceSearch:
         self, q: np.ndarray, move: AddContact, milestone: int = 0
     ) -> list[tuple[float, float, float]]:
         """Where to aim an added contact: steps of decreasing length towards the current
-        milestone (then the goal), on its surface (the first the longest)."""
+        milestone (then the goal), on its surface (the first the longest); a target
+        within a pose-grid cell of an earlier one is left out (on a narrow surface the
+        steps clamp to one point)."""
         data = self.robot.scratch_data
         pin.framesForwardKinematics(self.robot.model, data, q)
         placement = self.robot.surface_placement(data, move.robot_surface)
@@ -219,13 +221,15 @@ class StanceSearch:
         nominal = com + np.array([[c, -s], [s, c]]) @ self._nominal[move.robot_surface]
         E = surface.rotation[:, :2]
         margin = placement_margin(self.robot, move.robot_surface, surface)
-        targets = []
+        targets: list[tuple[float, float, float]] = []
         for fraction in (1.0, 0.5, 0.0):
             desired = np.append(
                 nominal + fraction * self.step_length * direction, placement.translation[2]
             )
             xy = surface.clamp(E.T @ (desired - surface.center), margin)
-            if np.linalg.norm(xy - [x, y]) <= self.reach:
+            if np.linalg.norm(xy - [x, y]) > self.reach:
+                continue
+            if all(np.linalg.norm(xy - t[:2]) >= self.pose_grid[0] for t in targets):
                 targets.append((float(xy[0]), float(xy[1]), float(yaw)))
         return targets
 

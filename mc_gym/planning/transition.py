@@ -54,11 +54,11 @@ def moves(stance: Stance, scene: Scene) -> list[Move]:
     """The legal moves from a stance (§4.3 item 4).
 
     One :class:`AddContact` per allowed (robot surface, environment surface) pair whose
-    robot surface makes no contact yet, and one :class:`RemoveContact` per contact,
+    robot surface makes no contact yet, nor does another on its body, and one :class:`RemoveContact` per contact,
     except the last one (the robot is never left without support).
     """
-    used = set(stance.robot_surfaces)
-    adds: list[Move] = [AddContact(r, e) for r, e in scene.allowed_pairs if r not in used]
+    busy = scene.busy(stance)
+    adds: list[Move] = [AddContact(r, e) for r, e in scene.allowed_pairs if r not in busy]
     removes: list[Move] = (
         [RemoveContact(c.robot_surface) for c in stance] if len(stance) > 1 else []
     )
@@ -104,9 +104,10 @@ def apply_move(
     """
     current = list(stance)
     if isinstance(move, AddContact):
-        if move.robot_surface in stance.robot_surfaces:
+        if move.robot_surface in scene.busy(stance):
             raise InvalidStanceError(
-                f"{move.robot_surface} is already in contact: it cannot be added"
+                f"{move.robot_surface} (or another surface of its body) is already in "
+                "contact: it cannot be added"
             )
         contacts = [*current, Contact(move.robot_surface, move.env_surface, None, ContactKind.FREE)]
         target = move.target

@@ -27,6 +27,8 @@ ROBOT_SURFACE_NAMES = (
     "left_forearm",
     "right_forearm",
     "seat",
+    "left_foot_arch",
+    "right_foot_arch",
 )
 CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs" / "robots"
 
@@ -111,6 +113,19 @@ class Robot:
         return surface.vertices @ oMf.rotation.T + oMf.translation
 
     @cached_property
+    def body_mates(self) -> dict[str, frozenset[str]]:
+        """Per robot surface, the other surfaces on its rigid body (a sole and its arch):
+        one body makes one contact at a time."""
+        joint = {
+            name: self.model.frames[self.model.getFrameId(s.frame)].parentJoint
+            for name, s in self.surfaces.items()
+        }
+        return {
+            name: frozenset(o for o in joint if o != name and joint[o] == joint[name])
+            for name in joint
+        }
+
+    @cached_property
     def scratch_data(self) -> pin.Data:
         """A pinocchio Data reused by the library's computations (one costs ~0.3 ms to
         create). Calls that use it run one after the other: do not share a robot between
@@ -164,10 +179,33 @@ def surface_pad(surface: RobotSurface) -> tuple[np.ndarray, pin.SE3]:
     return np.append(half, PAD_HALF_THICKNESS), pin.SE3(np.eye(3), centre)
 
 
+def padded_surfaces(surfaces: dict[str, RobotSurface]) -> list[str]:
+    """The robot surfaces with a pad of their own: one that lies within another surface
+    of its frame (an arch in its sole) rests on that surface's pad, so that the
+    simulator sees one contact body, not two overlapping ones."""
+
+    def inside(inner: RobotSurface, outer: RobotSurface) -> bool:
+        local = (inner.vertices - outer.placement.translation) @ outer.placement.rotation
+        lo, hi = outer.local_polygon().min(axis=0), outer.local_polygon().max(axis=0)
+        in_plane = np.abs(local[:, 2]).max() < 1e-6
+        return bool(
+            in_plane and np.all(local[:, :2] >= lo - 1e-9) and np.all(local[:, :2] <= hi + 1e-9)
+        )
+
+    return [
+        name
+        for name, s in surfaces.items()
+        if not any(
+            o.frame == s.frame and other != name and inside(s, o) for other, o in surfaces.items()
+        )
+    ]
+
+
 def _add_pads(
     model: pin.Model, geometry: pin.GeometryModel, surfaces: dict[str, RobotSurface]
 ) -> None:
-    for name, surface in surfaces.items():
+    for name in padded_surfaces(surfaces):
+        surface = surfaces[name]
         frame = model.frames[model.getFrameId(surface.frame)]
         half, local = surface_pad(surface)
         placement = frame.placement * surface.placement * local

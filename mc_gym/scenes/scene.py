@@ -73,6 +73,13 @@ class Scene:
     source: str = ""
     milestones: tuple[np.ndarray, ...] = ()
 
+    def busy(self, stance: Stance) -> set[str]:
+        """The robot surfaces that cannot make a new contact in a stance: those in
+        contact and the others on their bodies (a foot's arch while its sole is down)."""
+        mates = load_robot(self.robot).body_mates
+        used = set(stance.robot_surfaces)
+        return used.union(*(mates[name] for name in used))
+
     def goal_reached(
         self, stance: Stance, q: np.ndarray | None = None, com: np.ndarray | None = None
     ) -> bool:

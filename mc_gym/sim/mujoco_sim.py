@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from mc_gym.exceptions import InvalidConfigurationError
-from mc_gym.robots.robot import Robot, robots_data_dir, surface_pad
+from mc_gym.robots.robot import Robot, padded_surfaces, robots_data_dir, surface_pad
 from mc_gym.scenes.env_surface import Box, EnvSurface
 from mc_gym.scenes.scene import Scene
 
@@ -137,12 +137,14 @@ class MujocoSim:
 
     def _add_surface_sites(self, spec: mujoco.MjSpec) -> None:
         """A site per robot surface, at its frame, to read surface poses from MuJoCo,
-        and a contact pad (a thin box on the polygon's rectangle, just inside it).
+        and a contact pad (a thin box on the polygon's rectangle, just inside it) for
+        each of :func:`~mc_gym.robots.robot.padded_surfaces`.
 
         The site hangs on the link that the surface frame's parent joint moves; that
         link's body frame sits at ``link_placement`` in the pinocchio joint frame.
         """
         model = self.robot.model
+        padded = padded_surfaces(self.robot.surfaces)
         for name, surface in self.robot.surfaces.items():
             frame = model.frames[model.getFrameId(surface.frame)]
             link = model.frames[model.getFrameId(self._link_of(name))]
@@ -156,6 +158,8 @@ class MujocoSim:
                 quat=quat.tolist(),
                 size=[0.01] * 3,
             )
+            if name not in padded:
+                continue
             half, pad = surface_pad(surface)  # the pad the collision model has too
             body.add_geom(
                 name=f"pad_{name}",

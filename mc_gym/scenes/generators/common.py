@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 FEET = ["left_foot", "right_foot"]
+FOOT_ARCHES = ["left_foot_arch", "right_foot_arch"]
 HANDS = ["left_hand", "right_hand"]
 KNEES = ["left_knee", "right_knee"]
 FOREARMS = ["left_forearm", "right_forearm"]

@@ -6,7 +6,15 @@ from typing import Any
 
 import numpy as np
 
-from mc_gym.scenes.generators.common import FEET, HANDS, box_top, floor, standing_start, uniform
+from mc_gym.scenes.generators.common import (
+    FEET,
+    FOOT_ARCHES,
+    HANDS,
+    box_top,
+    floor,
+    standing_start,
+    uniform,
+)
 
 
 def ladder(
@@ -53,7 +61,8 @@ def ladder(
         "start": standing_start("floor", 0.0),
         "goal": {"robot_surfaces": FEET, "surfaces": ["platform"]},
         "allowed_pairs": [
-            {"robot": FEET, "surfaces": ["floor", "platform"], "tags": ["rung"]},
+            {"robot": FEET, "surfaces": ["floor", "platform"]},
+            {"robot": FOOT_ARCHES, "tags": ["rung"]},
             {"robot": HANDS, "surfaces": ["platform"], "tags": ["rung"]},
         ],
     }
