@@ -73,20 +73,21 @@ class CollisionDamper:
 
     def rows(self, state: ControlState) -> Constraint:
         r""":math:`G \ddot q \leq h` at the state."""
-        if self._rows is None or self._age >= self.refresh:
+        narrow = self._rows is None or self._age >= self.refresh
+        if narrow:
             self._rows, self._age = self._witnesses.rows(state), 0
-        else:
-            rows = self._rows
-            carried = rows.distance + self.period * (rows.jacobian @ state.v)
-            self._rows = rows._replace(distance=carried)
-        self._age += 1
+        assert self._rows is not None
         jacobian, drift, distance, influence = self._rows
+        rate = jacobian @ state.v
+        if not narrow:
+            distance = distance + self.period * rate
+            self._rows = self._rows._replace(distance=distance)
+        self._age += 1
         margin = np.maximum(distance - self.security, 0.0)
         allowed = np.maximum(
             self.damping * margin / (influence - self.security),
             np.sqrt(2.0 * self.deceleration * margin),
         )
-        rate = jacobian @ state.v
         # A pair already approaching faster than allowed brakes at a, not at once; and
         # a creep of a few mm/s is let through: pairs that contacts hold still (a foot
         # on its step by the next riser) read such rates from numerical drift alone.

@@ -13,6 +13,7 @@ and costs :math:`w \|J \ddot q - b\|^2` with :math:`b` the right-hand side.
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from typing import NamedTuple
 
@@ -58,10 +59,10 @@ class Task(ABC):
     def least_squares(self, state: ControlState) -> tuple[np.ndarray, np.ndarray]:
         r"""(J, b) with the cost :math:`\|J \ddot q - b\|^2` (unweighted)."""
         J, drift, error, velocity = self.rows(state)
-        k = self.stiffness
-        b = -drift - k * error - 2.0 * np.sqrt(k) * velocity
+        k, damping = self.stiffness, 2.0 * math.sqrt(self.stiffness)
         if self.target_velocity is not None:
-            b += 2.0 * np.sqrt(k) * self.target_velocity
+            velocity = velocity - self.target_velocity
+        b = -(drift + k * error + damping * velocity)
         if self.target_acceleration is not None:
             b += self.target_acceleration
         return J, b
