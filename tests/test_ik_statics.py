@@ -284,6 +284,29 @@ def test_collision_jacobians_match_finite_differences(walk) -> None:
         assert np.allclose(G[:, index], (values[0] - values[1]) / (2 * eps), atol=2e-3), index
 
 
+def test_broad_phase_keeps_every_pair_within_activation(walk) -> None:
+    """Every self pair that coal finds within ``activation`` is kept by the box and
+    oriented-box bounds, over random (colliding and free) postures; the bounds leave
+    most of the far pairs out."""
+    from mc_gym.planning.collision_constraints import CollisionConstraints
+
+    robot, scene = walk
+    constraints = CollisionConstraints(robot, scene, list(scene.start), activation=0.03)
+    model, data = robot.model, robot.model.createData()
+    every = [(a, b, True) for a, b in constraints.self_pairs]
+    rng = np.random.default_rng(2)
+    kept_total = 0
+    for _ in range(20):
+        q = pin.integrate(model, scene.q_start, 0.6 * rng.normal(size=model.nv))
+        pin.forwardKinematics(model, data, q)
+        kept = set(constraints.active_pairs(data))
+        g, _ = constraints.evaluate_pairs(data, every, False)
+        near = {every[k] for k in np.flatnonzero(constraints.margin - g <= 0.03)}
+        assert near <= kept
+        kept_total += sum(p[2] for p in kept)
+    assert kept_total < 0.2 * 20 * len(every)
+
+
 def test_penetration_check_sees_a_sunk_robot(walk) -> None:
     """The verifier's MuJoCo check is not vacuous: 5 cm into the floor is seen (feet excepted)."""
     robot, scene = walk

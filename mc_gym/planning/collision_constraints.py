@@ -16,11 +16,14 @@ contact plane: a wrist behind a palm); pairs of robot pieces on one limb (one
 unbranched chain: a leg, an arm, the waist), which joint limits hold apart; and pairs
 that already touch in the robot's standing posture (neighbours whose meshes overlap
 by design). Pairs whose
-world bounding boxes are farther apart than ``activation`` are skipped.
+world bounding boxes are farther apart than ``activation`` are skipped, and so are
+pairs of robot pieces whose oriented boxes are (:func:`_oriented_gaps`). The scene's
+bodies are built once per scene.
 """
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -117,6 +120,37 @@ def _local_corners(geometry: coal.CollisionGeometry) -> np.ndarray:
     )
 
 
+def _local_box(geometry: coal.CollisionGeometry) -> tuple[np.ndarray, np.ndarray]:
+    """Centre and half extents of a geometry's local bounding box."""
+    geometry.computeLocalAABB()
+    low, high = np.asarray(geometry.aabb_local.min_), np.asarray(geometry.aabb_local.max_)
+    return 0.5 * (low + high), 0.5 * (high - low)
+
+
+def _oriented_gaps(
+    rotation_a: np.ndarray,
+    center_a: np.ndarray,
+    half_a: np.ndarray,
+    rotation_b: np.ndarray,
+    center_b: np.ndarray,
+    half_b: np.ndarray,
+) -> np.ndarray:
+    r"""A lower bound [m] of the distance between oriented boxes, pair by pair (K,).
+
+    Boxes :math:`(R, m, h)`: rotation, world centre, half extents. On a face axis
+    :math:`u` of either box the two boxes project to intervals
+    :math:`u^\top m \pm |u^\top R|\,h`; the gap between the intervals,
+    :math:`|u^\top (m_b - m_a)| - |u^\top R_a| h_a - |u^\top R_b| h_b`, bounds the
+    distance from below (it is the separating-axis test's measure on six of its axes).
+    """
+    relative = np.einsum("kji,kjl->kil", rotation_a, rotation_b)  # R_a^T R_b
+    offset_a = np.einsum("kji,kj->ki", rotation_a, center_b - center_a)  # in A's axes
+    offset_b = np.einsum("kji,kj->ki", relative, offset_a)  # in B's axes
+    gap_a = np.abs(offset_a) - half_a - np.einsum("kij,kj->ki", np.abs(relative), half_b)
+    gap_b = np.abs(offset_b) - half_b - np.einsum("kji,kj->ki", np.abs(relative), half_a)
+    return np.maximum(gap_a.max(axis=1), gap_b.max(axis=1))
+
+
 def _boxes_near(boxes_a: np.ndarray, boxes_b: np.ndarray, distance: float) -> np.ndarray:
     """Whether axis-aligned boxes (rows ``[low; high]``, (N, 6)) are within ``distance``
     of each other, row by row (squared gaps: no square roots)."""
@@ -131,7 +165,18 @@ def _world_aabb(body: _Body) -> np.ndarray:
     return np.concatenate([world.min(axis=0), world.max(axis=0)])
 
 
+_ENVIRONMENTS: weakref.WeakKeyDictionary[Scene, list[_Body]] = weakref.WeakKeyDictionary()
+
+
 def _environment(scene: Scene) -> list[_Body]:
+    """The scene's bodies: a convex slab under each surface, the obstacles (built once
+    per scene: the slabs' hulls cost ~2 ms, as much as a short IK solve)."""
+    if scene not in _ENVIRONMENTS:
+        _ENVIRONMENTS[scene] = _build_environment(scene)
+    return _ENVIRONMENTS[scene]
+
+
+def _build_environment(scene: Scene) -> list[_Body]:
     bodies = []
     for surface in scene.surfaces.values():
         slab = np.vstack([surface.vertices, surface.vertices - surface.thickness * surface.normal])
@@ -194,6 +239,9 @@ class CollisionConstraints:
         self._env = np.array(self.env_pairs, dtype=int).reshape(-1, 2)
         self._self = np.array(self.self_pairs, dtype=int).reshape(-1, 2)
         self._robot_corners = np.array([_local_corners(b.geometry) for b in self.robot_bodies])
+        boxes = [_local_box(b.geometry) for b in self.robot_bodies]
+        self._box_center = np.array([c for c, _ in boxes]).reshape(-1, 3)
+        self._box_half = np.array([h for _, h in boxes]).reshape(-1, 3)
         self._env_boxes = np.array([_world_aabb(b) for b in self.env_bodies]).reshape(-1, 6)
         self._functors: dict[tuple[int, int, bool], coal.ComputeDistance] = {}
         self._env_transforms = [
@@ -248,6 +296,15 @@ class CollisionConstraints:
         env_near = _boxes_near(boxes[i], self._env_boxes[j], self.activation)
         a, b = self._self.T
         self_near = _boxes_near(boxes[a], boxes[b], self.self_activation)
+        # Self pairs, whose world boxes overlap loosely around the torso, also by the
+        # bodies' oriented boxes (most of them are farther apart than those say).
+        a, b = a[self_near], b[self_near]
+        middle = np.einsum("bij,bj->bi", rotations, self._box_center) + translations
+        gaps = _oriented_gaps(
+            rotations[a], middle[a], self._box_half[a],
+            rotations[b], middle[b], self._box_half[b],
+        )  # fmt: skip
+        self_near = gaps <= self.self_activation
         active = [(int(i[k]), int(j[k]), False) for k in np.flatnonzero(env_near)]
         active += [(int(a[k]), int(b[k]), True) for k in np.flatnonzero(self_near)]
         return active
