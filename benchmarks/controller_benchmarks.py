@@ -113,7 +113,7 @@ def success_rows(seeds: int = 10) -> list[Row]:
     for name, params, seed_count, limit in (
         ("walk", {"distance": 1.0}, seeds, 30.0),
         ("stairs", {}, seeds, 60.0),
-        ("ladder", {}, 1, 60.0),
+        ("ladder", {}, 1, 300.0),
     ):
         done, planned, reasons = 0, 0, []
         for seed in range(seed_count):

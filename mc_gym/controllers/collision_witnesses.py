@@ -29,7 +29,7 @@ import pinocchio as pin
 
 from mc_gym.contact.spatial import cross_rows
 from mc_gym.controllers.control_state import ControlState
-from mc_gym.planning.collision_constraints import CollisionConstraints
+from mc_gym.planning.collision_constraints import CollisionConstraints, local_box
 
 __all__ = ["CollisionWitnesses", "PairRows"]
 
@@ -48,13 +48,6 @@ class PairRows(NamedTuple):
     influence: np.ndarray
 
 
-def _local_box(geometry: coal.CollisionGeometry) -> tuple[np.ndarray, np.ndarray]:
-    """Centre and half extents of a geometry's local bounding box."""
-    geometry.computeLocalAABB()
-    low, high = np.asarray(geometry.aabb_local.min_), np.asarray(geometry.aabb_local.max_)
-    return 0.5 * (low + high), 0.5 * (high - low)
-
-
 class CollisionWitnesses:
     """Pairs within their influence distance, and their rows of eq. 33-34, over the
     pairs of a :class:`~mc_gym.planning.collision_constraints.CollisionConstraints`
@@ -70,12 +63,12 @@ class CollisionWitnesses:
         self._joint = np.array([b.joint for b in robot], dtype=int)
         self._rotation = np.array([b.placement.rotation for b in robot]).reshape(-1, 3, 3)
         self._origin = np.array([b.placement.translation for b in robot]).reshape(-1, 3)
-        boxes = [_local_box(b.geometry) for b in robot]
+        boxes = [local_box(b.geometry) for b in robot]
         self._center = np.array([c for c, _ in boxes]).reshape(-1, 3)
         half = np.array([h for _, h in boxes]).reshape(-1, 3)
         self._half, self._reach = half, np.linalg.norm(half, axis=1)
         # Environment bodies: box centres and rotations, world boxes [low, high].
-        env_boxes = [_local_box(b.geometry) for b in env]
+        env_boxes = [local_box(b.geometry) for b in env]
         self._env_rotation = np.array([b.placement.rotation for b in env]).reshape(-1, 3, 3)
         self._env_middle = np.array(
             [b.placement.act(c) for b, (c, _) in zip(env, env_boxes, strict=True)]

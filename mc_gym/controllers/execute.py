@@ -18,6 +18,7 @@ from mc_gym.controllers.mpc_com_reference import MpcComReference, make_mpc
 from mc_gym.controllers.whole_body_controller import WholeBodyController
 from mc_gym.exceptions import InvalidConfigurationError, InvalidStanceError
 from mc_gym.planning.plan import Plan
+from mc_gym.robots.robot import padded_surfaces
 from mc_gym.sim import MujocoSim
 
 __all__ = ["ExecutionResult", "execute_plan"]
@@ -46,8 +47,9 @@ class ExecutionResult:
         mpc: with an MPC, its ``solves``, ``failures`` (steps it could not plan, left to
             the minimum-jerk reference) and ``solve_time`` [s] (part of ``fsm``).
         log: per control tick, ``t``, ``com`` (MuJoCo's), ``com_target`` (the COM task's
-            reference), ``forces`` (normal force per
-            robot surface from MuJoCo's contacts [N]), ``qp_ok``, ``tau``, ``state``;
+            reference), ``forces`` (the force [N] of MuJoCo's contacts on each robot
+            body, named by its padded surface: a sole's includes its arch), ``qp_ok``,
+            ``tau``, ``state``;
             and the controller's ``qp_forces`` (world vertex forces per held contact).
     """
 
@@ -139,6 +141,7 @@ def execute_plan(
     timing = dict.fromkeys(("fsm", "controller", "physics"), 0.0)
     started = time.perf_counter()
     surface_joint = sim.surface_joints
+    bodies = padded_surfaces(sim.robot.surfaces)  # one name per body: a sole, not its arch
     budget = sum(
         fsm.config.com_duration + fsm.config.swing_duration + fsm.config.settle_duration + 1.0
         for _ in plan.stances
@@ -163,9 +166,7 @@ def execute_plan(
         log["t"].append(t)
         log["com"].append(sim.com())
         log["com_target"].append(fsm.com_task.target.copy())
-        log["forces"].append(
-            {n: norm for n, f in forces.items() if (norm := math.hypot(*f.tolist()))}
-        )
+        log["forces"].append({n: norm for n in bodies if (norm := math.hypot(*forces[n].tolist()))})
         log["qp_ok"].append(output.success)
         log["tau"].append(output.tau)
         log["state"].append(fsm.state)

@@ -36,7 +36,7 @@ from mc_gym.robots import Robot
 from mc_gym.scenes import Scene
 from mc_gym.stance import Contact
 
-__all__ = ["CollisionConstraints"]
+__all__ = ["CollisionConstraints", "local_box"]
 
 
 @dataclass(frozen=True)
@@ -120,7 +120,7 @@ def _local_corners(geometry: coal.CollisionGeometry) -> np.ndarray:
     )
 
 
-def _local_box(geometry: coal.CollisionGeometry) -> tuple[np.ndarray, np.ndarray]:
+def local_box(geometry: coal.CollisionGeometry) -> tuple[np.ndarray, np.ndarray]:
     """Centre and half extents of a geometry's local bounding box."""
     geometry.computeLocalAABB()
     low, high = np.asarray(geometry.aabb_local.min_), np.asarray(geometry.aabb_local.max_)
@@ -239,7 +239,7 @@ class CollisionConstraints:
         self._env = np.array(self.env_pairs, dtype=int).reshape(-1, 2)
         self._self = np.array(self.self_pairs, dtype=int).reshape(-1, 2)
         self._robot_corners = np.array([_local_corners(b.geometry) for b in self.robot_bodies])
-        boxes = [_local_box(b.geometry) for b in self.robot_bodies]
+        boxes = [local_box(b.geometry) for b in self.robot_bodies]
         self._box_center = np.array([c for c, _ in boxes]).reshape(-1, 3)
         self._box_half = np.array([h for _, h in boxes]).reshape(-1, 3)
         self._env_boxes = np.array([_world_aabb(b) for b in self.env_bodies]).reshape(-1, 6)
