@@ -31,6 +31,7 @@ from mc_gym.stance import AddContact, Move, Stance
 __all__ = ["SearchError", "StanceSearch", "goal_distance", "goal_point"]
 
 Heuristic = Callable[[Stance, np.ndarray], float]
+_SAME_TARGET = 1e-3  # [m] targets closer than this give one transition
 MovePrior = Callable[[Stance, np.ndarray, list[Move]], Sequence[Move]]
 
 
@@ -202,9 +203,9 @@ class StanceSearch:
         self, q: np.ndarray, move: AddContact, milestone: int = 0
     ) -> list[tuple[float, float, float]]:
         """Where to aim an added contact: steps of decreasing length towards the current
-        milestone (then the goal), on its surface (the first the longest); a target
-        within a pose-grid cell of an earlier one is left out (on a narrow surface the
-        steps clamp to one point)."""
+        milestone (then the goal), on its surface (the first the longest); a target an
+        earlier one repeats (within 1 mm: on a narrow surface such as a rung the steps
+        clamp to one point) is left out, its transition being the same."""
         data = self.robot.scratch_data
         pin.framesForwardKinematics(self.robot.model, data, q)
         placement = self.robot.surface_placement(data, move.robot_surface)
@@ -229,7 +230,7 @@ class StanceSearch:
             xy = surface.clamp(E.T @ (desired - surface.center), margin)
             if np.linalg.norm(xy - [x, y]) > self.reach:
                 continue
-            if all(np.linalg.norm(xy - t[:2]) >= self.pose_grid[0] for t in targets):
+            if all(np.linalg.norm(xy - t[:2]) > _SAME_TARGET for t in targets):
                 targets.append((float(xy[0]), float(xy[1]), float(yaw)))
         return targets
 
