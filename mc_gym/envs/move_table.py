@@ -100,9 +100,9 @@ class MoveTable:
         """(M,) int8: 1 where the move makes sense in this stance.
 
         An add needs a filled slot, an allowed pair, a robot surface whose body makes no
-        contact (:meth:`Scene.busy`) and
-        the surface within ``mask_distance`` of the body (when no add is that near, the
-        distance is not required); a remove needs the contact and another one left.
+        contact (:meth:`Scene.busy`) and the surface within ``mask_distance`` of the
+        body (when no add is that near, the distance is not required); a remove needs
+        the contact and another one left.
         ``data`` holds the frame placements at the current configuration.
         """
         mask = np.zeros(self.size, dtype=np.int8)
