@@ -29,7 +29,7 @@ import pinocchio as pin
 
 from mc_gym.contact.spatial import cross_rows
 from mc_gym.controllers.control_state import ControlState
-from mc_gym.planning.collision_constraints import CollisionConstraints, local_box
+from mc_gym.planning.collision_constraints import CollisionConstraints, local_box, world_boxes
 
 __all__ = ["CollisionWitnesses", "PairRows"]
 
@@ -63,20 +63,13 @@ class CollisionWitnesses:
         self._joint = np.array([b.joint for b in robot], dtype=int)
         self._rotation = np.array([b.placement.rotation for b in robot]).reshape(-1, 3, 3)
         self._origin = np.array([b.placement.translation for b in robot]).reshape(-1, 3)
-        boxes = [local_box(b.geometry) for b in robot]
-        self._center = np.array([c for c, _ in boxes]).reshape(-1, 3)
-        half = np.array([h for _, h in boxes]).reshape(-1, 3)
-        self._half, self._reach = half, np.linalg.norm(half, axis=1)
-        # Environment bodies: box centres and rotations, world boxes [low, high].
-        env_boxes = [local_box(b.geometry) for b in env]
+        self._center, self._half = pairs.box_center, pairs.box_half
+        self._reach = np.linalg.norm(self._half, axis=1)
+        # Environment bodies: box centres and rotations (their world boxes: the pairs').
         self._env_rotation = np.array([b.placement.rotation for b in env]).reshape(-1, 3, 3)
         self._env_middle = np.array(
-            [b.placement.act(c) for b, (c, _) in zip(env, env_boxes, strict=True)]
+            [b.placement.act(local_box(b.geometry)[0]) for b in env]
         ).reshape(-1, 3)
-        env_half = np.array(
-            [np.abs(b.placement.rotation) @ h for b, (_, h) in zip(env, env_boxes, strict=True)]
-        ).reshape(-1, 3)
-        self._env_boxes = np.hstack([self._env_middle - env_half, self._env_middle + env_half])
         self._env_transforms = [
             coal.Transform3s(b.placement.rotation, b.placement.translation) for b in env
         ]
@@ -184,8 +177,7 @@ class CollisionWitnesses:
         """Pairs the box and coherence bounds leave for the narrow phase, given the
         robot bodies' box rotations (B, 3, 3) and centres (B, 3); their frames are
         recorded for the next coherence bound."""
-        half = (np.abs(rotation) @ self._half[:, :, None])[:, :, 0]
-        boxes = np.concatenate([np.hstack([middle - half, middle + half]), self._env_boxes])
+        boxes = np.concatenate([world_boxes(rotation, middle, self._half), self.pairs.env_boxes])
         first, second = boxes[self._first], boxes[self._second]
         gap = np.maximum(second[:, :3] - first[:, 3:], first[:, :3] - second[:, 3:])
         np.maximum(gap, 0.0, out=gap)

@@ -36,7 +36,7 @@ from mc_gym.robots import Robot
 from mc_gym.scenes import Scene
 from mc_gym.stance import Contact
 
-__all__ = ["CollisionConstraints", "local_box"]
+__all__ = ["CollisionConstraints", "local_box", "world_boxes"]
 
 
 @dataclass(frozen=True)
@@ -111,20 +111,19 @@ def _self_pairs(robot: Robot) -> list[tuple[int, int]]:
     ]
 
 
-def _local_corners(geometry: coal.CollisionGeometry) -> np.ndarray:
-    """(8, 3) corners of a geometry's local AABB."""
-    geometry.computeLocalAABB()
-    low, high = np.asarray(geometry.aabb_local.min_), np.asarray(geometry.aabb_local.max_)
-    return np.array(
-        [[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1]) for z in (low[2], high[2])]
-    )
-
-
 def local_box(geometry: coal.CollisionGeometry) -> tuple[np.ndarray, np.ndarray]:
     """Centre and half extents of a geometry's local bounding box."""
     geometry.computeLocalAABB()
     low, high = np.asarray(geometry.aabb_local.min_), np.asarray(geometry.aabb_local.max_)
     return 0.5 * (low + high), 0.5 * (high - low)
+
+
+def world_boxes(rotation: np.ndarray, middle: np.ndarray, half: np.ndarray) -> np.ndarray:
+    r"""World AABBs ``[low; high]`` (N, 6) of oriented boxes (rotations (N, 3, 3), world
+    centres (N, 3), half extents (N, 3)): :math:`m \pm |R|\,h`, exactly the bounds of
+    the rotated corners."""
+    reach = np.einsum("nij,nj->ni", np.abs(rotation), half)
+    return np.hstack([middle - reach, middle + reach])
 
 
 def _oriented_gaps(
@@ -157,12 +156,6 @@ def _boxes_near(boxes_a: np.ndarray, boxes_b: np.ndarray, distance: float) -> np
     gap = np.maximum(boxes_a[:, :3] - boxes_b[:, 3:], boxes_b[:, :3] - boxes_a[:, 3:])
     np.maximum(gap, 0.0, out=gap)
     return np.einsum("ij,ij->i", gap, gap) <= distance * distance
-
-
-def _world_aabb(body: _Body) -> np.ndarray:
-    """(6,) world AABB ``[low; high]`` of an environment body."""
-    world = _local_corners(body.geometry) @ body.placement.rotation.T + body.placement.translation
-    return np.concatenate([world.min(axis=0), world.max(axis=0)])
 
 
 _ENVIRONMENTS: weakref.WeakKeyDictionary[Scene, list[_Body]] = weakref.WeakKeyDictionary()
@@ -238,11 +231,16 @@ class CollisionConstraints:
         self.self_pairs = _self_pairs(robot) if self_collisions else []
         self._env = np.array(self.env_pairs, dtype=int).reshape(-1, 2)
         self._self = np.array(self.self_pairs, dtype=int).reshape(-1, 2)
-        self._robot_corners = np.array([_local_corners(b.geometry) for b in self.robot_bodies])
         boxes = [local_box(b.geometry) for b in self.robot_bodies]
-        self._box_center = np.array([c for c, _ in boxes]).reshape(-1, 3)
-        self._box_half = np.array([h for _, h in boxes]).reshape(-1, 3)
-        self._env_boxes = np.array([_world_aabb(b) for b in self.env_bodies]).reshape(-1, 6)
+        # Each robot body's local box (centre, half extents) in its geometry's frame.
+        self.box_center = np.array([c for c, _ in boxes]).reshape(-1, 3)
+        self.box_half = np.array([h for _, h in boxes]).reshape(-1, 3)
+        env = [(b.placement, *local_box(b.geometry)) for b in self.env_bodies]
+        self.env_boxes = world_boxes(  # (E, 6) world AABBs [low; high] of the scene's bodies
+            np.array([M.rotation for M, _, _ in env]).reshape(-1, 3, 3),
+            np.array([M.act(c) for M, c, _ in env]).reshape(-1, 3),
+            np.array([h for _, _, h in env]).reshape(-1, 3),
+        )
         self._functors: dict[tuple[int, int, bool], coal.ComputeDistance] = {}
         self._env_transforms = [
             coal.Transform3s(b.placement.rotation, b.placement.translation) for b in self.env_bodies
@@ -290,19 +288,18 @@ class CollisionConstraints:
         placements = placements or self._placements(data)
         rotations = np.array([T.rotation for T in placements])
         translations = np.array([T.translation for T in placements])
-        corners = np.einsum("bij,bkj->bki", rotations, self._robot_corners) + translations[:, None]
-        boxes = np.hstack([corners.min(axis=1), corners.max(axis=1)])
+        middle = np.einsum("bij,bj->bi", rotations, self.box_center) + translations
+        boxes = world_boxes(rotations, middle, self.box_half)
         i, j = self._env.T
-        env_near = _boxes_near(boxes[i], self._env_boxes[j], self.activation)
+        env_near = _boxes_near(boxes[i], self.env_boxes[j], self.activation)
         a, b = self._self.T
         self_near = _boxes_near(boxes[a], boxes[b], self.self_activation)
         # Self pairs, whose world boxes overlap loosely around the torso, also by the
         # bodies' oriented boxes (most of them are farther apart than those say).
         a, b = a[self_near], b[self_near]
-        middle = np.einsum("bij,bj->bi", rotations, self._box_center) + translations
         gaps = _oriented_gaps(
-            rotations[a], middle[a], self._box_half[a],
-            rotations[b], middle[b], self._box_half[b],
+            rotations[a], middle[a], self.box_half[a],
+            rotations[b], middle[b], self.box_half[b],
         )  # fmt: skip
         self_near = gaps <= self.self_activation
         active = [(int(i[k]), int(j[k]), False) for k in np.flatnonzero(env_near)]
