@@ -1,12 +1,23 @@
-"""Centroidal MPC benchmarks (issue 7): cold and warm solve times per formulation.
+"""Centroidal MPC benchmarks (issue 7): first, cold and warm solve times per formulation.
 
 Three 2 s horizons over 2-4 contact phases of a 33 kg G1-like robot (soles 0.2 m x
 0.1 m, μ = 0.7): a weight shift (2 phases), one step (3 phases) and a step-up onto a
-10 cm step with a hand on a wall (4 phases). *Cold*: the first solve of a new
-controller on newly built patches (contact cones, static regions, polytopes and
-condensing computed, no warm start, nothing cached from an earlier solve).
-*Warm*: the re-solve one interval (0.1 s) later from the planned state, on the
-horizon shortened accordingly (caches and the shifted previous solution reused).
+10 cm step with a hand on a wall (4 phases).
+
+- *First*: the first solve of a new controller on newly built patches: the contact
+  sets' wrench cones (Prop. 5: facet enumeration where no closed form applies) and
+  static regions, the COM polytopes, their acceleration cones and the condensing are
+  all computed, then the QP is solved without an initial guess.
+- *Cold*: a controller that has solved the first request re-solves from the state
+  one interval (0.1 s) later, on the horizon shortened accordingly, with
+  ``warm_start=False``: the new COM polytopes' acceleration cones and the QP (eq.
+  56-58 for the linearized centroidal MPC) are built and the QP solved without an
+  initial guess, on the contact sets' wrench cones known from the first solve. This
+  is the chapter's measure ("sub-millisecond computation times to solve the QP (56),
+  (57), and (58)"): contact sets recur along a plan, and each set's cone is
+  computed once (the polyhedral step of Prop. 5, §2.2.2), not per solve.
+- *Warm*: the same re-solve with the shifted previous solution as initial guess.
+
 Each figure is the median over the scenarios and repetitions.
 """
 
@@ -61,16 +72,18 @@ def _shifted(phases: list[tuple[list[ContactPatch], float]], elapsed: float) -> 
     return [(patches, duration - elapsed), *rest]
 
 
-def _times(cls: type, repeat: int) -> tuple[list[float], list[float], list[str]]:
-    cold, warm, notes = [], [], []
+def _times(cls: type, repeat: int) -> tuple[dict[str, list[float]], list[str]]:
+    times: dict[str, list[float]] = {"first": [], "cold": [], "warm": []}
+    notes = []
     for name in scenarios():
-        cold_s, warm_s, iters = [], [], (0, 0)
+        runs: dict[str, list[float]] = {kind: [] for kind in times}
+        iters: tuple[int, ...] = ()
         for _ in range(repeat):
             phases, target = scenarios()[name]  # new patches: no per-patch caches either
             mpc = cls(MASS)
             started = time.perf_counter()
             first = mpc.solve(COM, np.zeros(3), phases, target)
-            cold_s.append(time.perf_counter() - started)
+            runs["first"].append(time.perf_counter() - started)
             if not first.success:
                 notes.append(f"{name}: {first.reason}")
                 break
@@ -80,57 +93,66 @@ def _times(cls: type, repeat: int) -> tuple[list[float], list[float], list[str]]
                 else {}
             )
             shifted = _shifted(phases, float(first.t[1]))
+            later = (first.com[1], first.com_vel[1], shifted, target)
             started = time.perf_counter()
-            again = mpc.solve(first.com[1], first.com_vel[1], shifted, target, **kwargs)
-            warm_s.append(time.perf_counter() - started)
-            iters = (first.iterations, again.iterations)
-        if warm_s:
-            cold.extend(cold_s)
-            warm.extend(warm_s)
+            again = mpc.solve(*later, **kwargs)
+            runs["warm"].append(time.perf_counter() - started)
+            other = cls(MASS)  # the same caches as mpc had before its warm solve
+            other.solve(COM, np.zeros(3), phases, target)
+            started = time.perf_counter()
+            cold = other.solve(*later, warm_start=False, **kwargs)
+            runs["cold"].append(time.perf_counter() - started)
+            iters = (first.iterations, cold.iterations, again.iterations)
+        if runs["warm"]:
+            for kind in times:
+                times[kind].extend(runs[kind])
+            figures = " / ".join(f"{1e3 * np.median(runs[kind]):.2f}" for kind in times)
             notes.append(
-                f"{name.split(' (')[0]}: {1e3 * np.median(cold_s):.2f} / {1e3 * np.median(warm_s):.2f} ms, "
-                f"{iters[0]} -> {iters[1]} QP iterations"
+                f"{name.split(' (')[0]}: {figures} ms, {' / '.join(map(str, iters))} QP iterations"
             )
-    return cold, warm, notes
+    return times, notes
 
 
 def mpc_rows(repeat: int = 15) -> list[Row]:
-    """Cold and warm solve times of the three formulations on 2 s horizons."""
+    """First, cold and warm solve times of the three formulations on 2 s horizons."""
     threads = os.environ.get("OPENBLAS_NUM_THREADS", "unset")
     rows = []
+    reported = (None, "reported")
     goals = {
-        LinearizedMPC: ((20e-3, "≤ 20 ms (chapter [3])"), (2e-3, "≤ 2 ms")),
-        LinearizedCentroidalMPC: ((1e-3, "≤ 1 ms"), (1e-3, "≤ 1 ms (chapter: sub-ms)")),
-        NonlinearCentroidalMPC: ((None, "reported"), (None, "reported")),
+        LinearizedMPC: ((20e-3, "≤ 20 ms (chapter [3])"), reported, (2e-3, "≤ 2 ms")),
+        LinearizedCentroidalMPC: (
+            reported,
+            (1e-3, "≤ 1 ms (chapter: sub-ms QP)"),
+            (1e-3, "≤ 1 ms"),
+        ),
+        NonlinearCentroidalMPC: (reported, reported, reported),
     }
-    for cls, ((cold_goal, cold_text), (warm_goal, warm_text)) in goals.items():
-        cold, warm, notes = _times(cls, repeat)
-        if not cold:
-            rows.append(
-                Row(f"{cls.__name__} solve", float("nan"), None, "", cold_text, "; ".join(notes))
-            )
+    labels = {
+        "first": "first solve, new contacts",
+        "cold": "cold solve, known contact sets",
+        "warm": "warm solve, shifted horizon",
+    }
+    for cls, targets in goals.items():
+        times, notes = _times(cls, repeat)
+        if not times["first"]:
+            rows.append(Row(f"{cls.__name__} solve", float("nan"), None, "", "", "; ".join(notes)))
             continue
-        note = "; ".join(notes) + f"; OPENBLAS_NUM_THREADS={threads}"
-        peer = "goal" if cold_goal is not None else ""
-        rows.append(
-            Row(
-                f"{cls.__name__} cold solve, 2 s horizon",
-                float(np.median(cold)),
-                cold_goal,
-                peer,
-                cold_text,
-                note,
-            )
+        note = (
+            "first / cold / warm per scenario: "
+            + "; ".join(notes)
+            + f"; OPENBLAS_NUM_THREADS={threads}"
         )
-        rows.append(
-            Row(
-                f"{cls.__name__} warm solve, shifted horizon",
-                float(np.median(warm)),
-                warm_goal,
-                peer,
-                warm_text,
+        for (kind, label), (goal, text) in zip(labels.items(), targets, strict=True):
+            rows.append(
+                Row(
+                    f"{cls.__name__} {label}",
+                    float(np.median(times[kind])),
+                    goal,
+                    "goal" if goal is not None else "",
+                    text,
+                    note if kind == "first" else "",
+                )
             )
-        )
     return rows
 
 

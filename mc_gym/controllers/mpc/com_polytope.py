@@ -27,7 +27,7 @@ from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
 from mc_gym.contact import GRAVITY
-from mc_gym.contact.spatial import skew_matrices
+from mc_gym.contact.spatial import cross_rows, skew_matrices
 
 __all__ = ["ComPolytope"]
 
@@ -56,8 +56,8 @@ class ComPolytope(NamedTuple):
         """The box holding the segment [start, end] with ``margin`` [m] all round."""
         delta = end - start
         length = float(np.hypot(delta[0], delta[1]))
-        u = np.array([delta[0], delta[1], 0.0]) / length if length > 1e-9 else np.array([1, 0, 0.0])
-        rotation = np.column_stack([u, np.cross(_EZ, u), _EZ])
+        ux, uy = (delta[0] / length, delta[1] / length) if length > 1e-9 else (1.0, 0.0)
+        rotation = np.array([[ux, -uy, 0.0], [uy, ux, 0.0], [0.0, 0.0, 1.0]])  # z x u second
         extents = np.array([0.5 * length + margin, margin, 0.5 * abs(delta[2]) + height_margin])
         return cls(0.5 * (start + end), rotation, extents)
 
@@ -126,9 +126,17 @@ def _irredundant(rows: np.ndarray) -> np.ndarray | None:
     scaled = rows / -(rows @ direction)[:, None]
     # an orthonormal basis of the plane normal to the direction (the hull's vertices,
     # kept in row order, do not depend on which one)
-    basis = _XY if direction is _EZ else np.linalg.svd(direction[None, :])[2][1:]
+    basis = _XY if direction is _EZ else _normal_plane(direction)
     try:
         hull = ConvexHull(scaled @ basis.T)
     except QhullError:
         return rows
     return rows[np.sort(hull.vertices)]
+
+
+def _normal_plane(direction: np.ndarray) -> np.ndarray:
+    """(2, 3) orthonormal rows normal to the unit ``direction``."""
+    axis = np.eye(3)[np.argmin(np.abs(direction))]
+    u = axis - (axis @ direction) * direction
+    u /= np.linalg.norm(u)
+    return np.vstack([u, cross_rows(direction[None], u[None])])
