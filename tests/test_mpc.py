@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.optimize import linprog
+from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
 from mc_gym.contact import ContactPatch, contact_wrench_cone
@@ -22,6 +23,7 @@ from mc_gym.controllers import (
 )
 from mc_gym.controllers.mpc import MpcHorizon
 from mc_gym.controllers.mpc.centroidal_dynamics import centroidal_flow
+from mc_gym.controllers.mpc.com_references import project_on_polygon
 from mc_gym.controllers.mpc.phase_wrench_cone import phase_wrench_cone
 from mc_gym.exceptions import InvalidConfigurationError, InvalidHorizonError
 from tests.conftest import random_stance
@@ -530,3 +532,27 @@ def test_warm_start_from_a_measured_state_off_the_plan(cls: type) -> None:
     assert warm.warm_started and not cold.warm_started
     np.testing.assert_allclose(warm.com, cold.com, atol=1e-4)
     assert (warm.qp_count, warm.iterations) <= (cold.qp_count, cold.iterations)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_projection_on_a_polygon_is_its_nearest_point(seed: int) -> None:
+    """Against the polygon's boundary sampled every millimetre and its half-planes."""
+    rng = np.random.default_rng(seed)
+    for _ in range(20):
+        cloud = rng.normal(size=(8, 2)) * 0.1
+        polygon = cloud[ConvexHull(cloud).vertices]  # counter-clockwise
+        point = rng.normal(size=2) * 0.15
+        nearest = project_on_polygon(point, polygon)
+        edges = np.roll(polygon, -1, axis=0) - polygon
+        side = edges[:, 0] * (nearest[1] - polygon[:, 1]) - edges[:, 1] * (
+            nearest[0] - polygon[:, 0]
+        )
+        assert side.min() >= -1e-12  # in the polygon
+        s = np.linspace(0.0, 1.0, 1000)
+        boundary = (polygon[:, None] + s[None, :, None] * edges[:, None]).reshape(-1, 2)
+        inside = np.all(
+            edges[:, 0] * (point[1] - polygon[:, 1]) - edges[:, 1] * (point[0] - polygon[:, 0]) >= 0
+        )
+        sampled = 0.0 if inside else np.linalg.norm(boundary - point, axis=1).min()
+        assert np.linalg.norm(nearest - point) <= sampled + 1e-12
+        assert np.linalg.norm(nearest - point) >= sampled - 1e-3  # the samples' spacing

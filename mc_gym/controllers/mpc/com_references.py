@@ -56,15 +56,28 @@ def static_region(
 
 
 def project_on_polygon(point: np.ndarray, polygon: np.ndarray) -> np.ndarray:
-    """The point of the convex polygon (K, 2), CCW, nearest to ``point`` (2,)."""
-    if len(polygon) == 1:
-        return polygon[0].copy()
-    a, b = polygon, np.roll(polygon, -1, axis=0)
-    edge = b - a
-    if len(polygon) >= 3:
-        cross = edge[:, 0] * (point[1] - a[:, 1]) - edge[:, 1] * (point[0] - a[:, 0])
-        if np.all(cross >= 0.0):
-            return point.copy()
-    s = np.clip(np.einsum("ij,ij->i", point - a, edge) / np.einsum("ij,ij->i", edge, edge), 0, 1)
-    closest = a + s[:, None] * edge
-    return np.asarray(closest[np.argmin(np.linalg.norm(closest - point, axis=1))])
+    """The point of the convex polygon (K, 2), CCW, nearest to ``point`` (2,).
+
+    Inside (left of every edge, K >= 3) the point itself; else the nearest of the
+    edges' nearest points. On Python floats: polygons have a handful of vertices, and
+    numpy's per-call cost exceeds the arithmetic.
+    """
+    x, y = float(point[0]), float(point[1])
+    corners = polygon.tolist()
+    if len(corners) == 1:
+        return np.array(corners[0])
+    edges = list(zip(corners, corners[1:] + corners[:1], strict=True))
+    if len(corners) >= 3 and all(
+        (bx - ax) * (y - ay) - (by - ay) * (x - ax) >= 0.0 for (ax, ay), (bx, by) in edges
+    ):
+        return np.array([x, y])
+    best, nearest = np.inf, (x, y)
+    for (ax, ay), (bx, by) in edges:
+        ex, ey = bx - ax, by - ay
+        length = ex * ex + ey * ey
+        s = min(max(((x - ax) * ex + (y - ay) * ey) / length, 0.0), 1.0) if length > 0 else 0.0
+        cx, cy = ax + s * ex, ay + s * ey
+        distance = (cx - x) ** 2 + (cy - y) ** 2
+        if distance < best:
+            best, nearest = distance, (cx, cy)
+    return np.array(nearest)
