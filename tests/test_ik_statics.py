@@ -170,12 +170,14 @@ def test_start_stances_are_solved_in_place(name: str) -> None:
 
 
 def test_unreachable_contact_fails_with_a_reason(walk) -> None:
-    """A foot fixed 2 m away cannot be reached: success False and the violated constraint."""
+    """A foot fixed 2 m away cannot be reached: success False and the violated constraint
+    (the SQP's, once the reach check that refuses it at once is off)."""
     robot, scene = walk
     feet = _feet(scene)
     x, y, yaw = feet["right_foot"].pose
     far = Contact("right_foot", "floor", (x + 2.0, y, yaw))
-    result = solve_ik_statics(robot, scene, [feet["left_foot"], far], scene.q_start)
+    config = IKStaticsConfig(reach_check=False)
+    result = solve_ik_statics(robot, scene, [feet["left_foot"], far], scene.q_start, config=config)
     assert not result.success
     assert "contact geometry" in result.reason
 

@@ -25,6 +25,10 @@ from pinocchio's static-torque derivatives (forces held in their local frames),
 inside a trust region; an :math:`\ell_1` merit function with backtracking decides the
 step. Success is judged on the true nonlinear constraints, collision avoidance
 (constraint 5, :mod:`mc_gym.planning.collision_constraints`) included.
+
+Before the SQP, a necessary condition: two contacts farther apart than the kinematic
+chain between their surfaces can ever span (:mod:`mc_gym.planning.reach_bound`)
+fail at once, with no iteration.
 """
 
 from __future__ import annotations
@@ -39,6 +43,7 @@ import qpsolvers
 from mc_gym.exceptions import InvalidStanceError
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.planning.ik_statics_problem import Evaluation, IKStaticsProblem
+from mc_gym.planning.reach_bound import unreachable_pair
 from mc_gym.planning.statics_result import StaticsResult
 from mc_gym.robots import Robot
 from mc_gym.scenes import Scene
@@ -196,6 +201,29 @@ def solve_ik_statics(
     model = robot.model
     q[7:] = np.clip(q[7:], model.lowerPositionLimit[7:], model.upperPositionLimit[7:])
     guide = q.copy() if q_guide is None else robot.check_configuration(q_guide, "q_guide")
+    unreachable = (
+        unreachable_pair(robot, scene, checked, config.geometry_tol, config.area_tol)
+        if config.reach_check
+        else None
+    )
+    if unreachable is not None:
+        first, second, distance, reach = unreachable
+        return StaticsResult(
+            success=False,
+            q=q,
+            forces={
+                c.robot_surface: np.zeros((len(robot.surfaces[c.robot_surface].vertices), 3))
+                for c in checked
+            },
+            cost=float("nan"),
+            iterations=0,
+            solve_time=time.perf_counter() - started,
+            reason=(
+                f"unreachable: {first.robot_surface} on {first.env_surface} and "
+                f"{second.robot_surface} on {second.env_surface} are {distance:.3f} m apart, "
+                f"the chain between them spans at most {reach:.3f} m"
+            ),
+        )
     problem = IKStaticsProblem(robot, scene, checked, guide, target, config)
     phi = problem.initial_forces()
     nv = model.nv

@@ -46,6 +46,9 @@ class IKStaticsConfig:
         statics: False for pure inverse kinematics: no forces, no balance, no torques.
         collisions: avoid collisions with the scene and between robot links.
         collision_margin: smallest distance kept between bodies [m].
+        reach_check: refuse, before any iteration, a request with two contacts farther
+            apart than the kinematic chain between them can span (a necessary
+            condition: :mod:`mc_gym.planning.reach_bound`).
     """
 
     alpha: float = 1.0
@@ -73,3 +76,4 @@ class IKStaticsConfig:
     statics: bool = True
     collisions: bool = True
     collision_margin: float = 0.0
+    reach_check: bool = True
