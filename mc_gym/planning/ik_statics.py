@@ -77,12 +77,20 @@ def _check_contacts(robot: Robot, scene: Scene, contacts: Iterable[Contact]) -> 
 def _qp_step(
     evaluation: Evaluation, bounds: tuple[np.ndarray, np.ndarray], solver: str
 ) -> np.ndarray | None:
-    """The SQP step; when the linearised constraints are inconsistent, an elastic step.
+    r"""The SQP step; when the linearised constraints are inconsistent, an elastic step.
 
     The elastic QP relaxes every linearised constraint by a slack (free for
     equalities, non-negative for inequalities) with the quadratic penalty
-    :data:`_ELASTIC_WEIGHT`: it always has a solution, and its slacks shrink with
-    the residuals as the iterations converge.
+    :data:`_ELASTIC_WEIGHT` :math:`w`: it always has a solution, and its slacks shrink
+    with the residuals as the iterations converge.
+
+    A two-sided limit :math:`-b \leq y \leq b` (:math:`y = \tau + J d`, :math:`b \geq 0`:
+    the torque rows, :attr:`Evaluation.mirrored`) shares one free slack :math:`s`,
+    :math:`-b \leq y - s \leq b`, instead of one non-negative slack per side. At the
+    optimum :math:`s = y - \operatorname{clamp}(y, -b, b)`, so both forms charge
+    :math:`\tfrac{w}{2} \operatorname{dist}(y, [-b, b])^2` (the two one-sided slacks
+    are :math:`\max(0, y - b)` and :math:`\max(0, -b - y)`, never both positive): the
+    same problem in :math:`d`, with one slack fewer per joint.
     """
     H, g = evaluation.cost_hess, evaluation.cost_grad
     A, b = evaluation.eq_jac, -evaluation.eq
@@ -92,16 +100,28 @@ def _qp_step(
     if step is not None:
         return np.asarray(step)
     n, m_eq, m_in = len(g), len(b), len(h)
-    size = n + m_eq + m_in
+    # One slack per inequality row, but one for both rows of a mirrored pair.
+    upper_rows, lower_rows = evaluation.mirrored.T
+    single = np.ones(m_in, dtype=bool)
+    single[upper_rows] = single[lower_rows] = False
+    pairs, singles = len(upper_rows), int(single.sum())
+    slack_in = np.empty(m_in, dtype=int)
+    slack_in[upper_rows] = slack_in[lower_rows] = np.arange(pairs)
+    slack_in[single] = pairs + np.arange(singles)
+    m_s = pairs + singles
+    S = np.zeros((m_in, m_s))
+    S[np.arange(m_in), slack_in] = 1.0
+    S[lower_rows, slack_in[lower_rows]] = -1.0  # the lower row is y - s >= -b
+    size = n + m_eq + m_s
     H_e = np.zeros((size, size))
     H_e[:n, :n] = H
-    H_e[n:, n:] = _ELASTIC_WEIGHT * np.eye(m_eq + m_in)
-    g_e = np.concatenate([g, np.zeros(m_eq + m_in)])
-    A_e = np.hstack([A, -np.eye(m_eq), np.zeros((m_eq, m_in))])
-    G_e = np.hstack([G, np.zeros((m_in, m_eq)), -np.eye(m_in)])
+    H_e[n:, n:] = _ELASTIC_WEIGHT * np.eye(m_eq + m_s)
+    g_e = np.concatenate([g, np.zeros(m_eq + m_s)])
+    A_e = np.hstack([A, -np.eye(m_eq), np.zeros((m_eq, m_s))])
+    G_e = np.hstack([G, np.zeros((m_in, m_eq)), -S])
     # Large finite bounds on the slacks: some backends reject infinite ones.
-    lower_e = np.concatenate([lower, np.full(m_eq, -_SLACK_BOUND), np.zeros(m_in)])
-    upper_e = np.concatenate([upper, np.full(m_eq + m_in, _SLACK_BOUND)])
+    lower_e = np.concatenate([lower, np.full(m_eq + pairs, -_SLACK_BOUND), np.zeros(singles)])
+    upper_e = np.concatenate([upper, np.full(m_eq + m_s, _SLACK_BOUND)])
     for backend in dict.fromkeys((solver, "proxqp")):  # ProxQP as the robust fallback
         step = qpsolvers.solve_qp(H_e, g_e, G_e, h, A_e, b, lower_e, upper_e, solver=backend)
         if step is not None:

@@ -38,6 +38,9 @@ class Evaluation(NamedTuple):
     cost_hess: np.ndarray
     violations: dict[str, float]
     merit_violation: float  # ℓ1 violation of every constraint but the collision rows
+    # (k, 2) inequality rows (upper, lower) of two-sided limits |y| <= b, b >= 0: the
+    # lower row is the upper's negation, and at most one of the two can be violated.
+    mirrored: np.ndarray = np.zeros((0, 2), dtype=int)
 
 
 class ConstraintRows:
@@ -50,6 +53,8 @@ class ConstraintRows:
         self.ineq: list[np.ndarray] = []
         self.ineq_jac: list[np.ndarray] = []
         self.violation = 0.0
+        self.rows_in = 0  # inequality rows so far
+        self.mirrored: list[tuple[int, int]] = []
 
     def equality(self, values: np.ndarray, jacobian: np.ndarray | None) -> None:
         self.eq.append(values)
@@ -61,10 +66,20 @@ class ConstraintRows:
         self, values: np.ndarray, jacobian: np.ndarray | None, in_merit: bool = True
     ) -> None:
         self.ineq.append(values)
+        self.rows_in += len(values)
         if in_merit:
             self.violation += float(np.maximum(values, 0.0).sum())
         if self.with_jacobians and jacobian is not None:
             self.ineq_jac.append(jacobian)
+
+    def two_sided(self, values: np.ndarray, bound: np.ndarray, jacobian: np.ndarray | None) -> None:
+        """``|values + jacobian dx| <= bound`` (``bound`` >= 0) as an upper and a lower
+        row per entry, recorded as mirrored pairs (:attr:`Evaluation.mirrored`)."""
+        start = self.rows_in
+        self.inequality(values - bound, jacobian)
+        self.inequality(-values - bound, None if jacobian is None else -jacobian)
+        upper = np.arange(start, start + len(values))
+        self.mirrored.extend(zip(upper.tolist(), (upper + len(values)).tolist(), strict=True))
 
     def stacked(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         empty = np.zeros((0, self.size))
@@ -170,7 +185,8 @@ class IKStaticsProblem:
             np.maximum(np.maximum(lower - q[7:], q[7:] - upper), 0.0).max()
         )
         cost, grad, hess = self._objective(q, phi)
-        return Evaluation(*rows.stacked(), cost, grad, hess, violations, rows.violation)
+        mirrored = np.array(rows.mirrored, dtype=int).reshape(-1, 2)
+        return Evaluation(*rows.stacked(), cost, grad, hess, violations, rows.violation, mirrored)
 
     def _geometry(self, rows: ConstraintRows) -> dict[str, float]:
         """Contact placement equalities and free-contact inequalities."""
@@ -212,8 +228,7 @@ class IKStaticsProblem:
         rows.equality(
             tau[:6] / self.weight, None if jacobian is None else jacobian[:6] / self.weight
         )
-        rows.inequality(tau[6:] - self.tau_max, None if jacobian is None else jacobian[6:])
-        rows.inequality(-tau[6:] - self.tau_max, None if jacobian is None else -jacobian[6:])
+        rows.two_sided(tau[6:], self.tau_max, None if jacobian is None else jacobian[6:])
         return {
             "static equilibrium": float(np.abs(tau[:6]).max() / self.weight),
             "torque limits": float(np.maximum(np.abs(tau[6:]) - self.tau_max, 0.0).max()),
