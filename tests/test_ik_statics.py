@@ -309,6 +309,31 @@ def test_broad_phase_keeps_every_pair_within_activation(walk) -> None:
     assert kept_total < 0.2 * 20 * len(every)
 
 
+@pytest.mark.parametrize("name", ["walk", "cargo_bay", "car_ingress"])
+def test_broad_phase_keeps_every_scene_pair_within_activation(name: str) -> None:
+    """Every robot-scene pair that coal finds within ``activation`` is kept by the box
+    and oriented-box bounds (tilted and rotated bodies included), over random postures
+    about the start."""
+    from mc_gym.planning.collision_constraints import CollisionConstraints
+
+    scene = load_scene(name)
+    robot = load_robot(scene.robot)
+    constraints = CollisionConstraints(robot, scene, list(scene.start), activation=0.03)
+    model, data = robot.model, robot.model.createData()
+    every = [(i, j, False) for i, j in constraints.env_pairs]
+    rng = np.random.default_rng(4)
+    near_total = 0
+    for _ in range(20):
+        q = pin.integrate(model, scene.q_start, 0.4 * rng.normal(size=model.nv))
+        pin.forwardKinematics(model, data, q)
+        kept = set(constraints.active_pairs(data))
+        g, _ = constraints.evaluate_pairs(data, every, False)
+        near = {every[k] for k in np.flatnonzero(constraints.margin - g <= 0.03)}
+        assert near <= kept
+        near_total += len(near)
+    assert near_total > 0
+
+
 def test_penetration_check_sees_a_sunk_robot(walk) -> None:
     """The verifier's MuJoCo check is not vacuous: 5 cm into the floor is seen (feet excepted)."""
     robot, scene = walk

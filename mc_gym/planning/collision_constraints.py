@@ -17,8 +17,10 @@ unbranched chain: a leg, an arm, the waist), which joint limits hold apart; and 
 that already touch in the robot's standing posture (neighbours whose meshes overlap
 by design). Pairs whose
 world bounding boxes are farther apart than ``activation`` are skipped, and so are
-pairs of robot pieces whose oriented boxes are (:func:`_oriented_gaps`). The scene's
-bodies are built once per scene.
+pairs whose oriented boxes are (:func:`_oriented_gaps`, a lower bound of the distance;
+for a robot piece and a scene body, beyond a guard above GJK's tolerance, so that only
+pairs the narrow phase would find out of range are skipped). The scene's bodies are
+built once per scene.
 """
 
 from __future__ import annotations
@@ -49,6 +51,9 @@ class _Body:
 
 _REQUEST = coal.DistanceRequest()
 _REQUEST.enable_signed_distance = True
+# [m] a box gap must exceed the activation by this much to skip a pair: far above GJK's
+# distance tolerance, so that no pair the narrow phase would keep is skipped.
+_GAP_GUARD = 1e-4
 
 
 def _distance(a: _Body, Ta: pin.SE3, b: _Body, Tb: pin.SE3) -> float:
@@ -236,10 +241,12 @@ class CollisionConstraints:
         self.box_center = np.array([c for c, _ in boxes]).reshape(-1, 3)
         self.box_half = np.array([h for _, h in boxes]).reshape(-1, 3)
         env = [(b.placement, *local_box(b.geometry)) for b in self.env_bodies]
+        # The scene's bodies' oriented boxes: rotations, world centres, half extents.
+        self.env_rotation = np.array([M.rotation for M, _, _ in env]).reshape(-1, 3, 3)
+        self.env_middle = np.array([M.act(c) for M, c, _ in env]).reshape(-1, 3)
+        self.env_half = np.array([h for _, _, h in env]).reshape(-1, 3)
         self.env_boxes = world_boxes(  # (E, 6) world AABBs [low; high] of the scene's bodies
-            np.array([M.rotation for M, _, _ in env]).reshape(-1, 3, 3),
-            np.array([M.act(c) for M, c, _ in env]).reshape(-1, 3),
-            np.array([h for _, _, h in env]).reshape(-1, 3),
+            self.env_rotation, self.env_middle, self.env_half
         )
         self._functors: dict[tuple[int, int, bool], coal.ComputeDistance] = {}
         self._env_transforms = [
@@ -283,8 +290,8 @@ class CollisionConstraints:
     def active_pairs(
         self, data: pin.Data, placements: list[pin.SE3] | None = None
     ) -> list[tuple[int, int, bool]]:
-        """Pairs (robot body, other body, other is a robot body) whose world AABBs are
-        within ``activation`` of each other (broad phase, vectorised)."""
+        """Pairs (robot body, other body, other is a robot body) whose world AABBs, then
+        oriented boxes, are within ``activation`` of each other (broad phase, vectorised)."""
         placements = placements or self._placements(data)
         rotations = np.array([T.rotation for T in placements])
         translations = np.array([T.translation for T in placements])
@@ -292,6 +299,14 @@ class CollisionConstraints:
         boxes = world_boxes(rotations, middle, self.box_half)
         i, j = self._env.T
         env_near = _boxes_near(boxes[i], self.env_boxes[j], self.activation)
+        # Then by the oriented boxes, with a guard above GJK's tolerance: a pair dropped
+        # here is one whose distance the narrow phase would find beyond ``activation``.
+        i, j = i[env_near], j[env_near]
+        gaps = _oriented_gaps(
+            rotations[i], middle[i], self.box_half[i],
+            self.env_rotation[j], self.env_middle[j], self.env_half[j],
+        )  # fmt: skip
+        env_near = gaps <= self.activation + _GAP_GUARD
         a, b = self._self.T
         self_near = _boxes_near(boxes[a], boxes[b], self.self_activation)
         # Self pairs, whose world boxes overlap loosely around the torso, also by the
