@@ -341,3 +341,65 @@ def test_penetration_check_sees_a_sunk_robot(walk) -> None:
     assert mujoco_penetration(robot, scene, list(scene.start), q) < 2e-3
     q[2] -= 0.05
     assert mujoco_penetration(robot, scene, list(scene.start), q) > 0.01
+
+
+def _elastic_reference(evaluation, lower, upper) -> np.ndarray:
+    """The elastic QP written out: one slack per row (free for equalities, non-negative
+    for inequalities), penalty ½ w ‖s‖², solved by DAQP."""
+    import qpsolvers
+
+    from mc_gym.planning.ik_statics import _ELASTIC_WEIGHT as w
+
+    H, g = evaluation.cost_hess, evaluation.cost_grad
+    A, b = evaluation.eq_jac, -evaluation.eq
+    G, h = evaluation.ineq_jac, -evaluation.ineq
+    n, m_eq, m_in = len(g), len(b), len(h)
+    size = n + m_eq + m_in
+    H_e = np.zeros((size, size))
+    H_e[:n, :n] = H
+    H_e[n:, n:] = w * np.eye(m_eq + m_in)
+    g_e = np.concatenate([g, np.zeros(m_eq + m_in)])
+    A_e = np.hstack([A, -np.eye(m_eq), np.zeros((m_eq, m_in))])
+    G_e = np.hstack([G, np.zeros((m_in, m_eq)), -np.eye(m_in)])
+    lower_e = np.concatenate([lower, np.full(m_eq, -1e9), np.zeros(m_in)])
+    upper_e = np.concatenate([upper, np.full(m_eq + m_in, 1e9)])
+    x = qpsolvers.solve_qp(H_e, g_e, G_e, h, A_e, b, lower_e, upper_e, solver="daqp")
+    return np.asarray(x)[:n]
+
+
+@pytest.mark.parametrize("form", ["soft", "slacks"])
+def test_elastic_step_matches_the_written_out_elastic_qp(form: str) -> None:
+    """A step whose linearised constraints cannot all hold (a far rung for the hand,
+    inside a small trust region): the plain QP is infeasible, and the step (DAQP's soft
+    constraints, or the explicit form with one slack per two-sided torque limit) is the
+    elastic QP's solution written out with one slack per row."""
+    from mc_gym.planning.ik_statics import _elastic_step, _qp_step, _step_bounds
+
+    scene = load_scene("ladder")
+    robot = load_robot(scene.robot)
+    contacts = [c for c in scene.start if c.robot_surface != "right_hand"]
+    contacts.append(Contact("right_hand", "rung_6", None, "free"))
+    problem = IKStaticsProblem(robot, scene, contacts, scene.q_start, None, IKStaticsConfig())
+    evaluation = problem.evaluate(scene.q_start, problem.initial_forces())
+    assert len(evaluation.mirrored) == robot.model.nv - 6  # one pair per joint torque
+    lower, upper = _step_bounds(robot.model, scene.q_start, 0.01, problem.nf)
+    import qpsolvers
+
+    plain = qpsolvers.solve_qp(
+        evaluation.cost_hess,
+        evaluation.cost_grad,
+        evaluation.ineq_jac,
+        -evaluation.ineq,
+        evaluation.eq_jac,
+        -evaluation.eq,
+        lower,
+        upper,
+        solver="daqp",
+    )
+    assert plain is None
+    if form == "soft":
+        step = _qp_step(evaluation, (lower, upper), "daqp")
+    else:
+        step = _elastic_step(evaluation, (lower, upper), "daqp")
+    assert step is not None
+    np.testing.assert_allclose(step, _elastic_reference(evaluation, lower, upper), atol=1e-6)

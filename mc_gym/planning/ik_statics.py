@@ -36,6 +36,7 @@ from __future__ import annotations
 import time
 from collections.abc import Iterable
 
+import daqp
 import numpy as np
 import pinocchio as pin
 import qpsolvers
@@ -53,6 +54,8 @@ __all__ = ["solve_ik_statics"]
 
 _ELASTIC_WEIGHT = 1e6
 _SLACK_BOUND = 1e9
+_NO_BOUND = 1e30  # DAQP's infinity
+_DAQP_SOFT, _DAQP_EQUALITY = 8, 5  # ``sense`` bits: soft; active and immutable
 _FORCE_BOUND = 1e3  # |φ| bound in units of m g: keeps every QP bounded
 _MIN_RADIUS = 1e-4  # [rad or m] smallest trust region before giving up
 _BACKTRACKING = (1.0, 0.5, 0.25, 0.125)  # then a smaller trust region, new QP
@@ -91,6 +94,9 @@ def _qp_step(
     :math:`\tfrac{w}{2} \operatorname{dist}(y, [-b, b])^2` (the two one-sided slacks
     are :math:`\max(0, y - b)` and :math:`\max(0, -b - y)`, never both positive): the
     same problem in :math:`d`, with one slack fewer per joint.
+
+    With DAQP the elastic problem is first solved as DAQP's soft constraints
+    (:func:`_soft_step`), without slack variables.
     """
     H, g = evaluation.cost_hess, evaluation.cost_grad
     A, b = evaluation.eq_jac, -evaluation.eq
@@ -99,6 +105,21 @@ def _qp_step(
     step = qpsolvers.solve_qp(H, g, G, h, A, b, lower, upper, solver=solver)
     if step is not None:
         return np.asarray(step)
+    if solver == "daqp":
+        step = _soft_step(evaluation, bounds)
+        if step is not None:
+            return step
+    return _elastic_step(evaluation, bounds, solver)
+
+
+def _elastic_step(
+    evaluation: Evaluation, bounds: tuple[np.ndarray, np.ndarray], solver: str
+) -> np.ndarray | None:
+    """The elastic QP of :func:`_qp_step` with its slack variables, through qpsolvers."""
+    H, g = evaluation.cost_hess, evaluation.cost_grad
+    A, b = evaluation.eq_jac, -evaluation.eq
+    G, h = evaluation.ineq_jac, -evaluation.ineq
+    lower, upper = bounds
     n, m_eq, m_in = len(g), len(b), len(h)
     # One slack per inequality row, but one for both rows of a mirrored pair.
     upper_rows, lower_rows = evaluation.mirrored.T
@@ -127,6 +148,47 @@ def _qp_step(
         if step is not None:
             return np.asarray(step)[:n]
     return None
+
+
+def _soft_step(evaluation: Evaluation, bounds: tuple[np.ndarray, np.ndarray]) -> np.ndarray | None:
+    r"""The elastic step of :func:`_qp_step` as DAQP's soft constraints, in :math:`d` only.
+
+    DAQP solves, for the rows marked soft (``sense`` bit 8), with one reciprocal weight
+    :math:`\rho` per row and side,
+
+    .. math::
+
+        \min_{d, s_l, s_u \geq 0} \tfrac12 d^\top H d + g^\top d
+            + \sum_i \frac{s_{l,i}^2 + s_{u,i}^2}{2 \rho}
+        \quad \text{s.t.} \quad b_l - s_l \leq C d \leq b_u + s_u,
+
+    and with :math:`\rho = 1 / w` that is the elastic QP: an inequality row's upper
+    slack is its non-negative slack, an equality's (:math:`b_l = b_u`) two one-sided
+    slacks are never both positive and together make its free slack. The bounds (trust
+    region, joint limits) stay hard. The slacks live in DAQP's dual: the QP keeps the
+    plain step's size instead of gaining a variable per row.
+
+    Returns:
+        The step, or None when DAQP fails (the caller then solves the explicit form).
+    """
+    H, g = evaluation.cost_hess, evaluation.cost_grad
+    n, m_eq, m_in = len(g), len(evaluation.eq), len(evaluation.ineq)
+    rows = np.vstack([evaluation.ineq_jac, evaluation.eq_jac])
+    lower, upper = bounds
+    upper_all = np.concatenate([upper, -evaluation.ineq, -evaluation.eq])
+    lower_all = np.concatenate([lower, np.full(m_in, -_NO_BOUND), -evaluation.eq])
+    sense = np.zeros(n + m_in + m_eq, dtype=np.intc)
+    sense[n:] = _DAQP_SOFT
+    sense[n + m_in :] |= _DAQP_EQUALITY
+    rho = np.zeros(n + m_in + m_eq)
+    rho[n:] = 1.0 / _ELASTIC_WEIGHT
+    model = daqp.Model()
+    # DAQP may write into its matrices: hand it copies.
+    if model.setup(H.copy(), g.copy(), rows, upper_all, lower_all, sense)[0] < 0:
+        return None
+    model.soft_weights(rho_l=rho, rho_u=rho)
+    step, _, exitflag, _ = model.solve()
+    return np.asarray(step) if exitflag > 0 else None
 
 
 def _restoration(
