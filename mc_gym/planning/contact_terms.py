@@ -102,18 +102,26 @@ class ContactTerm:
 
     # --- geometry ---------------------------------------------------------------------
 
-    def equality(self, model: pin.Model, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
-        """Geometric equality residual and its Jacobian w.r.t. the configuration."""
+    def equality(
+        self, model: pin.Model, data: pin.Data, with_jacobian: bool = True
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """Geometric equality residual and its Jacobian w.r.t. the configuration (None
+        without ``with_jacobian``: the residual needs only the kinematics)."""
         T = self.pose(data)
-        J = self.jacobian(model, data)
         if self.target is not None:
             error = self.target.inverse() * T
-            return pin.log6(error).vector, pin.Jlog6(error) @ J
+            residual = pin.log6(error).vector
+            return residual, pin.Jlog6(error) @ self.jacobian(
+                model, data
+            ) if with_jacobian else None
         e = self.surface
         t, b, n = e.rotation.T
         R = T.rotation
         z = R[:, 2]
         residual = np.array([n @ (T.translation - e.center), t @ z, b @ z])
+        if not with_jacobian:
+            return residual, None
+        J = self.jacobian(model, data)
         d_normal = -R @ skew(np.array([0.0, 0.0, 1.0])) @ J[3:]
         jacobian = np.vstack([n @ R @ J[:3], t @ d_normal, b @ d_normal])
         return residual, jacobian
@@ -130,12 +138,15 @@ class ContactTerm:
         local = (world - e.center) @ e.rotation[:, :2]
         return float(np.maximum(local @ outward.T - offsets, 0.0).max(initial=0.0))
 
-    def containment(self, model: pin.Model, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
-        """For a free contact: ``g + G dq <= 0`` keeps the polygon inside the surface, facing it."""
+    def containment(
+        self, model: pin.Model, data: pin.Data, with_jacobian: bool = True
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """For a free contact: ``g + G dq <= 0`` keeps the polygon inside the surface,
+        facing it (``G`` None without ``with_jacobian``)."""
         if self.target is not None:
             return np.zeros(0), np.zeros((0, model.nv))
         T = self.pose(data)
-        J = self.jacobian(model, data)
+        J = self.jacobian(model, data) if with_jacobian else None
         e = self.surface
         outward, offsets = e.halfplanes
         E = e.rotation[:, :2]
@@ -144,20 +155,28 @@ class ContactTerm:
         for s in points:
             world = T.translation + T.rotation @ s
             xy = E.T @ (world - e.center)
-            d_world = T.rotation @ (J[:3] - skew(s) @ J[3:])
             values.append(outward @ xy - offsets)
-            rows.append(outward @ E.T @ d_world)
+            if J is not None:
+                d_world = T.rotation @ (J[:3] - skew(s) @ J[3:])
+                rows.append(outward @ E.T @ d_world)
         # Facing: n_e . z_r <= 0 rules out the back-to-back branch of t.z = b.z = 0.
-        d_normal = -T.rotation @ skew(np.array([0.0, 0.0, 1.0])) @ J[3:]
         values.append(np.array([e.normal @ T.rotation[:, 2]]))
+        if J is None:
+            return np.concatenate(values), None
+        d_normal = -T.rotation @ skew(np.array([0.0, 0.0, 1.0])) @ J[3:]
         rows.append((e.normal @ d_normal)[None, :])
         return np.concatenate(values), np.vstack(rows)
 
-    def pose_on_surface(self, model: pin.Model, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
-        """(x, y, yaw) of the robot surface on its environment surface, and its Jacobian."""
+    def pose_on_surface(
+        self, model: pin.Model, data: pin.Data, with_jacobian: bool = True
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """(x, y, yaw) of the robot surface on its environment surface, and its Jacobian
+        (None without ``with_jacobian``)."""
         T = self.pose(data)
-        J = self.jacobian(model, data)
         (x, y, yaw), _, _ = self.surface.from_world(T.translation, T.rotation)
+        if not with_jacobian:
+            return np.array([x, y, yaw]), None
+        J = self.jacobian(model, data)
         E = self.surface.rotation
         rows = np.vstack([E[:, :2].T @ T.rotation @ J[:3], E[:, 2] @ T.rotation @ J[3:]])
         return np.array([x, y, yaw]), rows

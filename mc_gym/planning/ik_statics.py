@@ -337,8 +337,9 @@ def solve_ik_statics(
                 q_new[7:], model.lowerPositionLimit[7:], model.upperPositionLimit[7:]
             )
             phi_new = phi + scale * step[nv:]
-            # Most full steps are accepted: evaluate those with Jacobians, ready for the next QP.
-            trial = problem.evaluate(q_new, phi_new, with_jacobians=scale == 1.0)
+            # The merit needs no Jacobian (nor the collision rows, left to the QP): the
+            # accepted point alone is evaluated with them, ready for the next QP.
+            trial = problem.evaluate(q_new, phi_new, with_jacobians=False)
             if problem.merit(trial) < merit:
                 break
         else:
@@ -354,7 +355,7 @@ def solve_ik_statics(
             )
             break
         q, phi = q_new, phi_new
-        evaluation = trial if scale == 1.0 else problem.evaluate(q, phi)
+        evaluation = problem.evaluate(q, phi)
         radius = min(config.trust_radius, 2.0 * radius) if scale == 1.0 else 0.5 * radius
         small = scale * np.linalg.norm(step[:nv]) < config.step_tol
         if small and not problem.feasible(evaluation.violations):

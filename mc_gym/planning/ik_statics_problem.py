@@ -34,8 +34,8 @@ class Evaluation(NamedTuple):
     ineq: np.ndarray  # <= 0
     ineq_jac: np.ndarray
     cost: float
-    cost_grad: np.ndarray
-    cost_hess: np.ndarray
+    cost_grad: np.ndarray  # empty without Jacobians
+    cost_hess: np.ndarray  # empty without Jacobians
     violations: dict[str, float]
     merit_violation: float  # ℓ1 violation of every constraint but the collision rows
     # (k, 2) inequality rows (upper, lower) of two-sided limits |y| <= b, b >= 0: the
@@ -184,7 +184,7 @@ class IKStaticsProblem:
         violations["joint limits"] = float(
             np.maximum(np.maximum(lower - q[7:], q[7:] - upper), 0.0).max()
         )
-        cost, grad, hess = self._objective(q, phi)
+        cost, grad, hess = self._objective(q, phi, with_jacobians)
         mirrored = np.array(rows.mirrored, dtype=int).reshape(-1, 2)
         return Evaluation(*rows.stacked(), cost, grad, hess, violations, rows.violation, mirrored)
 
@@ -192,13 +192,14 @@ class IKStaticsProblem:
         """Contact placement equalities and free-contact inequalities."""
         geometry = 0.0
         area = max((term.placed_area_violation for term in self.terms), default=0.0)
+        jacobians = rows.with_jacobians
         for term in self.terms:
-            r, J = term.equality(self.model, self.data)
-            rows.equality(r, self._padded(J))
+            r, J = term.equality(self.model, self.data, jacobians)
+            rows.equality(r, None if J is None else self._padded(J))
             geometry = max(geometry, float(np.abs(r).max()))
             if term.target is None:  # free contacts: inside the surface, facing it
-                g, G = term.containment(self.model, self.data)
-                rows.inequality(g, self._padded(G))
+                g, G = term.containment(self.model, self.data, jacobians)
+                rows.inequality(g, None if G is None else self._padded(G))
                 area = max(area, float(g.max(initial=0.0)))
         return {"contact geometry": geometry, "contact area": area}
 
@@ -251,15 +252,26 @@ class IKStaticsProblem:
             )
         return violation
 
-    def _objective(self, q: np.ndarray, phi: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-        """obj₁ / obj₂ (eq. 24-25) with its Gauss-Newton gradient and Hessian."""
+    def _objective(
+        self, q: np.ndarray, phi: np.ndarray, with_jacobians: bool = True
+    ) -> tuple[float, np.ndarray, np.ndarray]:
+        """obj₁ / obj₂ (eq. 24-25) with its Gauss-Newton gradient and Hessian (empty
+        without ``with_jacobians``: a line-search point needs the cost only)."""
         cfg, nf = self.config, self.nf
         r_guide = pin.difference(self.model, self.q_guide, q)
         cost = float(r_guide @ (self.W * r_guide)) + cfg.gamma * float(phi @ phi)
+        if not with_jacobians:
+            if self.target_term is not None and self.target is not None:
+                pose, _ = self.target_term.pose_on_surface(self.model, self.data, False)
+                error = pose - self.target
+                error[2] = (error[2] + np.pi) % (2 * np.pi) - np.pi
+                cost += cfg.beta * float(error @ error)
+            return cost, np.zeros(0), np.zeros((0, 0))
         grad = np.concatenate([2 * self.W * r_guide, 2 * cfg.gamma * phi])
         hess = self.base_hessian.copy()  # QP backends may write into their matrices
         if self.target_term is not None and self.target is not None:
             pose, J_pose = self.target_term.pose_on_surface(self.model, self.data)
+            assert J_pose is not None
             error = pose - self.target
             error[2] = (error[2] + np.pi) % (2 * np.pi) - np.pi
             cost += cfg.beta * float(error @ error)
