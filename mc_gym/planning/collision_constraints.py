@@ -235,12 +235,6 @@ class CollisionConstraints:
         ]
         self.self_pairs = _self_pairs(robot) if self_collisions else []
         self._env = np.array(self.env_pairs, dtype=int).reshape(-1, 2)
-        # Each body's placement in its joint's frame, to place all bodies at once.
-        joints = np.array([b.joint for b in self.robot_bodies], dtype=int)
-        unique, self._joint_of_body = np.unique(joints, return_inverse=True)
-        self._joints = unique.tolist()
-        self._body_rotation = np.array([b.placement.rotation for b in self.robot_bodies])
-        self._body_translation = np.array([b.placement.translation for b in self.robot_bodies])
         self._self = np.array(self.self_pairs, dtype=int).reshape(-1, 2)
         boxes = [local_box(b.geometry) for b in self.robot_bodies]
         # Each robot body's local box (centre, half extents) in its geometry's frame.
@@ -290,27 +284,17 @@ class CollisionConstraints:
     def _activations(self, pairs: list[tuple[int, int, bool]]) -> np.ndarray:
         return np.array([self.self_activation if p[2] else self.activation for p in pairs])
 
-    def _placements(self, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
-        """World rotations (B, 3, 3) and translations (B, 3) of the robot bodies."""
-        placed = data.oMi.tolist()
-        joint = np.array([placed[j].homogeneous for j in self._joints])[self._joint_of_body]
-        rotation = joint[:, :3, :3]
-        return (
-            rotation @ self._body_rotation,
-            np.einsum("bij,bj->bi", rotation, self._body_translation) + joint[:, :3, 3],
-        )
+    def _placements(self, data: pin.Data) -> list[pin.SE3]:
+        return [data.oMi[b.joint] * b.placement for b in self.robot_bodies]
 
     def active_pairs(
-        self, data: pin.Data, placements: tuple[np.ndarray, np.ndarray] | None = None
+        self, data: pin.Data, placements: list[pin.SE3] | None = None
     ) -> list[tuple[int, int, bool]]:
         """Pairs (robot body, other body, other is a robot body) whose world AABBs, then
-        oriented boxes, are within ``activation`` of each other (broad phase, vectorised).
-
-        Args:
-            data: kinematics at the configuration.
-            placements: the bodies' world rotations and translations, when known.
-        """
-        rotations, translations = placements or self._placements(data)
+        oriented boxes, are within ``activation`` of each other (broad phase, vectorised)."""
+        placements = placements or self._placements(data)
+        rotations = np.array([T.rotation for T in placements])
+        translations = np.array([T.translation for T in placements])
         middle = np.einsum("bij,bj->bi", rotations, self.box_center) + translations
         boxes = world_boxes(rotations, middle, self.box_half)
         i, j = self._env.T
@@ -347,15 +331,15 @@ class CollisionConstraints:
         return g, self._jacobians(data, pairs, results)
 
     def _distances(
-        self, pairs: list[tuple[int, int, bool]], placements: tuple[np.ndarray, np.ndarray]
+        self, pairs: list[tuple[int, int, bool]], placements: list[pin.SE3]
     ) -> tuple[np.ndarray, list[coal.DistanceResult]]:
         r""":math:`d_{\min} - d` per pair, and coal's results (witness points, normal)."""
         transforms: dict[int, coal.Transform3s] = {}
-        rotations, translations = placements
 
         def transform(index: int) -> coal.Transform3s:
             if index not in transforms:
-                transforms[index] = coal.Transform3s(rotations[index], translations[index])
+                T = placements[index]
+                transforms[index] = coal.Transform3s(T.rotation, T.translation)
             return transforms[index]
 
         values, results = np.empty(len(pairs)), []
