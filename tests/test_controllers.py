@@ -13,12 +13,14 @@ from mc_gym.controllers import (
     ControlContact,
     ControllerConfig,
     ControlState,
+    FSMConfig,
     WholeBodyController,
     execute_plan,
 )
 from mc_gym.controllers.collision_witnesses import CollisionWitnesses
 from mc_gym.controllers.min_jerk import min_jerk
 from mc_gym.controllers.tasks import AngularMomentumTask, BodyTask, ComTask, PostureTask
+from mc_gym.demo import DEMO_REACH
 from mc_gym.exceptions import InvalidConfigurationError, InvalidStanceError
 from mc_gym.planning import Contact, Plan, StanceSearch
 from mc_gym.planning.collision_constraints import CollisionConstraints
@@ -303,3 +305,55 @@ def test_bad_plans_are_refused_before_anything_moves(walk, walk_plan: Plan) -> N
     with pytest.raises(InvalidConfigurationError, match="NaN"):
         execute_plan(sim, walk_plan)
     mujoco.mj_resetData(sim.model, sim.data)
+
+
+def test_a_gripper_closes_with_the_hand_on_its_surface() -> None:
+    """The stairs plan's first grasp (a hand on the handrail), executed: the weld closes
+    with the hand on the rail's face, within the grasp tolerance of the surface and
+    flat on it, not where the swing's reference was when the descent began."""
+    scene = load_scene("stairs")
+    robot = load_robot(scene.robot)
+    plan = StanceSearch(robot, scene, reach=DEMO_REACH).plan(time_limit=60.0)
+    assert plan is not None
+    step = next(
+        i
+        for i, stance in enumerate(plan.stances)
+        if any(scene.surfaces[c.env_surface].graspable for c in stance)
+    )
+    short = dataclasses.replace(
+        plan, stances=plan.stances[: step + 1], configurations=plan.configurations[: step + 1]
+    )
+    sim = MujocoSim(robot, scene)
+    result = execute_plan(sim, short)
+    assert result.success, result.reason
+    (grasp,) = [c for c in short.stances[step] if scene.surfaces[c.env_surface].graspable]
+    assert grasp.robot_surface in sim.grasped
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, sim.configuration())
+    surface = robot.surfaces[grasp.robot_surface]
+    pose = data.oMf[robot.model.getFrameId(surface.frame)] * surface.placement
+    _, off_plane, tilt = scene.surfaces[grasp.env_surface].from_world(
+        pose.translation, pose.rotation
+    )
+    tolerance = FSMConfig().grasp_tolerance
+    assert abs(off_plane) < tolerance
+    assert tilt < 10 * tolerance
+
+
+def test_held_links_keep_no_distance_to_the_scene() -> None:
+    """A held contact's link moves with its contact only: it has no damper pair with the
+    scene (a sole by the next slab), while its self pairs and every other body's stay."""
+    scene = load_scene("stairs")
+    robot = load_robot(scene.robot)
+    contacts = list(scene.start)
+    free = CollisionConstraints(robot, scene, contacts)
+    held = CollisionConstraints(robot, scene, contacts, held=["left_foot"])
+    frame = robot.model.frames[robot.model.getFrameId(robot.surfaces["left_foot"].frame)]
+    bodies = free.robot_bodies
+    dropped = set(free.env_pairs) - set(held.env_pairs)
+    assert dropped
+    assert all(bodies[i].joint == frame.parentJoint for i, _ in dropped)
+    assert set(held.env_pairs) == {
+        p for p in free.env_pairs if bodies[p[0]].joint != frame.parentJoint
+    }
+    assert held.self_pairs == free.self_pairs

@@ -219,9 +219,10 @@ class ContactFSM:
             normal = self.scene.surfaces[added.env_surface].normal
             pressed = float(surface_forces[added.robot_surface] @ normal)
             grasp = self._bilateral(added)
-            position, angle = self.body_task.distance(state)
+            # a gripper closes at the grasp pose, not where the swing's reference is
+            position, angle = self.body_task.distance(state, self._landing)
             reached = position < cfg.grasp_tolerance and angle < 10 * cfg.grasp_tolerance
-            if pressed > cfg.touchdown_force * self.weight or (grasp and reached):
+            if reached if grasp else pressed > cfg.touchdown_force * self.weight:
                 self._held.append(self._control_contact(added))
                 self.controller.set_contacts(self._held)
                 self._holds.pop(added.robot_surface, None)
@@ -307,11 +308,22 @@ class ContactFSM:
         self._enter("go_to_waypoint", t)
 
     def _limb_coordinates(self, robot_surface: str) -> list[int]:
-        """Configuration indices of the joints from the base to a robot surface's link."""
+        """Configuration indices of a robot surface's limb: the joints from its link up
+        to, not including, the first joint that also carries a surface of another branch
+        (G1's and Talos' waists carry both arms: a hand's limb is its arm, and the torso
+        takes q_i's posture with the rest of the body, consistent with the COM target)."""
         model = self.robot.model
-        joint = model.frames[model.getFrameId(self.robot.surfaces[robot_surface].frame)].parentJoint
+
+        def joint_of(name: str) -> int:
+            return int(model.frames[model.getFrameId(self.robot.surfaces[name].frame)].parentJoint)
+
+        own = joint_of(robot_surface)
+        branch = set(model.supports[own])
+        others = [j for j in map(joint_of, self.robot.surfaces) if j not in branch]
+        off = [j for j in others if own not in set(model.supports[j])]  # not below it either
         indices: list[int] = []
-        while joint > 1:  # joint 1 is the free flyer
+        joint = own
+        while joint > 1 and not set(model.subtrees[joint]).intersection(off):  # 1: free flyer
             start = model.joints[joint].idx_q
             indices += range(start, start + model.joints[joint].nq)
             joint = model.parents[joint]

@@ -103,7 +103,8 @@ class WholeBodyController:
         self, contacts: list[ControlContact], collision_exceptions: list[Contact] | None = None
     ) -> None:
         """The contacts to hold; bodies in contact (and those in ``collision_exceptions``,
-        e.g. a foot landing) are not kept off their surface by the dampers."""
+        e.g. a foot landing) are not kept off their surface by the dampers, and a held
+        contact's link (fixed by its contact) is kept off nothing."""
         self.contacts = [
             c.bind(
                 self.robot,
@@ -129,6 +130,7 @@ class WholeBodyController:
                 margin=0.0,
                 activation=cfg.collision_influence,
                 self_activation=cfg.self_collision_influence,
+                held=[c.robot_surface for c in self.contacts],
             )
             self._collisions = CollisionDamper(
                 pairs,

@@ -26,6 +26,7 @@ built once per scene.
 from __future__ import annotations
 
 import weakref
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -202,6 +203,9 @@ class CollisionConstraints:
             ignored [m].
         self_activation: the same for pairs of robot pieces (default: ``activation``).
         self_collisions: also keep robot pieces apart (off for a frozen posture).
+        held: robot surfaces whose links a controller holds fixed (6-D contacts): their
+            links keep no distance to the scene, which cannot change while they are
+            held (a sole on a tread next to the landing's slab).
     """
 
     def __init__(
@@ -213,6 +217,7 @@ class CollisionConstraints:
         activation: float = 0.02,
         self_collisions: bool = True,
         self_activation: float | None = None,
+        held: Sequence[str] = (),
     ) -> None:
         self.model, self.margin, self.activation = robot.model, margin, activation
         self.self_activation = activation if self_activation is None else self_activation
@@ -227,11 +232,15 @@ class CollisionConstraints:
             # above a sole) touch the surface by design, convex hulls being larger.
             for joint in (frame.parentJoint, robot.model.parents[frame.parentJoint]):
                 touching.add((joint, contact.env_surface))
+        fixed = {
+            robot.model.frames[robot.model.getFrameId(robot.surfaces[name].frame)].parentJoint
+            for name in held
+        }
         self.env_pairs = [
             (i, j)
             for i, rb in enumerate(self.robot_bodies)
             for j, eb in enumerate(self.env_bodies)
-            if (rb.joint, eb.name) not in touching
+            if (rb.joint, eb.name) not in touching and rb.joint not in fixed
         ]
         self.self_pairs = _self_pairs(robot) if self_collisions else []
         self._env = np.array(self.env_pairs, dtype=int).reshape(-1, 2)

@@ -81,7 +81,9 @@ class BodyTask(Task):
         drift = to_log @ data.a[self.joint].vector
         return TaskRows(to_log @ J_local, drift, error, to_log @ data.v[self.joint].vector)
 
-    def distance(self, state: ControlState) -> tuple[float, float]:
-        """Position [m] and orientation [rad] errors."""
-        error = pin.log6(self.target.inverse() * self.pose(state)).vector
+    def distance(self, state: ControlState, target: pin.SE3 | None = None) -> tuple[float, float]:
+        """Position [m] and orientation [rad] errors to ``target`` (default: the task's
+        current target, which moves along a swing)."""
+        goal = self.target if target is None else target
+        error = pin.log6(goal.inverse() * self.pose(state)).vector
         return float(np.linalg.norm(error[:3])), float(np.linalg.norm(error[3:]))
