@@ -294,18 +294,8 @@ def test_broad_phase_keeps_every_pair_within_activation(walk) -> None:
 
     robot, scene = walk
     constraints = CollisionConstraints(robot, scene, list(scene.start), activation=0.03)
-    model, data = robot.model, robot.model.createData()
     every = [(a, b, True) for a, b in constraints.self_pairs]
-    rng = np.random.default_rng(2)
-    kept_total = 0
-    for _ in range(20):
-        q = pin.integrate(model, scene.q_start, 0.6 * rng.normal(size=model.nv))
-        pin.forwardKinematics(model, data, q)
-        kept = set(constraints.active_pairs(data))
-        g, _ = constraints.evaluate_pairs(data, every, False)
-        near = {every[k] for k in np.flatnonzero(constraints.margin - g <= 0.03)}
-        assert near <= kept
-        kept_total += sum(p[2] for p in kept)
+    _, kept_total = _broad_phase_counts(constraints, every, scene.q_start, 0.6, seed=2)
     assert kept_total < 0.2 * 20 * len(every)
 
 
@@ -319,19 +309,29 @@ def test_broad_phase_keeps_every_scene_pair_within_activation(name: str) -> None
     scene = load_scene(name)
     robot = load_robot(scene.robot)
     constraints = CollisionConstraints(robot, scene, list(scene.start), activation=0.03)
-    model, data = robot.model, robot.model.createData()
     every = [(i, j, False) for i, j in constraints.env_pairs]
-    rng = np.random.default_rng(4)
-    near_total = 0
+    near_total, _ = _broad_phase_counts(constraints, every, scene.q_start, 0.4, seed=4)
+    assert near_total > 0
+
+
+def _broad_phase_counts(constraints, every, q_start, spread: float, seed: int) -> tuple[int, int]:
+    """Over 20 random postures about ``q_start``: every pair of ``every`` that coal finds
+    within 0.03 m is kept by the broad phase (asserted); the counts of such pairs and of
+    kept self pairs."""
+    model = constraints.model
+    data = model.createData()
+    rng = np.random.default_rng(seed)
+    near_total = kept_self = 0
     for _ in range(20):
-        q = pin.integrate(model, scene.q_start, 0.4 * rng.normal(size=model.nv))
+        q = pin.integrate(model, q_start, spread * rng.normal(size=model.nv))
         pin.forwardKinematics(model, data, q)
         kept = set(constraints.active_pairs(data))
         g, _ = constraints.evaluate_pairs(data, every, False)
         near = {every[k] for k in np.flatnonzero(constraints.margin - g <= 0.03)}
         assert near <= kept
         near_total += len(near)
-    assert near_total > 0
+        kept_self += sum(p[2] for p in kept)
+    return near_total, kept_self
 
 
 def test_penetration_check_sees_a_sunk_robot(walk) -> None:
