@@ -110,8 +110,9 @@ def execute_plan(
             the simulation's state (a Gymnasium task executes one step at a time).
         mpc: the centroidal MPC that plans each step's COM motion, replanned every
             ``replan_period`` [s]: ``"linear"`` (§5.3), ``"centroidal"`` (§5.5, the
-            default: as many plans executed as without an MPC — walk 3/3, stairs 8/10
-            and 2/2 — with a COM tracking error 2–3× smaller, for ~2 ms a replanning),
+            default: as many plans executed as without an MPC — walk 3/3, stairs 2/2;
+            stairs 9/10 over ten seeds — with a COM tracking error 2–2.5× smaller, for
+            ~2 ms a replanning),
             ``"nonlinear"`` (§5.2), or ``"none"`` (minimum-jerk COM motions).
         replan_period: MPC replanning period [s].
         mpc_config: MPC settings (default:
