@@ -219,10 +219,10 @@ class ContactFSM:
             normal = self.scene.surfaces[added.env_surface].normal
             pressed = float(surface_forces[added.robot_surface] @ normal)
             grasp = self._bilateral(added)
-            # a gripper closes at the grasp pose, not where the swing's reference is
-            position, angle = self.body_task.distance(state, self._landing)
-            reached = position < cfg.grasp_tolerance and angle < 10 * cfg.grasp_tolerance
-            if reached if grasp else pressed > cfg.touchdown_force * self.weight:
+            landed = (
+                self._at_grasp_pose(state) if grasp else pressed > cfg.touchdown_force * self.weight
+            )
+            if landed:
                 self._held.append(self._control_contact(added))
                 self.controller.set_contacts(self._held)
                 self._holds.pop(added.robot_surface, None)
@@ -235,6 +235,14 @@ class ContactFSM:
                 self.failure = f"{self.describe()}: no touchdown (normal force {pressed:.1f} N)"
         elif self.state == "close_gripper" and elapsed >= cfg.grip_duration:
             self._enter("settle", t)
+
+    def _at_grasp_pose(self, state: ControlState) -> bool:
+        """The swinging gripper within ``grasp_tolerance`` of its grasp pose (the landing,
+        not where the swing's moving reference is: that starts at the waypoint)."""
+        assert self.body_task is not None
+        position, angle = self.body_task.distance(state, self._landing)
+        tolerance = self.config.grasp_tolerance
+        return position < tolerance and angle < 10 * tolerance
 
     def _next_step(self, t: float, state: ControlState) -> None:
         self.step += 1
