@@ -320,14 +320,10 @@ class ContactFSM:
         to, not including, the first joint that also carries a surface of another branch
         (G1's and Talos' waists carry both arms: a hand's limb is its arm, and the torso
         takes q_i's posture with the rest of the body, consistent with the COM target)."""
-        model = self.robot.model
-
-        def joint_of(name: str) -> int:
-            return int(model.frames[model.getFrameId(self.robot.surfaces[name].frame)].parentJoint)
-
-        own = joint_of(robot_surface)
+        model, joints = self.robot.model, self.robot.surface_joints
+        own = joints[robot_surface]
         branch = set(model.supports[own])
-        others = [j for j in map(joint_of, self.robot.surfaces) if j not in branch]
+        others = [j for j in joints.values() if j not in branch]
         off = [j for j in others if own not in set(model.supports[j])]  # not below it either
         indices: list[int] = []
         joint = own

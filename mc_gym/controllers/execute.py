@@ -241,14 +241,10 @@ def _judge(
 def _final_check(sim: MujocoSim, plan: Plan) -> str:
     """Every contact of the last stance touches its surface in MuJoCo (a closed gripper
     holds it by its weld)."""
-    model = sim.robot.model
     touching = {(joint, name) for joint, name, _ in sim.scene_contacts()}
     for contact in plan.stances[-1]:
         if contact.robot_surface in sim.grasped:
             continue
-        joint = model.frames[
-            model.getFrameId(sim.robot.surfaces[contact.robot_surface].frame)
-        ].parentJoint
-        if (joint, contact.env_surface) not in touching:
+        if (sim.surface_joints[contact.robot_surface], contact.env_surface) not in touching:
             return f"at the end, {contact.robot_surface} does not touch {contact.env_surface}"
     return ""

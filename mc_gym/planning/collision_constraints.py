@@ -232,10 +232,7 @@ class CollisionConstraints:
             # above a sole) touch the surface by design, convex hulls being larger.
             for joint in (frame.parentJoint, robot.model.parents[frame.parentJoint]):
                 touching.add((joint, contact.env_surface))
-        fixed = {
-            robot.model.frames[robot.model.getFrameId(robot.surfaces[name].frame)].parentJoint
-            for name in held
-        }
+        fixed = {robot.surface_joints[name] for name in held}
         self.env_pairs = [
             (i, j)
             for i, rb in enumerate(self.robot_bodies)

@@ -113,13 +113,18 @@ class Robot:
         return surface.vertices @ oMf.rotation.T + oMf.translation
 
     @cached_property
+    def surface_joints(self) -> dict[str, int]:
+        """Per robot surface, the pinocchio joint that moves its link."""
+        return {
+            name: int(self.model.frames[self.model.getFrameId(s.frame)].parentJoint)
+            for name, s in self.surfaces.items()
+        }
+
+    @cached_property
     def body_mates(self) -> dict[str, frozenset[str]]:
         """Per robot surface, the other surfaces on its rigid body (a sole and its arch):
         one body makes one contact at a time."""
-        joint = {
-            name: self.model.frames[self.model.getFrameId(s.frame)].parentJoint
-            for name, s in self.surfaces.items()
-        }
+        joint = self.surface_joints
         return {
             name: frozenset(o for o in joint if o != name and joint[o] == joint[name])
             for name in joint

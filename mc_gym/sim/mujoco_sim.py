@@ -275,10 +275,7 @@ class MujocoSim:
         self._actuator_index = np.array([self.model.actuator(n).id for n in names])
         # The pinocchio joint of each robot surface's link (public: judges use it), and
         # the joint moving each geom's body (-1 for the scene's geoms).
-        self.surface_joints = {
-            name: model.frames[model.getFrameId(surface.frame)].parentJoint
-            for name, surface in self.robot.surfaces.items()
-        }
+        self.surface_joints = self.robot.surface_joints
         self._geom_names = [
             self.model.geom(g).name.split("_", 1)[-1] for g in range(self.model.ngeom)
         ]
