@@ -170,8 +170,8 @@ def test_task_jacobians_and_drifts_match_finite_differences(walk, index: int) ->
 
 def test_damper_pairs_match_the_planner_narrow_phase_and_finite_differences(walk) -> None:
     """Along a slow random motion (the coherence bound skipping pairs), the dampers'
-    pairs within their influence distance are the planner's collision constraints'
-    (every pair through coal), distance for distance; and each row's dd/dq, applied to
+    pairs within their influence distance are those of every pair through coal, with
+    no bound, distance for distance; and each row's dd/dq, applied to
     a velocity, is the time derivative of that pair's coal distance (to GJK's tolerance)."""
     robot, scene = walk
     model = robot.model
@@ -180,6 +180,9 @@ def test_damper_pairs_match_the_planner_narrow_phase_and_finite_differences(walk
         robot, scene, contacts, margin=0.0, activation=0.05, self_activation=0.02
     )
     witnesses = CollisionWitnesses(pairs)
+    every = [(i, j, False) for i, j in pairs.env_pairs] + [
+        (a, b, True) for a, b in pairs.self_pairs
+    ]
     rng = np.random.default_rng(0)
     data = model.createData()
     q = pin.integrate(model, scene.q_start, 0.1 * rng.normal(size=model.nv))
@@ -189,9 +192,10 @@ def test_damper_pairs_match_the_planner_narrow_phase_and_finite_differences(walk
         q = pin.integrate(model, q, step)
         v = rng.normal(size=model.nv)
         rows = witnesses.rows(ControlState.compute(robot, data, q, v))
-        peer = pairs.witnesses(data)
-        np.testing.assert_allclose(rows.distance, [w[3] for w in peer], atol=1e-12)
-        near = [w[:3] for w in peer]
+        g, _ = pairs.evaluate_pairs(data, every, False)  # every pair, no bound
+        within = np.flatnonzero(-g < np.where([p[2] for p in every], 0.02, 0.05))
+        np.testing.assert_allclose(rows.distance, -g[within], atol=1e-9)
+        near = [every[k] for k in within]
         ahead, behind = (
             pairs.evaluate_pairs(
                 _kinematics(model, pin.integrate(model, q, s * h * v)), near, False

@@ -15,12 +15,11 @@ with the surface it touches (with the link before it, whose convex hull reaches 
 contact plane: a wrist behind a palm); pairs of robot pieces on one limb (one
 unbranched chain: a leg, an arm, the waist), which joint limits hold apart; and pairs
 that already touch in the robot's standing posture (neighbours whose meshes overlap
-by design). Pairs whose
-world bounding boxes are farther apart than ``activation`` are skipped, and so are
-pairs whose oriented boxes are (:func:`_oriented_gaps`, a lower bound of the distance;
-for a robot piece and a scene body, beyond a guard above GJK's tolerance, so that only
-pairs the narrow phase would find out of range are skipped). The scene's bodies are
-built once per scene.
+by design). Pairs farther apart than ``activation`` are left out, exactly, by three
+bounds before the narrow phase (world boxes, oriented boxes, and the coherence of the
+motion since a pair's last distance: :class:`CollisionConstraints`). The scene's bodies
+are built once per scene. The whole-body controller's dampers use the same pairs
+(:mod:`mc_gym.controllers.collision_witnesses`).
 """
 
 from __future__ import annotations
@@ -29,6 +28,7 @@ import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import NamedTuple
 
 import coal
 import numpy as np
@@ -39,7 +39,7 @@ from mc_gym.robots import Robot
 from mc_gym.scenes import Scene
 from mc_gym.stance import Contact
 
-__all__ = ["CollisionConstraints", "local_box", "world_boxes"]
+__all__ = ["CollisionConstraints", "Witnesses", "local_box", "world_boxes"]
 
 
 @dataclass(frozen=True)
@@ -117,6 +117,14 @@ def _self_pairs(robot: Robot) -> list[tuple[int, int]]:
     ]
 
 
+@lru_cache(maxsize=8)
+def _self_pair_table(robot: Robot) -> np.ndarray:
+    """:func:`_self_pairs` as a (K, 2) array."""
+    table = np.array(_self_pairs(robot), dtype=int).reshape(-1, 2)
+    table.setflags(write=False)
+    return table
+
+
 def local_box(geometry: coal.CollisionGeometry) -> tuple[np.ndarray, np.ndarray]:
     """Centre and half extents of a geometry's local bounding box."""
     geometry.computeLocalAABB()
@@ -156,22 +164,67 @@ def _oriented_gaps(
     return np.maximum(gap_a.max(axis=1), gap_b.max(axis=1))
 
 
-def _boxes_near(boxes_a: np.ndarray, boxes_b: np.ndarray, distance: float) -> np.ndarray:
-    """Whether axis-aligned boxes (rows ``[low; high]``, (N, 6)) are within ``distance``
-    of each other, row by row (squared gaps: no square roots)."""
-    gap = np.maximum(boxes_a[:, :3] - boxes_b[:, 3:], boxes_b[:, :3] - boxes_a[:, 3:])
-    np.maximum(gap, 0.0, out=gap)
-    return np.einsum("ij,ij->i", gap, gap) <= distance * distance
+class _Pieces(NamedTuple):
+    """A robot's convex pieces as arrays: joints, placements in the joint frames, local
+    boxes (centre, half extents) and the boxes' half diagonals."""
+
+    bodies: list[_Body]
+    joint: np.ndarray
+    rotation: np.ndarray
+    origin: np.ndarray
+    box_center: np.ndarray
+    box_half: np.ndarray
+    reach: np.ndarray
 
 
-_ENVIRONMENTS: weakref.WeakKeyDictionary[Scene, list[_Body]] = weakref.WeakKeyDictionary()
+@lru_cache(maxsize=8)
+def _pieces(robot: Robot) -> _Pieces:
+    bodies = _robot_bodies(robot)
+    boxes = [local_box(b.geometry) for b in bodies]
+    half = np.array([h for _, h in boxes]).reshape(-1, 3)
+    return _Pieces(
+        bodies,
+        np.array([b.joint for b in bodies], dtype=int),
+        np.array([b.placement.rotation for b in bodies]).reshape(-1, 3, 3),
+        np.array([b.placement.translation for b in bodies]).reshape(-1, 3),
+        np.array([c for c, _ in boxes]).reshape(-1, 3),
+        half,
+        np.linalg.norm(half, axis=1),
+    )
 
 
-def _environment(scene: Scene) -> list[_Body]:
+class _Scenery(NamedTuple):
+    """A scene's bodies and their oriented boxes (rotations, world centres, half
+    extents), world boxes as (3, E) rows of low and high bounds, and coal placements."""
+
+    bodies: list[_Body]
+    rotation: np.ndarray
+    middle: np.ndarray
+    half: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+    transforms: list[coal.Transform3s]
+
+
+_ENVIRONMENTS: weakref.WeakKeyDictionary[Scene, _Scenery] = weakref.WeakKeyDictionary()
+
+
+def _environment(scene: Scene) -> _Scenery:
     """The scene's bodies: a convex slab under each surface, the obstacles (built once
     per scene: the slabs' hulls cost ~2 ms, as much as a short IK solve)."""
     if scene not in _ENVIRONMENTS:
-        _ENVIRONMENTS[scene] = _build_environment(scene)
+        bodies = _build_environment(scene)
+        env = [(b.placement, *local_box(b.geometry)) for b in bodies]
+        rotation = np.array([M.rotation for M, _, _ in env]).reshape(-1, 3, 3)
+        middle = np.array([M.act(c) for M, c, _ in env]).reshape(-1, 3)
+        half = np.array([h for _, _, h in env]).reshape(-1, 3)
+        boxes = world_boxes(rotation, middle, half)
+        transforms = [
+            coal.Transform3s(b.placement.rotation, b.placement.translation) for b in bodies
+        ]
+        _ENVIRONMENTS[scene] = _Scenery(
+            bodies, rotation, middle, half, boxes[:, :3].T.copy(), boxes[:, 3:].T.copy(), transforms
+        )
     return _ENVIRONMENTS[scene]
 
 
@@ -191,18 +244,44 @@ def _build_environment(scene: Scene) -> list[_Body]:
     return bodies
 
 
+class Witnesses(NamedTuple):
+    """Pairs closer than their activation distance, from coal's narrow phase."""
+
+    pair: np.ndarray  # (K,) rows of the pair table (:attr:`CollisionConstraints.first`...)
+    distance: np.ndarray  # (K,) signed distance [m]
+    points: np.ndarray  # (K, 2, 3) nearest points on the first and on the second body [m]
+    normal: np.ndarray  # (K, 3) unit normal from the first body to the second
+    placements: np.ndarray  # (njoints, 4, 4) the joint placements they were computed at
+
+
 class CollisionConstraints:
     r"""Distance constraints for one set of contacts.
+
+    The pairs form one table: the first body a robot piece, the second an index into
+    [robot pieces; scene bodies] (:attr:`first`, :attr:`second`, :attr:`is_self`),
+    environment pairs first. :meth:`witnesses` leaves out, exactly, the pairs farther
+    apart than their activation by three bounds before coal's signed distance:
+
+    * boxes: each body lies in its local box (centre :math:`c`, half extents :math:`h`),
+      which its placement :math:`(R, o)` puts in the world box :math:`R c + o \pm |R|\,h`;
+    * oriented boxes: :func:`_oriented_gaps` (a robot piece and a scene body, beyond
+      a guard above GJK's tolerance);
+    * coherence: a pair's distance :math:`d_0` from its last narrow phase shrinks at
+      most by how far the first body's points have moved in the second body's frame
+      since. With the first body's box centre and rotation in that frame,
+      :math:`(c_r, R_r)`, its points :math:`c_r + R_r (u - c)`, :math:`\|u - c\| \leq
+      \|h\|`, have moved at most :math:`\delta = \|\Delta c_r\| + \|\Delta R_r\|_F \|h\|`,
+      so :math:`d \geq d_0 - \delta`, and a pair with :math:`d_0 - \delta \geq` its
+      activation is out.
 
     Args:
         robot: the robot (its convex collision model).
         scene: the scene (surface slabs and obstacles).
         contacts: the contacts; each robot surface's link may touch its surface.
         margin: :math:`d_{\min}` [m].
-        activation: pairs farther apart than this (bounding boxes, then distances) are
-            ignored [m].
-        self_activation: the same for pairs of robot pieces (default: ``activation``).
+        activation: pairs farther apart than this are ignored [m].
         self_collisions: also keep robot pieces apart (off for a frozen posture).
+        self_activation: the same for pairs of robot pieces (default: ``activation``).
         held: robot surfaces whose links a controller holds fixed (6-D contacts): their
             links keep no distance to the scene, which cannot change while they are
             held (a sole on a tread next to the landing's slab).
@@ -221,174 +300,243 @@ class CollisionConstraints:
     ) -> None:
         self.model, self.margin, self.activation = robot.model, margin, activation
         self.self_activation = activation if self_activation is None else self_activation
-        self.robot_bodies = _robot_bodies(robot)
-        self.env_bodies = _environment(scene)
-        touching = set()
-        for contact in contacts:
-            frame = robot.model.frames[
-                robot.model.getFrameId(robot.surfaces[contact.robot_surface].frame)
-            ]
-            # The contact link and the one before it (a wrist behind a palm, an ankle
-            # above a sole) touch the surface by design, convex hulls being larger.
-            for joint in (frame.parentJoint, robot.model.parents[frame.parentJoint]):
-                touching.add((joint, contact.env_surface))
-        fixed = {robot.surface_joints[name] for name in held}
-        self.env_pairs = [
-            (i, j)
-            for i, rb in enumerate(self.robot_bodies)
-            for j, eb in enumerate(self.env_bodies)
-            if (rb.joint, eb.name) not in touching and rb.joint not in fixed
-        ]
-        self.self_pairs = _self_pairs(robot) if self_collisions else []
-        self._env = np.array(self.env_pairs, dtype=int).reshape(-1, 2)
-        self._self = np.array(self.self_pairs, dtype=int).reshape(-1, 2)
-        boxes = [local_box(b.geometry) for b in self.robot_bodies]
+        pieces, scenery = _pieces(robot), _environment(scene)
+        self.robot_bodies, self.env_bodies = pieces.bodies, scenery.bodies
+        self.joint, self._rotation, self._origin = pieces.joint, pieces.rotation, pieces.origin
         # Each robot body's local box (centre, half extents) in its geometry's frame.
-        self.box_center = np.array([c for c, _ in boxes]).reshape(-1, 3)
-        self.box_half = np.array([h for _, h in boxes]).reshape(-1, 3)
-        env = [(b.placement, *local_box(b.geometry)) for b in self.env_bodies]
-        # The scene's bodies' oriented boxes: rotations, world centres, half extents.
-        self.env_rotation = np.array([M.rotation for M, _, _ in env]).reshape(-1, 3, 3)
-        self.env_middle = np.array([M.act(c) for M, c, _ in env]).reshape(-1, 3)
-        self.env_half = np.array([h for _, _, h in env]).reshape(-1, 3)
-        self.env_boxes = world_boxes(  # (E, 6) world AABBs [low; high] of the scene's bodies
-            self.env_rotation, self.env_middle, self.env_half
+        self.box_center, self.box_half, self._reach = (
+            pieces.box_center,
+            pieces.box_half,
+            pieces.reach,
         )
-        self._functors: dict[tuple[int, int, bool], coal.ComputeDistance] = {}
-        self._env_transforms = [
-            coal.Transform3s(b.placement.rotation, b.placement.translation) for b in self.env_bodies
-        ]
+        self._env_rotation, self._env_middle, self._env_half = (
+            scenery.rotation,
+            scenery.middle,
+            scenery.half,
+        )
+        self._env_low, self._env_high = scenery.low, scenery.high
+        self._env_transforms = scenery.transforms
+        # Robot-scene pairs, but a contact link (and the one before it: a wrist behind a
+        # palm, an ankle above a sole, convex hulls being larger) with its surface, and
+        # held links with anything.
+        excluded = np.zeros((len(self.robot_bodies), len(self.env_bodies)), dtype=bool)
+        column = {b.name: j for j, b in enumerate(self.env_bodies)}
+        for contact in contacts:
+            joint = robot.surface_joints[contact.robot_surface]
+            for link in (joint, robot.model.parents[joint]):
+                excluded[self.joint == link, column[contact.env_surface]] = True
+        excluded[np.isin(self.joint, [robot.surface_joints[name] for name in held])] = True
+        env_first, env_second = np.nonzero(~excluded)
+        self_pairs = _self_pair_table(robot) if self_collisions else np.zeros((0, 2), dtype=int)
+        count = len(self.robot_bodies)
+        self.first = np.concatenate([env_first, self_pairs[:, 0]])
+        self.second = np.concatenate([count + env_second, self_pairs[:, 1]])
+        self.is_self = np.arange(len(self.first)) >= len(env_first)
+        self.activations = np.where(self.is_self, self.self_activation, activation)
+        self._squared = self.activations**2
+        self._functors: dict[int, coal.ComputeDistance] = {}
+        # Each pair at its last narrow phase: d_0 (-inf: none yet) and (c_r, R_r).
+        self._last_distance = np.full(len(self.first), -np.inf)
+        self._last_center = np.zeros((len(self.first), 3))
+        self._last_rotation = np.zeros((len(self.first), 3, 3))
+
+    @property
+    def env_pairs(self) -> list[tuple[int, int]]:
+        """(robot body, scene body) of the robot-scene pairs."""
+        count = len(self.robot_bodies)
+        rows = ~self.is_self
+        return list(
+            zip(self.first[rows].tolist(), (self.second[rows] - count).tolist(), strict=True)
+        )
+
+    @property
+    def self_pairs(self) -> list[tuple[int, int]]:
+        """The pairs of robot bodies."""
+        return list(
+            zip(self.first[self.is_self].tolist(), self.second[self.is_self].tolist(), strict=True)
+        )
 
     def evaluate(self, data: pin.Data, with_jacobians: bool) -> tuple[np.ndarray, np.ndarray]:
-        r"""``g + G dq <= 0`` for the active pairs, after kinematics and joint Jacobians.
+        r"""``g + G dq <= 0`` for the pairs within their activation, after kinematics
+        (and, for the Jacobians, joint Jacobians).
 
         Returns:
-            (g, G) with :math:`g = d_{\min} - d` and :math:`G = -\partial d / \partial q`,
-            for the pairs closer than ``activation``.
+            (g, G) with :math:`g = d_{\min} - d` and :math:`G = -\partial d / \partial q`.
         """
-        placements = self._placements(data)
-        pairs = self.active_pairs(data, placements)
-        g, results = self._distances(pairs, placements)
-        near = np.flatnonzero(g > self.margin - self._activations(pairs))
+        near = self.witnesses(data)
+        g = self.margin - near.distance
         if not with_jacobians:
-            return g[near], np.zeros((0, self.model.nv))
-        G = self._jacobians(data, [pairs[k] for k in near], [results[k] for k in near])
-        return g[near], G
+            return g, np.zeros((0, self.model.nv))
+        return g, -self.distance_jacobian(data, near)
 
-    def witnesses(self, data: pin.Data) -> list[tuple[int, int, bool, float, coal.DistanceResult]]:
-        """Pairs closer than ``activation`` (after kinematics): (robot piece, other piece,
-        other is a robot piece, distance [m], coal's result with witness points and the
-        normal from the first to the second)."""
-        placements = self._placements(data)
-        pairs = self.active_pairs(data, placements)
-        g, results = self._distances(pairs, placements)
-        return [
-            (*pairs[k], self.margin - float(g[k]), results[k])
-            for k in np.flatnonzero(g > self.margin - self._activations(pairs))
-        ]
+    def witnesses(self, data: pin.Data) -> Witnesses:
+        """The pairs within their activation (after kinematics), in table order."""
+        placements = np.array([M.homogeneous for M in data.oMi])  # (njoints, 4, 4)
+        rotation, origin = self._body_poses(placements)
+        middle = np.einsum("bij,bj->bi", rotation, self.box_center) + origin
+        candidates = self._coherent(rotation, middle, self._boxed(rotation, middle))
+        near = self._narrow(candidates, rotation, origin, placements)
+        self._last_distance[candidates] = near.distance
+        keep = near.distance < self.activations[candidates]
+        return near._replace(
+            pair=near.pair[keep],
+            distance=near.distance[keep],
+            points=near.points[keep],
+            normal=near.normal[keep],
+        )
 
-    def _activations(self, pairs: list[tuple[int, int, bool]]) -> np.ndarray:
-        return np.array([self.self_activation if p[2] else self.activation for p in pairs])
+    def _narrow(
+        self, rows: np.ndarray, rotation: np.ndarray, origin: np.ndarray, placements: np.ndarray
+    ) -> Witnesses:
+        """coal's signed distances and witnesses of the pairs ``rows`` of the table."""
+        transforms: dict[int, coal.Transform3s] = {}
 
-    def _placements(self, data: pin.Data) -> list[pin.SE3]:
-        return [data.oMi[b.joint] * b.placement for b in self.robot_bodies]
+        def transform(body: int) -> coal.Transform3s:
+            if body not in transforms:
+                transforms[body] = coal.Transform3s(rotation[body], origin[body])
+            return transforms[body]
 
-    def active_pairs(
-        self, data: pin.Data, placements: list[pin.SE3] | None = None
-    ) -> list[tuple[int, int, bool]]:
-        """Pairs (robot body, other body, other is a robot body) whose world AABBs, then
-        oriented boxes, are within ``activation`` of each other (broad phase, vectorised)."""
-        placements = placements or self._placements(data)
-        rotations = np.array([T.rotation for T in placements])
-        translations = np.array([T.translation for T in placements])
-        middle = np.einsum("bij,bj->bi", rotations, self.box_center) + translations
-        boxes = world_boxes(rotations, middle, self.box_half)
-        i, j = self._env.T
-        env_near = _boxes_near(boxes[i], self.env_boxes[j], self.activation)
-        # Then by the oriented boxes, with a guard above GJK's tolerance: a pair dropped
-        # here is one whose distance the narrow phase would find beyond ``activation``.
-        i, j = i[env_near], j[env_near]
-        gaps = _oriented_gaps(
-            rotations[i], middle[i], self.box_half[i],
-            self.env_rotation[j], self.env_middle[j], self.env_half[j],
-        )  # fmt: skip
-        env_near = gaps <= self.activation + _GAP_GUARD
-        a, b = self._self.T
-        self_near = _boxes_near(boxes[a], boxes[b], self.self_activation)
-        # Self pairs, whose world boxes overlap loosely around the torso, also by the
-        # bodies' oriented boxes (most of them are farther apart than those say).
-        a, b = a[self_near], b[self_near]
-        gaps = _oriented_gaps(
-            rotations[a], middle[a], self.box_half[a],
-            rotations[b], middle[b], self.box_half[b],
-        )  # fmt: skip
-        self_near = gaps <= self.self_activation
-        active = [(int(i[k]), int(j[k]), False) for k in np.flatnonzero(env_near)]
-        active += [(int(a[k]), int(b[k]), True) for k in np.flatnonzero(self_near)]
-        return active
+        count = len(self.robot_bodies)
+        distances, points, normals = [], [], []
+        for k in rows.tolist():
+            a, b = int(self.first[k]), int(self.second[k])
+            functor = self._functors.get(k)
+            if functor is None:  # one per pair: it keeps GJK's guess between calls
+                other = self.robot_bodies[b] if b < count else self.env_bodies[b - count]
+                functor = coal.ComputeDistance(self.robot_bodies[a].geometry, other.geometry)
+                self._functors[k] = functor
+            result = coal.DistanceResult()
+            other_transform = transform(b) if b < count else self._env_transforms[b - count]
+            distances.append(functor(transform(a), other_transform, _REQUEST, result))
+            points.append((result.getNearestPoint1(), result.getNearestPoint2()))
+            normals.append(result.normal)
+        return Witnesses(
+            rows,
+            np.array(distances),
+            np.array(points).reshape(-1, 2, 3),
+            np.array(normals).reshape(-1, 3),
+            placements,
+        )
+
+    def distance_rows(
+        self, near: Witnesses
+    ) -> tuple[list[int], np.ndarray, np.ndarray, np.ndarray]:
+        r"""The witness points as ends, for rows :math:`\partial d / \partial q =
+        n^\top (J_{p_2} - J_{p_1})`: per pair its first index into the ends, then each
+        end's joint, its point :math:`r` and normal :math:`n_j` in that joint's frame
+        (the normal away from the end's body: :math:`-n` at :math:`p_1`, :math:`n` at
+        :math:`p_2`; a scene body has no end), so that an end's row is
+        :math:`w^\top J_j^{\text{local}}`, :math:`w = [n_j;\ r \times n_j]`."""
+        pair_self = self.is_self[near.pair]
+        ends_per_pair = 1 + pair_self.astype(int)
+        starts = np.cumsum(ends_per_pair) - ends_per_pair
+        bodies = np.empty(int(ends_per_pair.sum()), dtype=int)
+        points = np.empty((len(bodies), 3))
+        normals = np.empty((len(bodies), 3))
+        bodies[starts] = self.first[near.pair]
+        points[starts] = near.points[:, 0]
+        normals[starts] = -near.normal
+        second = starts[pair_self] + 1
+        bodies[second] = self.second[near.pair[pair_self]]
+        points[second] = near.points[pair_self, 1]
+        normals[second] = near.normal[pair_self]
+        joints = self.joint[bodies]
+        R = near.placements[joints, :3, :3]
+        n = np.einsum("kji,kj->ki", R, normals)  # R^T n
+        r = np.einsum("kji,kj->ki", R, points - near.placements[joints, :3, 3])
+        return starts.tolist(), joints, r, n
+
+    def distance_jacobian(self, data: pin.Data, near: Witnesses) -> np.ndarray:
+        r""":math:`\partial d / \partial q` (K, nv) of the pairs (after joint Jacobians)."""
+        if not len(near.pair):
+            return np.zeros((0, self.model.nv))
+        starts, joints, r, n = self.distance_rows(near)
+        unique, index = np.unique(joints, return_inverse=True)
+        local = pin.ReferenceFrame.LOCAL
+        J = np.array([pin.getJointJacobian(self.model, data, j, local) for j in unique.tolist()])
+        w = np.hstack([n, cross_rows(r, n)])
+        rows = np.einsum("ki,kij->kj", w, J[index])
+        return np.add.reduceat(rows, starts)
+
+    def active_pairs(self, data: pin.Data) -> list[tuple[int, int, bool]]:
+        """Pairs (robot body, other body, other is a robot body) the box and oriented-box
+        bounds keep (after kinematics; no coherence, no narrow phase)."""
+        placements = np.array([M.homogeneous for M in data.oMi])
+        rotation, origin = self._body_poses(placements)
+        middle = np.einsum("bij,bj->bi", rotation, self.box_center) + origin
+        return [self._pair(k) for k in self._boxed(rotation, middle).tolist()]
 
     def evaluate_pairs(
         self, data: pin.Data, pairs: list[tuple[int, int, bool]], with_jacobians: bool
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Narrow phase on given pairs: one row per pair (see :meth:`evaluate`)."""
-        g, results = self._distances(pairs, self._placements(data))
+        """Narrow phase on given pairs (robot body, other body, other is a robot body),
+        each through coal whatever its distance: one row per pair (see :meth:`evaluate`)."""
+        table = {self._pair(k): k for k in range(len(self.first))}
+        placements = np.array([M.homogeneous for M in data.oMi])
+        rotation, origin = self._body_poses(placements)
+        rows = np.array([table[pair] for pair in pairs], dtype=int)
+        near = self._narrow(rows, rotation, origin, placements)
+        g = self.margin - near.distance
         if not with_jacobians:
             return g, np.zeros((0, self.model.nv))
-        return g, self._jacobians(data, pairs, results)
+        return g, -self.distance_jacobian(data, near)
 
-    def _distances(
-        self, pairs: list[tuple[int, int, bool]], placements: list[pin.SE3]
-    ) -> tuple[np.ndarray, list[coal.DistanceResult]]:
-        r""":math:`d_{\min} - d` per pair, and coal's results (witness points, normal)."""
-        transforms: dict[int, coal.Transform3s] = {}
+    def _pair(self, k: int) -> tuple[int, int, bool]:
+        count = len(self.robot_bodies)
+        second = int(self.second[k])
+        is_self = bool(self.is_self[k])
+        return int(self.first[k]), second if is_self else second - count, is_self
 
-        def transform(index: int) -> coal.Transform3s:
-            if index not in transforms:
-                T = placements[index]
-                transforms[index] = coal.Transform3s(T.rotation, T.translation)
-            return transforms[index]
+    def _body_poses(self, placements: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World rotations (B, 3, 3) and origins (B, 3) of the robot bodies' geometries."""
+        joint_rotation = placements[self.joint, :3, :3]
+        rotation = joint_rotation @ self._rotation
+        origin = np.einsum("bij,bj->bi", joint_rotation, self._origin)
+        return rotation, origin + placements[self.joint, :3, 3]
 
-        values, results = np.empty(len(pairs)), []
-        for k, (first, second, is_self) in enumerate(pairs):
-            functor = self._functors.get((first, second, is_self))
-            if functor is None:  # one per pair: it keeps GJK's guess between calls
-                other = self.robot_bodies[second] if is_self else self.env_bodies[second]
-                functor = coal.ComputeDistance(self.robot_bodies[first].geometry, other.geometry)
-                self._functors[(first, second, is_self)] = functor
-            result = coal.DistanceResult()
-            Tb = transform(second) if is_self else self._env_transforms[second]
-            values[k] = self.margin - functor(transform(first), Tb, _REQUEST, result)
-            results.append(result)
-        return values, results
+    def _boxed(self, rotation: np.ndarray, middle: np.ndarray) -> np.ndarray:
+        """Pairs (table rows) whose world boxes, then oriented boxes, are within their
+        activation of each other, given the robot bodies' box rotations and centres."""
+        # Squared gaps of every robot body's box to every box at once (B, B + E), axis
+        # by axis: bounds as (3, bodies) rows.
+        reach = np.einsum("nij,nj->in", np.abs(rotation), self.box_half)
+        low = np.concatenate([middle.T - reach, self._env_low], axis=1)
+        high = np.concatenate([middle.T + reach, self._env_high], axis=1)
+        count = len(middle)
+        gap = np.maximum(
+            low[:, None, :] - high[:, :count, None], low[:, :count, None] - high[:, None, :]
+        )
+        np.maximum(gap, 0.0, out=gap)
+        gap *= gap
+        squared = gap[0] + gap[1] + gap[2]
+        near = np.flatnonzero(squared[self.first, self.second] <= self._squared)
+        # Then by the oriented boxes, with a guard above GJK's tolerance: a pair dropped
+        # here is one whose distance the narrow phase would find beyond its activation.
+        rotations = np.concatenate([rotation, self._env_rotation])
+        middles = np.concatenate([middle, self._env_middle])
+        halves = np.concatenate([self.box_half, self._env_half])
+        a, b = self.first[near], self.second[near]
+        gaps = _oriented_gaps(
+            rotations[a], middles[a], halves[a], rotations[b], middles[b], halves[b]
+        )
+        guard = np.where(self.is_self[near], 0.0, _GAP_GUARD)
+        return near[gaps <= self.activations[near] + guard]
 
-    def _jacobians(
-        self,
-        data: pin.Data,
-        pairs: list[tuple[int, int, bool]],
-        results: list[coal.DistanceResult],
-    ) -> np.ndarray:
-        r"""Rows :math:`n^\top (J_{p_1} - J_{p_2})`, with
-        :math:`n^\top J_p = [n;\ (p - o) \times n]^\top J` for the joint's world-aligned
-        Jacobian :math:`J` at its origin :math:`o`."""
-        frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        rows, joints, points, normals, signs = [], [], [], [], []
-        for k, ((first, second, is_self), result) in enumerate(zip(pairs, results, strict=True)):
-            ends = [(self.robot_bodies[first].joint, result.getNearestPoint1(), 1.0)]
-            if is_self:
-                ends.append((self.robot_bodies[second].joint, result.getNearestPoint2(), -1.0))
-            for joint, point, sign in ends:
-                rows.append(k)
-                joints.append(joint)
-                points.append(point - data.oMi[joint].translation)
-                normals.append(result.normal)
-                signs.append(sign)
-        G = np.zeros((len(pairs), self.model.nv))
-        if not rows:
-            return G
-        normal = np.array(normals)
-        # Each end's row [n; (p - o) × n]ᵀ J, signed, summed into its pair's row.
-        twist = np.hstack([normal, cross_rows(np.array(points), normal)]) * np.array(signs)[:, None]
-        jacobians = {j: pin.getJointJacobian(self.model, data, j, frame) for j in set(joints)}
-        for row, joint, w in zip(rows, joints, twist, strict=True):
-            G[row] += w @ jacobians[joint]
-        return G
+    def _coherent(self, rotation: np.ndarray, middle: np.ndarray, near: np.ndarray) -> np.ndarray:
+        """The pairs of ``near`` the coherence bound leaves for the narrow phase; their
+        frames are recorded for the next bound."""
+        rotations = np.concatenate([rotation, self._env_rotation])
+        middles = np.concatenate([middle, self._env_middle])
+        a, b = self.first[near], self.second[near]
+        to_second = rotations[b].transpose(0, 2, 1)
+        center = np.einsum("kij,kj->ki", to_second, middles[a] - middles[b])
+        relative = to_second @ rotations[a]
+        moved = (
+            np.linalg.norm(center - self._last_center[near], axis=1)
+            + np.linalg.norm(relative - self._last_rotation[near], axis=(1, 2)) * self._reach[a]
+        )
+        keep = self._last_distance[near] - moved < self.activations[near]
+        candidates = near[keep]
+        self._last_center[candidates] = center[keep]
+        self._last_rotation[candidates] = relative[keep]
+        return candidates

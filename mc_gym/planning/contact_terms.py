@@ -77,6 +77,11 @@ class ContactTerm:
         term.statics, term.support_scale = statics, support_scale
         return term
 
+    @cached_property
+    def target_inverse(self) -> pin.SE3:
+        assert self.target is not None
+        return self.target.inverse()
+
     @property
     def bears_force(self) -> bool:
         # c̄ (free) and ĉ (zero_force) are placed without force (§3.2, Fig. 9).
@@ -109,7 +114,7 @@ class ContactTerm:
         without ``with_jacobian``: the residual needs only the kinematics)."""
         T = self.pose(data)
         if self.target is not None:
-            error = self.target.inverse() * T
+            error = self.target_inverse * T
             residual = pin.log6(error).vector
             return residual, pin.Jlog6(error) @ self.jacobian(
                 model, data
@@ -206,6 +211,15 @@ class ContactTerm:
     def contact_rotation(self) -> np.ndarray:
         """Rotation of the contact frame in the parent joint frame."""
         return self.surface_in_joint.rotation @ FLIP
+
+    @cached_property
+    def wrench_map(self) -> np.ndarray:
+        r"""(6, 3N): the vertex forces (contact frame) to their wrench on the joint, in the
+        joint frame, about its origin: :math:`\sum_i [R_c;\ [p_i]_\times R_c] f_i` with
+        :math:`p_i` the force points (:attr:`joint_points`)."""
+        R = self.contact_rotation
+        blocks = [np.vstack([R, skew_r @ R]) for skew_r in self.joint_skews]
+        return np.hstack(blocks) if blocks else np.zeros((6, 0))
 
     def world_forces(self, data: pin.Data, forces: np.ndarray) -> np.ndarray:
         r"""Vertex forces (N, 3) in the world frame from the contact-frame forces at the

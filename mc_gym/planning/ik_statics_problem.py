@@ -117,6 +117,10 @@ class IKStaticsProblem:
             term.force_start = start
             start += term.force_size
         self.nf = start
+        # The force-bearing terms with their weight-scaled wrench maps (φ to joint wrench).
+        self._bearing = [(t, self.weight * t.wrench_map) for t in self.terms if t.bears_force]
+        self._loaded_joints = sorted({t.joint_id for t, _ in self._bearing})
+        self._zero_forces = [pin.Force.Zero() for _ in range(robot.model.njoints)]
         self.nv = robot.model.nv
         self.q_guide = q_guide
         free = [t for t in self.terms if t.contact.kind is ContactKind.FREE]
@@ -153,14 +157,13 @@ class IKStaticsProblem:
 
     def fext(self, phi: np.ndarray) -> list[pin.Force]:
         """Vertex forces summed into one spatial force per joint, in the joint frames."""
-        forces = [pin.Force.Zero() for _ in range(self.model.njoints)]
-        for term in self.terms:
-            if not term.bears_force:
-                continue
-            local = phi[term.force_start : term.force_start + term.force_size].reshape(-1, 3)
-            f = self.weight * local @ term.contact_rotation.T
-            moment = np.einsum("nij,nj->i", term.joint_skews, f)  # Σ p × f
-            forces[term.joint_id] += pin.Force(f.sum(axis=0), moment)
+        wrenches = np.zeros((self.model.njoints, 6))
+        for term, wrench_map in self._bearing:
+            block = phi[term.force_start : term.force_start + term.force_size]
+            wrenches[term.joint_id] += wrench_map @ block
+        forces = self._zero_forces.copy()
+        for joint in self._loaded_joints:
+            forces[joint] = pin.Force(wrenches[joint])
         return forces
 
     def evaluate(self, q: np.ndarray, phi: np.ndarray, with_jacobians: bool = True) -> Evaluation:
@@ -215,16 +218,10 @@ class IKStaticsProblem:
         jacobian = None
         if rows.with_jacobians:
             D_f = np.zeros((nv, self.nf))
-            for term in self.terms:
-                if not term.bears_force:
-                    continue
+            for term, wrench_map in self._bearing:
+                # d tau / d phi = -J^T (joint wrench of the forces), J in the joint frame
                 J = pin.getJointJacobian(model, data, term.joint_id, pin.ReferenceFrame.LOCAL)
-                # vertex velocity J_v - [p]x J_w for every vertex at once: (N, 3, nv)
-                J_points = J[None, :3] - np.einsum("nij,jk->nik", term.joint_skews, J[3:])
-                block = -self.weight * np.einsum("nik,ij->knj", J_points, term.contact_rotation)
-                D_f[:, term.force_start : term.force_start + term.force_size] = block.reshape(
-                    nv, -1
-                )
+                D_f[:, term.force_start : term.force_start + term.force_size] = -J.T @ wrench_map
             jacobian = np.hstack([pin.computeStaticTorqueDerivatives(model, data, q, fext), D_f])
         rows.equality(
             tau[:6] / self.weight, None if jacobian is None else jacobian[:6] / self.weight
