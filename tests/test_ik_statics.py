@@ -138,6 +138,33 @@ def test_step_reaches_its_target(walk) -> None:
     assert np.hypot(pose[0] - target[0], pose[1] - target[1]) < 0.05
 
 
+@pytest.mark.parametrize(("beta", "ahead"), [(1e4, 0.6), (1e4, 1.0), (1e5, 1.0)])
+def test_a_strong_target_pull_keeps_the_foot_on_the_floor(walk, beta: float, ahead: float) -> None:
+    """A target far ahead pulled hard (β = 1e4-1e5 /m²): the ℓ1 merit's penalty rises
+    above the QP's multipliers, so the foot lands, as far forward as its leg allows, on
+    the floor; a fixed penalty of 100 let the foot leave the floor towards the target
+    and the solve stalled infeasible (contact geometry 6 cm off, or the balance)."""
+    robot, scene = walk
+    feet = _feet(scene)
+    x, y, yaw = feet["right_foot"].pose
+    contacts = [feet["left_foot"], Contact("right_foot", "floor", None, "free")]
+    result = solve_ik_statics(
+        robot,
+        scene,
+        contacts,
+        scene.q_start,
+        (x + ahead, y, yaw),
+        config=IKStaticsConfig(beta=beta),
+    )
+    assert result.success, result.reason
+    verify(robot, scene, contacts, result)
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, result.q)
+    placement = robot.surface_placement(data, "right_foot")
+    pose, _, _ = scene.surfaces["floor"].from_world(placement.translation, placement.rotation)
+    assert pose[0] > x + 0.2  # the step goes towards the target
+
+
 @pytest.mark.parametrize(
     ("name", "free"),
     [
@@ -398,7 +425,8 @@ def test_elastic_step_matches_the_written_out_elastic_qp(form: str) -> None:
     )
     assert plain is None
     if form == "soft":
-        step = _qp_step(evaluation, (lower, upper), "daqp")
+        step, multipliers = _qp_step(evaluation, (lower, upper), "daqp")
+        assert multipliers is None  # an elastic step has none
     else:
         step = _elastic_step(evaluation, (lower, upper), "daqp")
     assert step is not None

@@ -23,7 +23,8 @@ SQP: each iteration linearises the constraints — :math:`\partial \tau_s / \par
 from pinocchio's static-torque derivatives (forces held in their local frames),
 :math:`\partial \tau_s / \partial f = -J^\top` — and solves a QP through qpsolvers
 inside a trust region; an :math:`\ell_1` merit function with backtracking decides the
-step. Success is judged on the true nonlinear constraints, collision avoidance
+step, its penalty raised above the QP's multipliers as they come
+(:meth:`~mc_gym.planning.ik_statics_problem.IKStaticsProblem.raise_penalty`). Success is judged on the true nonlinear constraints, collision avoidance
 (constraint 5, :mod:`mc_gym.planning.collision_constraints`) included.
 
 Before the SQP, a necessary condition: two contacts farther apart than the kinematic
@@ -79,8 +80,9 @@ def _check_contacts(robot: Robot, scene: Scene, contacts: Iterable[Contact]) -> 
 
 def _qp_step(
     evaluation: Evaluation, bounds: tuple[np.ndarray, np.ndarray], solver: str
-) -> np.ndarray | None:
-    r"""The SQP step; when the linearised constraints are inconsistent, an elastic step.
+) -> tuple[np.ndarray | None, np.ndarray | None]:
+    r"""The SQP step and the multipliers of the linearised constraints (inequality rows,
+    then equalities); when those are inconsistent, an elastic step (no multipliers).
 
     The elastic QP relaxes every linearised constraint by a slack (free for
     equalities, non-negative for inequalities) with the quadratic penalty
@@ -102,14 +104,18 @@ def _qp_step(
     A, b = evaluation.eq_jac, -evaluation.eq
     G, h = evaluation.ineq_jac, -evaluation.ineq
     lower, upper = bounds
-    step = qpsolvers.solve_qp(H, g, G, h, A, b, lower, upper, solver=solver)
-    if step is not None:
-        return np.asarray(step)
+    solution = qpsolvers.solve_problem(
+        qpsolvers.Problem(H, g, G, h, A, b, lower, upper), solver=solver
+    )
+    if solution.found and solution.x is not None:
+        duals = [np.zeros(len(h)) if solution.z is None else solution.z]
+        duals.append(np.zeros(len(b)) if solution.y is None else solution.y)
+        return np.asarray(solution.x), np.concatenate(duals)
     if solver == "daqp":
         step = _soft_step(evaluation, bounds)
         if step is not None:
-            return step
-    return _elastic_step(evaluation, bounds, solver)
+            return step, None
+    return _elastic_step(evaluation, bounds, solver), None
 
 
 def _elastic_step(
@@ -203,7 +209,7 @@ def _restoration(
     kept when it lowers the constraint violation: the way out when the objective's
     pull stalls the merit a hair from feasibility."""
     restoring = evaluation._replace(cost_grad=np.zeros_like(evaluation.cost_grad))
-    step = _qp_step(restoring, bounds, solver)
+    step, _ = _qp_step(restoring, bounds, solver)
     if step is None:
         return None
     model = problem.model
@@ -321,7 +327,7 @@ def solve_ik_statics(
             reason = "stalled: " + (problem.feasible(evaluation.violations) or "no progress")
             break
         bounds = _step_bounds(model, q, radius, problem.nf)
-        step = _qp_step(evaluation, bounds, config.solver)
+        step, multipliers = _qp_step(evaluation, bounds, config.solver)
         if step is None:
             reason = "the QP subproblem failed: " + (
                 problem.feasible(evaluation.violations) or "unknown"
@@ -329,6 +335,8 @@ def solve_ik_statics(
             break
         if _converged(problem, evaluation, step, config.cost_tol):
             break
+        if multipliers is not None:
+            problem.raise_penalty(evaluation, multipliers)
         merit = problem.merit(evaluation)
         for scale in _BACKTRACKING:
             q_new = pin.integrate(model, q, scale * step[:nv])

@@ -23,7 +23,8 @@ from mc_gym.stance import Contact, ContactKind, Pose
 __all__ = ["ConstraintRows", "Evaluation", "IKStaticsProblem"]
 
 GRAVITY = 9.81  # [m/s²]
-MERIT_WEIGHT = 100.0
+MERIT_WEIGHT = 100.0  # the ℓ1 merit's initial penalty
+PENALTY_MARGIN = 1.1  # the penalty is kept this factor above the largest multiplier
 
 
 class Evaluation(NamedTuple):
@@ -41,6 +42,8 @@ class Evaluation(NamedTuple):
     # (k, 2) inequality rows (upper, lower) of two-sided limits |y| <= b, b >= 0: the
     # lower row is the upper's negation, and at most one of the two can be violated.
     mirrored: np.ndarray = np.zeros((0, 2), dtype=int)
+    # (m_in,) the inequality rows in the merit (all but the collision rows).
+    in_merit: np.ndarray = np.zeros(0, dtype=bool)
 
 
 class ConstraintRows:
@@ -55,6 +58,7 @@ class ConstraintRows:
         self.violation = 0.0
         self.rows_in = 0  # inequality rows so far
         self.mirrored: list[tuple[int, int]] = []
+        self.outside_merit: list[np.ndarray] = []  # inequality rows left out of the merit
 
     def equality(self, values: np.ndarray, jacobian: np.ndarray | None) -> None:
         self.eq.append(values)
@@ -66,9 +70,11 @@ class ConstraintRows:
         self, values: np.ndarray, jacobian: np.ndarray | None, in_merit: bool = True
     ) -> None:
         self.ineq.append(values)
-        self.rows_in += len(values)
         if in_merit:
             self.violation += float(np.maximum(values, 0.0).sum())
+        else:
+            self.outside_merit.append(np.arange(self.rows_in, self.rows_in + len(values)))
+        self.rows_in += len(values)
         if self.with_jacobians and jacobian is not None:
             self.ineq_jac.append(jacobian)
 
@@ -104,6 +110,7 @@ class IKStaticsProblem:
         config: IKStaticsConfig,
     ) -> None:
         self.robot, self.model, self.config = robot, robot.model, config
+        self.penalty = MERIT_WEIGHT  # of the ℓ1 merit: see raise_penalty
         self.data = robot.scratch_data
         self.weight = robot.mass * GRAVITY
         self.terms = [
@@ -189,7 +196,12 @@ class IKStaticsProblem:
         )
         cost, grad, hess = self._objective(q, phi, with_jacobians)
         mirrored = np.array(rows.mirrored, dtype=int).reshape(-1, 2)
-        return Evaluation(*rows.stacked(), cost, grad, hess, violations, rows.violation, mirrored)
+        in_merit = np.ones(rows.rows_in, dtype=bool)
+        for outside in rows.outside_merit:
+            in_merit[outside] = False
+        return Evaluation(
+            *rows.stacked(), cost, grad, hess, violations, rows.violation, mirrored, in_merit
+        )
 
     def _geometry(self, rows: ConstraintRows) -> dict[str, float]:
         """Contact placement equalities and free-contact inequalities."""
@@ -297,7 +309,23 @@ class IKStaticsProblem:
 
     def merit(self, evaluation: Evaluation) -> float:
         """ℓ1 merit of the line search; collision rows are left to the QP constraints."""
-        return evaluation.cost + MERIT_WEIGHT * evaluation.merit_violation
+        return evaluation.cost + self.penalty * evaluation.merit_violation
+
+    def raise_penalty(self, evaluation: Evaluation, multipliers: np.ndarray) -> None:
+        r"""Keep the merit's penalty :math:`\nu` above the QP's multipliers of the merit's
+        rows, :math:`\nu \geq 1.1 \, \|\lambda\|_\infty` (never lowered).
+
+        The :math:`\ell_1` merit :math:`c(x) + \nu \|\text{violation}(x)\|_1` is exact when
+        :math:`\nu` exceeds the multipliers at a solution (Nocedal and Wright, Numerical
+        Optimization, Thm. 17.3): with a smaller :math:`\nu` its minimisers leave the
+        constraints where the objective pulls harder than :math:`\nu`, and the line
+        search stalls a hair from feasibility. ``multipliers`` are those of the plain
+        QP step: inequality rows, then equality rows."""
+        rows = np.concatenate([evaluation.in_merit, np.ones(len(evaluation.eq), dtype=bool)])
+        if len(multipliers) != len(rows) or not len(rows):
+            return
+        largest = float(np.abs(multipliers[rows]).max())
+        self.penalty = max(self.penalty, PENALTY_MARGIN * largest)
 
     def initial_forces(self) -> np.ndarray:
         """The weight shared evenly among the force-bearing vertices, along each normal."""
