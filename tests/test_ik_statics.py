@@ -121,21 +121,26 @@ def test_double_support_and_weight_shift(walk, solver: str) -> None:
     assert result.forces["left_foot"].sum(axis=0)[2] == pytest.approx(robot.mass * 9.81, rel=1e-3)
 
 
-def test_step_reaches_its_target(walk) -> None:
-    """A free right foot (c̄) lands on the floor near its target pose (obj₁'s β term)."""
+def _right_step(walk, target, config: IKStaticsConfig | None = None) -> np.ndarray:
+    """Solve a free right foot (c̄) towards ``target`` on the floor, left foot fixed;
+    check the solution (independent verifier) and return where the foot landed."""
     robot, scene = walk
-    feet = _feet(scene)
-    x, y, yaw = feet["right_foot"].pose
-    target = (x + 0.15, y, yaw)
-    contacts = [feet["left_foot"], Contact("right_foot", "floor", None, "free")]
-    result = solve_ik_statics(robot, scene, contacts, scene.q_start, target=target)
+    contacts = [_feet(scene)["left_foot"], Contact("right_foot", "floor", None, "free")]
+    result = solve_ik_statics(robot, scene, contacts, scene.q_start, target, config=config)
     assert result.success, result.reason
     verify(robot, scene, contacts, result)
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, result.q)
     placement = robot.surface_placement(data, "right_foot")
     pose, _, _ = scene.surfaces["floor"].from_world(placement.translation, placement.rotation)
-    assert np.hypot(pose[0] - target[0], pose[1] - target[1]) < 0.05
+    return np.asarray(pose)
+
+
+def test_step_reaches_its_target(walk) -> None:
+    """A free right foot (c̄) lands on the floor near its target pose (obj₁'s β term)."""
+    x, y, yaw = _feet(walk[1])["right_foot"].pose
+    pose = _right_step(walk, (x + 0.15, y, yaw))
+    assert np.hypot(pose[0] - (x + 0.15), pose[1] - y) < 0.05
 
 
 @pytest.mark.parametrize(("beta", "ahead"), [(1e4, 0.6), (1e4, 1.0), (1e5, 1.0)])
@@ -144,24 +149,8 @@ def test_a_strong_target_pull_keeps_the_foot_on_the_floor(walk, beta: float, ahe
     above the QP's multipliers, so the foot lands, as far forward as its leg allows, on
     the floor; a fixed penalty of 100 let the foot leave the floor towards the target
     and the solve stalled infeasible (contact geometry 6 cm off, or the balance)."""
-    robot, scene = walk
-    feet = _feet(scene)
-    x, y, yaw = feet["right_foot"].pose
-    contacts = [feet["left_foot"], Contact("right_foot", "floor", None, "free")]
-    result = solve_ik_statics(
-        robot,
-        scene,
-        contacts,
-        scene.q_start,
-        (x + ahead, y, yaw),
-        config=IKStaticsConfig(beta=beta),
-    )
-    assert result.success, result.reason
-    verify(robot, scene, contacts, result)
-    data = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, data, result.q)
-    placement = robot.surface_placement(data, "right_foot")
-    pose, _, _ = scene.surfaces["floor"].from_world(placement.translation, placement.rotation)
+    x, y, yaw = _feet(walk[1])["right_foot"].pose
+    pose = _right_step(walk, (x + ahead, y, yaw), IKStaticsConfig(beta=beta))
     assert pose[0] > x + 0.2  # the step goes towards the target
 
 
