@@ -64,7 +64,8 @@ class CollisionWitnesses:
         if not len(near.pair):
             empty = np.zeros(0)
             return PairRows(np.zeros((0, state.nv)), empty, empty, empty)
-        starts, joints, r, n = self.pairs.distance_rows(near)
+        ends = self.pairs.distance_rows(near)
+        starts, joints, r, n = ends
         unique, index = np.unique(joints, return_inverse=True)
         V = np.array([data.v[j].vector for j in unique.tolist()])[index]
         A = np.array([data.a[j].vector for j in unique.tolist()])[index]
@@ -74,6 +75,6 @@ class CollisionWitnesses:
         end_drift = np.einsum("ki,ki->k", w, A) + np.einsum(
             "ki,ki->k", n, cross_rows(omega, point_velocity)
         )
-        jacobian = self.pairs.distance_jacobian(data, near)
+        jacobian = self.pairs.distance_jacobian(data, near, ends)
         drift = np.add.reduceat(end_drift, starts)
         return PairRows(jacobian, drift, near.distance, self.pairs.activations[near.pair])

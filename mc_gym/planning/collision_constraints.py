@@ -300,22 +300,9 @@ class CollisionConstraints:
     ) -> None:
         self.model, self.margin, self.activation = robot.model, margin, activation
         self.self_activation = activation if self_activation is None else self_activation
-        pieces, scenery = _pieces(robot), _environment(scene)
-        self.robot_bodies, self.env_bodies = pieces.bodies, scenery.bodies
-        self.joint, self._rotation, self._origin = pieces.joint, pieces.rotation, pieces.origin
-        # Each robot body's local box (centre, half extents) in its geometry's frame.
-        self.box_center, self.box_half, self._reach = (
-            pieces.box_center,
-            pieces.box_half,
-            pieces.reach,
-        )
-        self._env_rotation, self._env_middle, self._env_half = (
-            scenery.rotation,
-            scenery.middle,
-            scenery.half,
-        )
-        self._env_low, self._env_high = scenery.low, scenery.high
-        self._env_transforms = scenery.transforms
+        self._pieces, self._scenery = _pieces(robot), _environment(scene)
+        self.robot_bodies, self.env_bodies = self._pieces.bodies, self._scenery.bodies
+        self.joint = self._pieces.joint
         # Robot-scene pairs, but a contact link (and the one before it: a wrist behind a
         # palm, an ankle above a sole, convex hulls being larger) with its surface, and
         # held links with anything.
@@ -371,9 +358,7 @@ class CollisionConstraints:
 
     def witnesses(self, data: pin.Data) -> Witnesses:
         """The pairs within their activation (after kinematics), in table order."""
-        placements = np.array([M.homogeneous for M in data.oMi])  # (njoints, 4, 4)
-        rotation, origin = self._body_poses(placements)
-        middle = np.einsum("bij,bj->bi", rotation, self.box_center) + origin
+        placements, rotation, origin, middle = self._body_poses(data)
         candidates = self._coherent(rotation, middle, self._boxed(rotation, middle))
         near = self._narrow(candidates, rotation, origin, placements)
         self._last_distance[candidates] = near.distance
@@ -406,7 +391,7 @@ class CollisionConstraints:
                 functor = coal.ComputeDistance(self.robot_bodies[a].geometry, other.geometry)
                 self._functors[k] = functor
             result = coal.DistanceResult()
-            other_transform = transform(b) if b < count else self._env_transforms[b - count]
+            other_transform = transform(b) if b < count else self._scenery.transforms[b - count]
             distances.append(functor(transform(a), other_transform, _REQUEST, result))
             points.append((result.getNearestPoint1(), result.getNearestPoint2()))
             normals.append(result.normal)
@@ -446,11 +431,17 @@ class CollisionConstraints:
         r = np.einsum("kji,kj->ki", R, points - near.placements[joints, :3, 3])
         return starts.tolist(), joints, r, n
 
-    def distance_jacobian(self, data: pin.Data, near: Witnesses) -> np.ndarray:
-        r""":math:`\partial d / \partial q` (K, nv) of the pairs (after joint Jacobians)."""
+    def distance_jacobian(
+        self,
+        data: pin.Data,
+        near: Witnesses,
+        ends: tuple[list[int], np.ndarray, np.ndarray, np.ndarray] | None = None,
+    ) -> np.ndarray:
+        r""":math:`\partial d / \partial q` (K, nv) of the pairs (after joint Jacobians),
+        from their ends (:meth:`distance_rows`, computed when not given)."""
         if not len(near.pair):
             return np.zeros((0, self.model.nv))
-        starts, joints, r, n = self.distance_rows(near)
+        starts, joints, r, n = ends or self.distance_rows(near)
         unique, index = np.unique(joints, return_inverse=True)
         local = pin.ReferenceFrame.LOCAL
         J = np.array([pin.getJointJacobian(self.model, data, j, local) for j in unique.tolist()])
@@ -461,9 +452,7 @@ class CollisionConstraints:
     def active_pairs(self, data: pin.Data) -> list[tuple[int, int, bool]]:
         """Pairs (robot body, other body, other is a robot body) the box and oriented-box
         bounds keep (after kinematics; no coherence, no narrow phase)."""
-        placements = np.array([M.homogeneous for M in data.oMi])
-        rotation, origin = self._body_poses(placements)
-        middle = np.einsum("bij,bj->bi", rotation, self.box_center) + origin
+        _, rotation, _, middle = self._body_poses(data)
         return [self._pair(k) for k in self._boxed(rotation, middle).tolist()]
 
     def evaluate_pairs(
@@ -472,8 +461,7 @@ class CollisionConstraints:
         """Narrow phase on given pairs (robot body, other body, other is a robot body),
         each through coal whatever its distance: one row per pair (see :meth:`evaluate`)."""
         table = {self._pair(k): k for k in range(len(self.first))}
-        placements = np.array([M.homogeneous for M in data.oMi])
-        rotation, origin = self._body_poses(placements)
+        placements, rotation, origin, _ = self._body_poses(data)
         rows = np.array([table[pair] for pair in pairs], dtype=int)
         near = self._narrow(rows, rotation, origin, placements)
         g = self.margin - near.distance
@@ -487,21 +475,25 @@ class CollisionConstraints:
         is_self = bool(self.is_self[k])
         return int(self.first[k]), second if is_self else second - count, is_self
 
-    def _body_poses(self, placements: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """World rotations (B, 3, 3) and origins (B, 3) of the robot bodies' geometries."""
+    def _body_poses(self, data: pin.Data) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The joint placements (njoints, 4, 4), read from pinocchio at once, and the robot
+        bodies' world rotations (B, 3, 3), origins (B, 3) and box centres (B, 3)."""
+        placements = np.array([M.homogeneous for M in data.oMi])
         joint_rotation = placements[self.joint, :3, :3]
-        rotation = joint_rotation @ self._rotation
-        origin = np.einsum("bij,bj->bi", joint_rotation, self._origin)
-        return rotation, origin + placements[self.joint, :3, 3]
+        rotation = joint_rotation @ self._pieces.rotation
+        origin = np.einsum("bij,bj->bi", joint_rotation, self._pieces.origin)
+        origin += placements[self.joint, :3, 3]
+        middle = np.einsum("bij,bj->bi", rotation, self._pieces.box_center) + origin
+        return placements, rotation, origin, middle
 
     def _boxed(self, rotation: np.ndarray, middle: np.ndarray) -> np.ndarray:
         """Pairs (table rows) whose world boxes, then oriented boxes, are within their
         activation of each other, given the robot bodies' box rotations and centres."""
         # Squared gaps of every robot body's box to every box at once (B, B + E), axis
         # by axis: bounds as (3, bodies) rows.
-        reach = np.einsum("nij,nj->in", np.abs(rotation), self.box_half)
-        low = np.concatenate([middle.T - reach, self._env_low], axis=1)
-        high = np.concatenate([middle.T + reach, self._env_high], axis=1)
+        reach = np.einsum("nij,nj->in", np.abs(rotation), self._pieces.box_half)
+        low = np.concatenate([middle.T - reach, self._scenery.low], axis=1)
+        high = np.concatenate([middle.T + reach, self._scenery.high], axis=1)
         count = len(middle)
         gap = np.maximum(
             low[:, None, :] - high[:, :count, None], low[:, :count, None] - high[:, None, :]
@@ -512,9 +504,9 @@ class CollisionConstraints:
         near = np.flatnonzero(squared[self.first, self.second] <= self._squared)
         # Then by the oriented boxes, with a guard above GJK's tolerance: a pair dropped
         # here is one whose distance the narrow phase would find beyond its activation.
-        rotations = np.concatenate([rotation, self._env_rotation])
-        middles = np.concatenate([middle, self._env_middle])
-        halves = np.concatenate([self.box_half, self._env_half])
+        rotations = np.concatenate([rotation, self._scenery.rotation])
+        middles = np.concatenate([middle, self._scenery.middle])
+        halves = np.concatenate([self._pieces.box_half, self._scenery.half])
         a, b = self.first[near], self.second[near]
         gaps = _oriented_gaps(
             rotations[a], middles[a], halves[a], rotations[b], middles[b], halves[b]
@@ -525,15 +517,16 @@ class CollisionConstraints:
     def _coherent(self, rotation: np.ndarray, middle: np.ndarray, near: np.ndarray) -> np.ndarray:
         """The pairs of ``near`` the coherence bound leaves for the narrow phase; their
         frames are recorded for the next bound."""
-        rotations = np.concatenate([rotation, self._env_rotation])
-        middles = np.concatenate([middle, self._env_middle])
+        rotations = np.concatenate([rotation, self._scenery.rotation])
+        middles = np.concatenate([middle, self._scenery.middle])
         a, b = self.first[near], self.second[near]
         to_second = rotations[b].transpose(0, 2, 1)
         center = np.einsum("kij,kj->ki", to_second, middles[a] - middles[b])
         relative = to_second @ rotations[a]
         moved = (
             np.linalg.norm(center - self._last_center[near], axis=1)
-            + np.linalg.norm(relative - self._last_rotation[near], axis=(1, 2)) * self._reach[a]
+            + np.linalg.norm(relative - self._last_rotation[near], axis=(1, 2))
+            * self._pieces.reach[a]
         )
         keep = self._last_distance[near] - moved < self.activations[near]
         candidates = near[keep]

@@ -24,8 +24,9 @@ from pinocchio's static-torque derivatives (forces held in their local frames),
 :math:`\partial \tau_s / \partial f = -J^\top` — and solves a QP through qpsolvers
 inside a trust region; an :math:`\ell_1` merit function with backtracking decides the
 step, its penalty raised above the QP's multipliers as they come
-(:meth:`~mc_gym.planning.ik_statics_problem.IKStaticsProblem.raise_penalty`). Success is judged on the true nonlinear constraints, collision avoidance
-(constraint 5, :mod:`mc_gym.planning.collision_constraints`) included.
+(:meth:`~mc_gym.planning.ik_statics_problem.IKStaticsProblem.raise_penalty`). Success
+is judged on the true nonlinear constraints, collision avoidance (constraint 5,
+:mod:`mc_gym.planning.collision_constraints`) included.
 
 Before the SQP, a necessary condition: two contacts farther apart than the kinematic
 chain between their surfaces can ever span (:mod:`mc_gym.planning.reach_bound`)
