@@ -143,6 +143,30 @@ def test_step_reaches_its_target(walk) -> None:
     assert np.hypot(pose[0] - (x + 0.15), pose[1] - y) < 0.05
 
 
+def test_joint_margin_keeps_every_joint_inside_its_limits(walk) -> None:
+    """With ``joint_margin`` the solution keeps every joint that far inside its limits,
+    even from a start with an elbow on its limit (the controller's joint-limit dampers
+    keep a security distance: the whole-body FSM re-solves its targets with one)."""
+    robot, scene = walk
+    model = robot.model
+    feet = _feet(scene)
+    contacts = [feet["left_foot"], feet["right_foot"]]
+    q = scene.q_start.copy()
+    elbow = model.joints[model.getJointId("left_elbow_joint")].idx_q
+    q[elbow] = model.upperPositionLimit[elbow]
+    margin = 0.05
+    result = solve_ik_statics(
+        robot, scene, contacts, q, config=IKStaticsConfig(joint_margin=margin)
+    )
+    assert result.success, result.reason
+    verify(robot, scene, contacts, result)
+    inside = np.minimum(
+        result.q[7:] - model.lowerPositionLimit[7:], model.upperPositionLimit[7:] - result.q[7:]
+    )
+    assert inside.min() >= margin - 1e-8
+    assert result.q[elbow] == pytest.approx(model.upperPositionLimit[elbow] - margin, abs=1e-3)
+
+
 @pytest.mark.parametrize(("beta", "ahead"), [(1e4, 0.6), (1e4, 1.0), (1e5, 1.0)])
 def test_a_strong_target_pull_keeps_the_foot_on_the_floor(walk, beta: float, ahead: float) -> None:
     """A target far ahead pulled hard (β = 1e4-1e5 /m²): the ℓ1 merit's penalty rises
@@ -398,7 +422,7 @@ def test_elastic_step_matches_the_written_out_elastic_qp(form: str) -> None:
     problem = IKStaticsProblem(robot, scene, contacts, scene.q_start, None, IKStaticsConfig())
     evaluation = problem.evaluate(scene.q_start, problem.initial_forces())
     assert len(evaluation.mirrored) == robot.model.nv - 6  # one pair per joint torque
-    lower, upper = _step_bounds(robot.model, scene.q_start, 0.01, problem.nf)
+    lower, upper = _step_bounds(problem, scene.q_start, 0.01)
     import qpsolvers
 
     plain = qpsolvers.solve_qp(

@@ -19,6 +19,8 @@ dwell states). Every step ends with a short settle; every state has a time-out.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pinocchio as pin
 
@@ -44,6 +46,9 @@ _GRAVITY = 9.81
 # Landed contacts may overhang their surface by a few millimetres: the force points,
 # shrunk by the support scale, stay on it.
 _RETARGET = IKStaticsConfig(area_tol=0.02)
+# [rad] a retargeted configuration keeps this much more than the joint-limit dampers'
+# security distance from the limits: the dampers slow the joints before it.
+_JOINT_SLACK = 0.005
 
 
 def check_chain(plan: Plan) -> None:
@@ -90,6 +95,10 @@ class ContactFSM:
         robot = controller.robot
         self.robot, self.weight = robot, robot.mass * _GRAVITY
         self.com_task = ComTask(robot.com(plan.configurations[0]))
+        # Targets the controller can reach: joints inside its dampers' security distance.
+        self._retarget_config = replace(
+            _RETARGET, joint_margin=controller.config.joint_security + _JOINT_SLACK
+        )
         self.posture_task = PostureTask(plan.configurations[0])
         self.momentum_task = AngularMomentumTask()
         self.body_task: BodyTask | None = None
@@ -353,7 +362,7 @@ class ContactFSM:
         )
         try:
             transition = apply_move(
-                self.robot, self.scene, Stance(held), state.q, move, planned, _RETARGET
+                self.robot, self.scene, Stance(held), state.q, move, planned, self._retarget_config
             )
         except McGymError:
             return planned

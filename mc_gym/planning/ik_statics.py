@@ -45,7 +45,7 @@ import qpsolvers
 
 from mc_gym.exceptions import InvalidStanceError
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
-from mc_gym.planning.ik_statics_problem import Evaluation, IKStaticsProblem
+from mc_gym.planning.ik_statics_problem import Evaluation, IKStaticsProblem, joint_box
 from mc_gym.planning.reach_bound import unreachable_pair
 from mc_gym.planning.statics_result import StaticsResult
 from mc_gym.robots import Robot
@@ -215,7 +215,7 @@ def _restoration(
         return None
     model = problem.model
     q_new = pin.integrate(model, q, step[: model.nv])
-    q_new[7:] = np.clip(q_new[7:], model.lowerPositionLimit[7:], model.upperPositionLimit[7:])
+    q_new[7:] = np.clip(q_new[7:], problem.joint_lower, problem.joint_upper)
     phi_new = phi + step[model.nv :]
     trial = problem.evaluate(q_new, phi_new)
     if trial.merit_violation < evaluation.merit_violation:
@@ -236,11 +236,13 @@ def _converged(
 
 
 def _step_bounds(
-    model: pin.Model, q: np.ndarray, radius: float, nf: int
+    problem: IKStaticsProblem, q: np.ndarray, radius: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Box on [dq, dφ]: the trust region, the joint limits, and a bound on φ."""
-    joint_lower = np.maximum(model.lowerPositionLimit[7:] - q[7:], -radius)
-    joint_upper = np.minimum(model.upperPositionLimit[7:] - q[7:], radius)
+    """Box on [dq, dφ]: the trust region, the joint limits (less the joint margin), and
+    a bound on φ."""
+    nf = problem.nf
+    joint_lower = np.maximum(problem.joint_lower - q[7:], -radius)
+    joint_upper = np.minimum(problem.joint_upper - q[7:], radius)
     force = np.full(nf, _FORCE_BOUND)
     lower = np.concatenate([np.full(6, -radius), joint_lower, -force])
     upper = np.concatenate([np.full(6, radius), joint_upper, force])
@@ -288,7 +290,7 @@ def solve_ik_statics(
     checked = _check_contacts(robot, scene, contacts)
     q = robot.check_configuration(q_init, "q_init").copy()
     model = robot.model
-    q[7:] = np.clip(q[7:], model.lowerPositionLimit[7:], model.upperPositionLimit[7:])
+    q[7:] = np.clip(q[7:], *joint_box(model, config.joint_margin))
     guide = q.copy() if q_guide is None else robot.check_configuration(q_guide, "q_guide")
     unreachable = (
         unreachable_pair(robot, scene, checked, config.geometry_tol, config.area_tol)
@@ -327,7 +329,7 @@ def solve_ik_statics(
         if _stalled(violation_history, config):
             reason = "stalled: " + (problem.feasible(evaluation.violations) or "no progress")
             break
-        bounds = _step_bounds(model, q, radius, problem.nf)
+        bounds = _step_bounds(problem, q, radius)
         step, multipliers = _qp_step(evaluation, bounds, config.solver)
         if step is None:
             reason = "the QP subproblem failed: " + (
@@ -342,9 +344,7 @@ def solve_ik_statics(
         for scale in _BACKTRACKING:
             q_new = pin.integrate(model, q, scale * step[:nv])
             # QP solvers meet bounds to their tolerance only: project on the joint box.
-            q_new[7:] = np.clip(
-                q_new[7:], model.lowerPositionLimit[7:], model.upperPositionLimit[7:]
-            )
+            q_new[7:] = np.clip(q_new[7:], problem.joint_lower, problem.joint_upper)
             phi_new = phi + scale * step[nv:]
             # The merit needs no Jacobian (nor the collision rows, left to the QP): the
             # accepted point alone is evaluated with them, ready for the next QP.

@@ -32,6 +32,9 @@ class IKStaticsConfig:
         torque_tol: torque-limit tolerance [N m].
         friction_tol: friction-pyramid tolerance, relative to m g.
         joint_limit_tol: joint-limit tolerance [rad].
+        joint_margin: how far [rad] the joints keep inside their limits (0: up to them;
+            a controller whose joint-limit dampers keep a security distance can only
+            track configurations that keep at least as much).
         step_tol: a configuration step below this norm ends the iterations.
         cost_tol: a feasible iterate whose QP step predicts a smaller decrease of the
             objective ends the iterations.
@@ -66,6 +69,7 @@ class IKStaticsConfig:
     torque_tol: float = 1e-3
     friction_tol: float = 1e-6
     joint_limit_tol: float = 1e-8
+    joint_margin: float = 0.0
     step_tol: float = 1e-6
     cost_tol: float = 1e-6
     support_scale: float = 0.6

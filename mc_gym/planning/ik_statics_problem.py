@@ -20,7 +20,7 @@ from mc_gym.robots import Robot
 from mc_gym.scenes import Scene
 from mc_gym.stance import Contact, ContactKind, Pose
 
-__all__ = ["ConstraintRows", "Evaluation", "IKStaticsProblem"]
+__all__ = ["ConstraintRows", "Evaluation", "IKStaticsProblem", "joint_box"]
 
 GRAVITY = 9.81  # [m/s²]
 MERIT_WEIGHT = 100.0  # the ℓ1 merit's initial penalty
@@ -111,6 +111,7 @@ class IKStaticsProblem:
     ) -> None:
         self.robot, self.model, self.config = robot, robot.model, config
         self.penalty = MERIT_WEIGHT  # of the ℓ1 merit: see raise_penalty
+        self.joint_lower, self.joint_upper = joint_box(robot.model, config.joint_margin)
         self.data = robot.scratch_data
         self.weight = robot.mass * GRAVITY
         self.terms = [
@@ -190,7 +191,7 @@ class IKStaticsProblem:
         if self.config.statics:
             violations |= self._statics(rows, q, phi)
         violations["friction"] = self._friction(rows, phi)
-        lower, upper = model.lowerPositionLimit[7:], model.upperPositionLimit[7:]
+        lower, upper = self.joint_lower, self.joint_upper
         violations["joint limits"] = float(
             np.maximum(np.maximum(lower - q[7:], q[7:] - upper), 0.0).max()
         )
@@ -347,6 +348,14 @@ class IKStaticsProblem:
             else:
                 result[term.contact.robot_surface] = np.zeros((len(term.vertices), 3))
         return result
+
+
+def joint_box(model: pin.Model, margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """The actuated joints' limits moved ``margin`` [rad] inwards (a range narrower than
+    twice the margin shrinks to its middle)."""
+    lower, upper = model.lowerPositionLimit[7:], model.upperPositionLimit[7:]
+    inset = np.minimum(margin, 0.5 * (upper - lower))
+    return lower + inset, upper - inset
 
 
 @lru_cache(maxsize=8)
