@@ -359,21 +359,29 @@ class CollisionConstraints:
     def witnesses(self, data: pin.Data) -> Witnesses:
         """The pairs within their activation (after kinematics), in table order."""
         placements, rotation, origin, middle = self._body_poses(data)
-        candidates = self._coherent(rotation, middle, self._boxed(rotation, middle))
-        near = self._narrow(candidates, rotation, origin, placements)
-        self._last_distance[candidates] = near.distance
-        keep = near.distance < self.activations[candidates]
-        return near._replace(
-            pair=near.pair[keep],
-            distance=near.distance[keep],
-            points=near.points[keep],
-            normal=near.normal[keep],
+        # Boxes, coherence (cheap, and it leaves few pairs when the motion is slow), then
+        # oriented boxes, whose gap is the next coherence bound's distance of a pair
+        # they drop (a lower bound of its distance where coherence recorded it).
+        candidates = self._coherent(rotation, middle, self._box_near(rotation, middle))
+        close, gaps = self._oriented_near(candidates, rotation, middle)
+        self._last_distance[candidates[~close]] = gaps[~close]
+        candidates = candidates[close]
+        near, distances = self._narrow(
+            candidates, rotation, origin, placements, self.activations[candidates]
         )
+        self._last_distance[candidates] = distances
+        return near
 
     def _narrow(
-        self, rows: np.ndarray, rotation: np.ndarray, origin: np.ndarray, placements: np.ndarray
-    ) -> Witnesses:
-        """coal's signed distances and witnesses of the pairs ``rows`` of the table."""
+        self,
+        rows: np.ndarray,
+        rotation: np.ndarray,
+        origin: np.ndarray,
+        placements: np.ndarray,
+        within: np.ndarray | None = None,
+    ) -> tuple[Witnesses, np.ndarray]:
+        """coal's signed distances of the pairs ``rows`` of the table, and the witnesses
+        of those closer than ``within`` (one bound per row; default: all of them)."""
         transforms: dict[int, coal.Transform3s] = {}
 
         def transform(body: int) -> coal.Transform3s:
@@ -382,8 +390,10 @@ class CollisionConstraints:
             return transforms[body]
 
         count = len(self.robot_bodies)
-        distances, points, normals = [], [], []
-        for k in rows.tolist():
+        bounds = np.full(len(rows), np.inf) if within is None else within
+        distances = np.empty(len(rows))
+        kept, points, normals = [], [], []
+        for i, k in enumerate(rows.tolist()):
             a, b = int(self.first[k]), int(self.second[k])
             functor = self._functors.get(k)
             if functor is None:  # one per pair: it keeps GJK's guess between calls
@@ -392,16 +402,19 @@ class CollisionConstraints:
                 self._functors[k] = functor
             result = coal.DistanceResult()
             other_transform = transform(b) if b < count else self._scenery.transforms[b - count]
-            distances.append(functor(transform(a), other_transform, _REQUEST, result))
-            points.append((result.getNearestPoint1(), result.getNearestPoint2()))
-            normals.append(result.normal)
-        return Witnesses(
-            rows,
-            np.array(distances),
+            distances[i] = functor(transform(a), other_transform, _REQUEST, result)
+            if distances[i] < bounds[i]:
+                kept.append(i)
+                points.append((result.getNearestPoint1(), result.getNearestPoint2()))
+                normals.append(result.normal)
+        near = Witnesses(
+            rows[kept],
+            distances[kept],
             np.array(points).reshape(-1, 2, 3),
             np.array(normals).reshape(-1, 3),
             placements,
         )
+        return near, distances
 
     def distance_rows(
         self, near: Witnesses
@@ -463,7 +476,7 @@ class CollisionConstraints:
         table = {self._pair(k): k for k in range(len(self.first))}
         placements, rotation, origin, _ = self._body_poses(data)
         rows = np.array([table[pair] for pair in pairs], dtype=int)
-        near = self._narrow(rows, rotation, origin, placements)
+        near, _ = self._narrow(rows, rotation, origin, placements)
         g = self.margin - near.distance
         if not with_jacobians:
             return g, np.zeros((0, self.model.nv))
@@ -489,6 +502,11 @@ class CollisionConstraints:
     def _boxed(self, rotation: np.ndarray, middle: np.ndarray) -> np.ndarray:
         """Pairs (table rows) whose world boxes, then oriented boxes, are within their
         activation of each other, given the robot bodies' box rotations and centres."""
+        near = self._box_near(rotation, middle)
+        return near[self._oriented_near(near, rotation, middle)[0]]
+
+    def _box_near(self, rotation: np.ndarray, middle: np.ndarray) -> np.ndarray:
+        """Pairs (table rows) whose world boxes are within their activation."""
         # Squared gaps of every robot body's box to every box at once (B, B + E), axis
         # by axis: bounds as (3, bodies) rows.
         reach = np.einsum("nij,nj->in", np.abs(rotation), self._pieces.box_half)
@@ -501,18 +519,24 @@ class CollisionConstraints:
         np.maximum(gap, 0.0, out=gap)
         gap *= gap
         squared = gap[0] + gap[1] + gap[2]
-        near = np.flatnonzero(squared[self.first, self.second] <= self._squared)
-        # Then by the oriented boxes, with a guard above GJK's tolerance: a pair dropped
-        # here is one whose distance the narrow phase would find beyond its activation.
+        return np.flatnonzero(squared[self.first, self.second] <= self._squared)
+
+    def _oriented_near(
+        self, rows: np.ndarray, rotation: np.ndarray, middle: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Which pairs of ``rows`` the oriented boxes leave within their activation, with
+        a guard above GJK's tolerance for a robot piece and a scene body (a pair dropped
+        is one the narrow phase would find beyond it), and the boxes' gaps (lower bounds
+        of the distances)."""
         rotations = np.concatenate([rotation, self._scenery.rotation])
         middles = np.concatenate([middle, self._scenery.middle])
         halves = np.concatenate([self._pieces.box_half, self._scenery.half])
-        a, b = self.first[near], self.second[near]
+        a, b = self.first[rows], self.second[rows]
         gaps = _oriented_gaps(
             rotations[a], middles[a], halves[a], rotations[b], middles[b], halves[b]
         )
-        guard = np.where(self.is_self[near], 0.0, _GAP_GUARD)
-        return near[gaps <= self.activations[near] + guard]
+        guard = np.where(self.is_self[rows], 0.0, _GAP_GUARD)
+        return gaps <= self.activations[rows] + guard, gaps
 
     def _coherent(self, rotation: np.ndarray, middle: np.ndarray, near: np.ndarray) -> np.ndarray:
         """The pairs of ``near`` the coherence bound leaves for the narrow phase; their
