@@ -8,6 +8,7 @@ import pytest
 
 from mc_gym.exceptions import InvalidConfigurationError
 from mc_gym.robots import load_robot
+from mc_gym.scenes import load_scene
 from mc_gym.sim import MujocoSim
 
 
@@ -112,3 +113,42 @@ def test_video_writer_writes_every_frame(sim: MujocoSim, tmp_path) -> None:
     reader = imageio.get_reader(str(path), format="FFMPEG")
     assert reader.count_frames() == 5  # (len() of this reader is inf: no list())
     assert reader.get_data(0).shape == (48, 64, 3)
+
+
+def _body_contacts(sim: MujocoSim, body: str) -> set[str]:
+    """Names of the geoms in contact with a body's geoms (after ``mj_forward``)."""
+    model, data = sim.model, sim.data
+    own = model.body(body).id
+    touched = set()
+    for contact in data.contact[: data.ncon]:
+        bodies = model.geom_bodyid[[contact.geom1, contact.geom2]]
+        if own in bodies:
+            other = contact.geom2 if bodies[0] == own else contact.geom1
+            touched.add(model.geom(other).name)
+    return touched
+
+
+def test_a_grippers_wrist_passes_through_the_bars_it_grasps_only() -> None:
+    """As in the planner's collision model, the link before a gripper's (its wrist,
+    whose hull reaches past the palm) makes no MuJoCo contact with a graspable bar,
+    while it still collides with the ladder's rails, and the hand with the bar."""
+    scene = load_scene("ladder", seed=0)
+    robot = load_robot(scene.robot)
+    sim = MujocoSim(robot, scene)
+    wrist, hand = "right_wrist_pitch_link", "right_wrist_yaw_link"
+    for target, wrist_touches in (
+        (scene.surfaces["rung_3"].center, False),
+        (next(b for b in scene.obstacles if b.name == "rail_right").center, True),
+    ):
+        q = scene.q_start.copy()
+        sim.set_configuration(q)
+        q[:3] += target - sim.data.body(wrist).xpos
+        sim.set_configuration(q)
+        touched = _body_contacts(sim, wrist)
+        bar = "surface_rung_3" if not wrist_touches else "obstacle_rail_right"
+        assert (bar in touched) is wrist_touches, touched
+    q = scene.q_start.copy()
+    sim.set_configuration(q)
+    q[:3] += scene.surfaces["rung_3"].center - sim.data.body(hand).xpos
+    sim.set_configuration(q)
+    assert "surface_rung_3" in _body_contacts(sim, hand)

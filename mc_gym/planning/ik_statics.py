@@ -98,9 +98,18 @@ def _qp_step(
     are :math:`\max(0, y - b)` and :math:`\max(0, -b - y)`, never both positive): the
     same problem in :math:`d`, with one slack fewer per joint.
 
-    With DAQP the elastic problem is first solved as DAQP's soft constraints
-    (:func:`_soft_step`), without slack variables.
+    With DAQP both QPs are one call on the same rows (:class:`_DaqpRows`), the elastic
+    one as DAQP's soft constraints, without slack variables.
     """
+    if solver == "daqp":
+        rows = _DaqpRows(evaluation, bounds)
+        solved = rows.solve(soft=False)
+        if solved is not None:
+            return solved
+        solved = rows.solve(soft=True)
+        if solved is not None:
+            return solved[0], None
+        return _elastic_step(evaluation, bounds, solver), None
     H, g = evaluation.cost_hess, evaluation.cost_grad
     A, b = evaluation.eq_jac, -evaluation.eq
     G, h = evaluation.ineq_jac, -evaluation.ineq
@@ -112,10 +121,6 @@ def _qp_step(
         duals = [np.zeros(len(h)) if solution.z is None else solution.z]
         duals.append(np.zeros(len(b)) if solution.y is None else solution.y)
         return np.asarray(solution.x), np.concatenate(duals)
-    if solver == "daqp":
-        step = _soft_step(evaluation, bounds)
-        if step is not None:
-            return step, None
     return _elastic_step(evaluation, bounds, solver), None
 
 
@@ -157,10 +162,12 @@ def _elastic_step(
     return None
 
 
-def _soft_step(evaluation: Evaluation, bounds: tuple[np.ndarray, np.ndarray]) -> np.ndarray | None:
-    r"""The elastic step of :func:`_qp_step` as DAQP's soft constraints, in :math:`d` only.
+class _DaqpRows:
+    r"""The QP step as DAQP's rows: the bounds on :math:`d` (trust region, joint limits),
+    then the inequality rows, then the equalities (``sense`` 5: active, immutable).
 
-    DAQP solves, for the rows marked soft (``sense`` bit 8), with one reciprocal weight
+    :meth:`solve` with ``soft`` solves the elastic step of :func:`_qp_step`: DAQP
+    solves, for the rows marked soft (``sense`` bit 8), with one reciprocal weight
     :math:`\rho` per row and side,
 
     .. math::
@@ -171,31 +178,41 @@ def _soft_step(evaluation: Evaluation, bounds: tuple[np.ndarray, np.ndarray]) ->
 
     and with :math:`\rho = 1 / w` that is the elastic QP: an inequality row's upper
     slack is its non-negative slack, an equality's (:math:`b_l = b_u`) two one-sided
-    slacks are never both positive and together make its free slack. The bounds (trust
-    region, joint limits) stay hard. The slacks live in DAQP's dual: the QP keeps the
-    plain step's size instead of gaining a variable per row.
-
-    Returns:
-        The step, or None when DAQP fails (the caller then solves the explicit form).
+    slacks are never both positive and together make its free slack. The bounds stay
+    hard. The slacks live in DAQP's dual: the QP keeps the plain step's size instead of
+    gaining a variable per row.
     """
-    H, g = evaluation.cost_hess, evaluation.cost_grad
-    n, m_eq, m_in = len(g), len(evaluation.eq), len(evaluation.ineq)
-    rows = np.vstack([evaluation.ineq_jac, evaluation.eq_jac])
-    lower, upper = bounds
-    upper_all = np.concatenate([upper, -evaluation.ineq, -evaluation.eq])
-    lower_all = np.concatenate([lower, np.full(m_in, -_NO_BOUND), -evaluation.eq])
-    sense = np.zeros(n + m_in + m_eq, dtype=np.intc)
-    sense[n:] = _DAQP_SOFT
-    sense[n + m_in :] |= _DAQP_EQUALITY
-    rho = np.zeros(n + m_in + m_eq)
-    rho[n:] = 1.0 / _ELASTIC_WEIGHT
-    model = daqp.Model()
-    # DAQP may write into its matrices: hand it copies.
-    if model.setup(H.copy(), g.copy(), rows, upper_all, lower_all, sense)[0] < 0:
-        return None
-    model.soft_weights(rho_l=rho, rho_u=rho)
-    step, _, exitflag, _ = model.solve()
-    return np.asarray(step) if exitflag > 0 else None
+
+    def __init__(self, evaluation: Evaluation, bounds: tuple[np.ndarray, np.ndarray]) -> None:
+        self.evaluation = evaluation
+        n, m_in = len(evaluation.cost_grad), len(evaluation.ineq)
+        self.n, self.m_in = n, m_in
+        self.rows = np.vstack([evaluation.ineq_jac, evaluation.eq_jac])
+        lower, upper = bounds
+        self.upper = np.concatenate([upper, -evaluation.ineq, -evaluation.eq])
+        self.lower = np.concatenate([lower, np.full(m_in, -_NO_BOUND), -evaluation.eq])
+
+    def solve(self, soft: bool) -> tuple[np.ndarray, np.ndarray] | None:
+        """The step and the multipliers of the rows (inequalities, then equalities), or
+        None: the plain QP infeasible, or DAQP failing on the soft one (the caller
+        then solves the explicit elastic form)."""
+        n, m_in = self.n, self.m_in
+        sense = np.zeros(len(self.upper), dtype=np.intc)
+        sense[n + m_in :] = _DAQP_EQUALITY
+        # DAQP may write into its matrices: hand it copies.
+        H, g = self.evaluation.cost_hess.copy(), self.evaluation.cost_grad.copy()
+        if not soft:
+            step, _, exitflag, info = daqp.solve(H, g, self.rows, self.upper, self.lower, sense)
+            return (np.asarray(step), info["lam"][n:]) if exitflag > 0 else None
+        sense[n:] |= _DAQP_SOFT
+        rho = np.zeros(len(self.upper))
+        rho[n:] = 1.0 / _ELASTIC_WEIGHT
+        model = daqp.Model()
+        if model.setup(H, g, self.rows, self.upper, self.lower, sense)[0] < 0:
+            return None
+        model.soft_weights(rho_l=rho, rho_u=rho)
+        step, _, exitflag, info = model.solve()
+        return (np.asarray(step), info["lam"][n:]) if exitflag > 0 else None
 
 
 def _restoration(

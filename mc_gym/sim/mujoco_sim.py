@@ -46,12 +46,14 @@ def _robot_spec(robot: Robot) -> mujoco.MjSpec:
 
 
 def _slab(spec: mujoco.MjSpec, surface: EnvSurface) -> None:
-    """A convex slab under a surface polygon (the polygon is its top face)."""
+    """A convex slab under a surface polygon (the polygon is its top face), on a static
+    body of its own (``surface_<name>``: contact exclusions name bodies)."""
     top = surface.vertices
     bottom = top - surface.thickness * surface.normal
     mesh = spec.add_mesh(name=f"surface_{surface.name}")
     mesh.uservert = np.vstack([top, bottom]).ravel().tolist()
-    spec.worldbody.add_geom(
+    body = spec.worldbody.add_body(name=f"surface_{surface.name}")
+    body.add_geom(
         name=f"surface_{surface.name}",
         type=mujoco.mjtGeom.mjGEOM_MESH,
         meshname=f"surface_{surface.name}",
@@ -115,6 +117,7 @@ class MujocoSim:
                 _slab(spec, surface)
             for box in scene.obstacles:
                 _box(spec, box)
+            self._exclude_grasped_wrists(spec, scene)
         self._add_surface_sites(spec)
         self._add_grips(spec)
         self._add_actuators(spec)
@@ -189,14 +192,31 @@ class MujocoSim:
             weld.data = [0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0]  # anchor, relpose = identity
             weld.solref = [2 * self.timestep, 1.0]  # as stiff as the time step allows
 
+    def _exclude_grasped_wrists(self, spec: mujoco.MjSpec, scene: Scene) -> None:
+        """No contact between a gripper's wrist (the link before the one that carries
+        it) and the bars it may grasp, as in the planner's collision model: the wrist's
+        hull reaches past the palm onto a held bar, where the simulated grasp (a weld,
+        no fingers) puts it."""
+        model = self.robot.model
+        for robot_surface, env_surface in scene.allowed_pairs:
+            if not (
+                self.robot.surfaces[robot_surface].bilateral
+                and scene.surfaces[env_surface].graspable
+            ):
+                continue
+            wrist = self._joint_link(model.parents[self.robot.surface_joints[robot_surface]])
+            spec.add_exclude(bodyname1=wrist, bodyname2=f"surface_{env_surface}")
+
     def _link_of(self, surface: str) -> str:
         """The link body that carries a robot surface."""
-        model = self.robot.model
-        frame = model.frames[model.getFrameId(self.robot.surfaces[surface].frame)]
+        return self._joint_link(self.robot.surface_joints[surface])
+
+    def _joint_link(self, joint: int) -> str:
+        """The link body a pinocchio joint moves."""
         return next(
             f.name
-            for f in model.frames
-            if f.parentJoint == frame.parentJoint and f.type == pin.FrameType.BODY
+            for f in self.robot.model.frames
+            if f.parentJoint == joint and f.type == pin.FrameType.BODY
         )
 
     def grasp(self, surface: str) -> None:
