@@ -301,6 +301,35 @@ def test_constraint_jacobians_match_finite_differences(walk, kind: str) -> None:
         assert np.allclose(base.ineq_jac[:, index], fd_ineq, atol=1e-3, rtol=1e-3), index
 
 
+def test_free_contact_pose_on_its_surface(walk) -> None:
+    """The β term's (x, y, yaw) of a free foot is EnvSurface.from_world's, and its
+    Jacobian matches central differences."""
+    robot, scene = walk
+    feet = _feet(scene)
+    free = Contact("right_foot", "floor", None, "free")
+    problem = IKStaticsProblem(
+        robot, scene, [feet["left_foot"], free], scene.q_start, (0.0, 0.0, 0.0), IKStaticsConfig()
+    )
+    term = problem.target_term
+    model, data = robot.model, problem.data
+    rng = np.random.default_rng(1)
+    q = pin.integrate(model, scene.q_start, 0.2 * rng.normal(size=model.nv))
+    pin.computeJointJacobians(model, data, q)
+    pose, jacobian = term.pose_on_surface(model, data)
+    placement = term.pose(data)
+    expected, _, _ = scene.surfaces["floor"].from_world(placement.translation, placement.rotation)
+    assert np.allclose(pose, expected, atol=1e-12)
+    eps = 1e-6
+    for index in range(model.nv):
+        step = np.zeros(model.nv)
+        step[index] = eps
+        ends = []
+        for sign in (1.0, -1.0):
+            pin.forwardKinematics(model, data, pin.integrate(model, q, sign * step))
+            ends.append(term.pose_on_surface(model, data, False)[0])
+        assert np.allclose(jacobian[:, index], (ends[0] - ends[1]) / (2 * eps), atol=1e-6), index
+
+
 def test_collision_jacobians_match_finite_differences(walk) -> None:
     """Distance gradients from witness points against central differences, fixed pairs."""
     from mc_gym.planning.collision_constraints import CollisionConstraints

@@ -175,16 +175,35 @@ class ContactTerm:
     def pose_on_surface(
         self, model: pin.Model, data: pin.Data, with_jacobian: bool = True
     ) -> tuple[np.ndarray, np.ndarray | None]:
-        """(x, y, yaw) of the robot surface on its environment surface, and its Jacobian
-        (None without ``with_jacobian``)."""
+        r"""(x, y, yaw) of the robot surface on its environment surface (as
+        :meth:`EnvSurface.from_world`), and its Jacobian (None without ``with_jacobian``).
+
+        With :math:`o` and :math:`x_r` the surface frame's origin and x axis,
+        :math:`(t, b)` the environment surface's axes, :math:`x = t^\top (o - c_e)`,
+        :math:`y = b^\top (o - c_e)` and :math:`\psi = \operatorname{atan2}(\beta, \alpha)`,
+        :math:`\alpha = t^\top x_r`, :math:`\beta = b^\top x_r`. Since
+        :math:`\dot x_r = \omega \times x_r`,
+
+        .. math::
+
+            \dot \psi = \frac{\alpha \dot\beta - \beta \dot\alpha}{\alpha^2 + \beta^2}
+            = \frac{(\alpha\, x_r \times b - \beta\, x_r \times t)^\top}
+                {\alpha^2 + \beta^2} \, \omega
+
+        (:math:`n_e^\top \omega` when :math:`x_r` lies in the surface's plane).
+        """
         T = self.pose(data)
-        (x, y, yaw), _, _ = self.surface.from_world(T.translation, T.rotation)
-        if not with_jacobian:
-            return np.array([x, y, yaw]), None
-        J = self.jacobian(model, data)
         E = self.surface.rotation
-        rows = np.vstack([E[:, :2].T @ T.rotation @ J[:3], E[:, 2] @ T.rotation @ J[3:]])
-        return np.array([x, y, yaw]), rows
+        t, b = E[:, 0], E[:, 1]
+        offset, x_axis = T.translation - self.surface.center, T.rotation[:, 0]
+        alpha, beta = t @ x_axis, b @ x_axis
+        pose = np.array([t @ offset, b @ offset, np.arctan2(beta, alpha)])
+        if not with_jacobian:
+            return pose, None
+        J = self.jacobian(model, data)
+        turn = skew(x_axis) @ (alpha * b - beta * t) / (alpha**2 + beta**2)
+        rows = np.vstack([E[:, :2].T @ T.rotation @ J[:3], turn @ T.rotation @ J[3:]])
+        return pose, rows
 
     # --- forces -------------------------------------------------------------------------
 
