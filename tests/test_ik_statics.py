@@ -343,6 +343,7 @@ def test_collision_jacobians_match_finite_differences(walk) -> None:
     pin.computeJointJacobians(model, data, q)
     pairs = constraints.active_pairs(data)
     assert len(pairs) > 5
+    assert {is_self for _, _, is_self in pairs} == {False, True}  # both kinds of rows
     _, G = constraints.evaluate_pairs(data, pairs, True)
     eps = 1e-4  # GJK's tolerance (~1e-8 m) would swamp smaller differences
     for index in range(model.nv):

@@ -75,6 +75,6 @@ class CollisionWitnesses:
         end_drift = np.einsum("ki,ki->k", w, A) + np.einsum(
             "ki,ki->k", n, cross_rows(omega, point_velocity)
         )
-        jacobian = self.pairs.distance_jacobian(data, near, ends)
+        jacobian = self.pairs.distance_jacobian(data, near)
         drift = np.add.reduceat(end_drift, starts)
         return PairRows(jacobian, drift, near.distance, self.pairs.activations[near.pair])

@@ -166,7 +166,8 @@ def _oriented_gaps(
 
 class _Pieces(NamedTuple):
     """A robot's convex pieces as arrays: joints, placements in the joint frames, local
-    boxes (centre, half extents) and the boxes' half diagonals."""
+    boxes (centre, half extents), the boxes' half diagonals, and (B, nv) masks of the
+    velocity coordinates that move each piece (its joint's supporting joints)."""
 
     bodies: list[_Body]
     joint: np.ndarray
@@ -175,6 +176,7 @@ class _Pieces(NamedTuple):
     box_center: np.ndarray
     box_half: np.ndarray
     reach: np.ndarray
+    support: np.ndarray
 
 
 @lru_cache(maxsize=8)
@@ -182,6 +184,12 @@ def _pieces(robot: Robot) -> _Pieces:
     bodies = _robot_bodies(robot)
     boxes = [local_box(b.geometry) for b in bodies]
     half = np.array([h for _, h in boxes]).reshape(-1, 3)
+    model = robot.model
+    support = np.zeros((len(bodies), model.nv))
+    for i, body in enumerate(bodies):
+        for joint in list(model.supports[body.joint])[1:]:  # the universe moves nothing
+            start = model.joints[joint].idx_v
+            support[i, start : start + model.joints[joint].nv] = 1.0
     return _Pieces(
         bodies,
         np.array([b.joint for b in bodies], dtype=int),
@@ -190,6 +198,7 @@ def _pieces(robot: Robot) -> _Pieces:
         np.array([c for c, _ in boxes]).reshape(-1, 3),
         half,
         np.linalg.norm(half, axis=1),
+        support,
     )
 
 
@@ -416,15 +425,11 @@ class CollisionConstraints:
         )
         return near, distances
 
-    def distance_rows(
-        self, near: Witnesses
-    ) -> tuple[list[int], np.ndarray, np.ndarray, np.ndarray]:
-        r"""The witness points as ends, for rows :math:`\partial d / \partial q =
-        n^\top (J_{p_2} - J_{p_1})`: per pair its first index into the ends, then each
-        end's joint, its point :math:`r` and normal :math:`n_j` in that joint's frame
-        (the normal away from the end's body: :math:`-n` at :math:`p_1`, :math:`n` at
-        :math:`p_2`; a scene body has no end), so that an end's row is
-        :math:`w^\top J_j^{\text{local}}`, :math:`w = [n_j;\ r \times n_j]`."""
+    def _ends(self, near: Witnesses) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The witness points as ends: per pair its first index into the ends, then each
+        end's robot piece, point and normal (world frame), the normal away from the
+        end's body: :math:`-n` at :math:`p_1`, :math:`n` at :math:`p_2` (a scene body
+        has no end)."""
         pair_self = self.is_self[near.pair]
         ends_per_pair = 1 + pair_self.astype(int)
         starts = np.cumsum(ends_per_pair) - ends_per_pair
@@ -438,28 +443,36 @@ class CollisionConstraints:
         bodies[second] = self.second[near.pair[pair_self]]
         points[second] = near.points[pair_self, 1]
         normals[second] = near.normal[pair_self]
+        return starts, bodies, points, normals
+
+    def distance_rows(
+        self, near: Witnesses
+    ) -> tuple[list[int], np.ndarray, np.ndarray, np.ndarray]:
+        r"""The ends of the pairs in their joints' frames: per pair its first index into
+        the ends, then each end's joint, its point :math:`r` and normal :math:`n_j` in
+        that joint's frame (:meth:`_ends`), so that an end's row of
+        :math:`\partial d / \partial q = n^\top (J_{p_2} - J_{p_1})` is
+        :math:`w^\top J_j^{\text{local}}`, :math:`w = [n_j;\ r \times n_j]`."""
+        starts, bodies, points, normals = self._ends(near)
         joints = self.joint[bodies]
         R = near.placements[joints, :3, :3]
         n = np.einsum("kji,kj->ki", R, normals)  # R^T n
         r = np.einsum("kji,kj->ki", R, points - near.placements[joints, :3, 3])
         return starts.tolist(), joints, r, n
 
-    def distance_jacobian(
-        self,
-        data: pin.Data,
-        near: Witnesses,
-        ends: tuple[list[int], np.ndarray, np.ndarray, np.ndarray] | None = None,
-    ) -> np.ndarray:
-        r""":math:`\partial d / \partial q` (K, nv) of the pairs (after joint Jacobians),
-        from their ends (:meth:`distance_rows`, computed when not given)."""
+    def distance_jacobian(self, data: pin.Data, near: Witnesses) -> np.ndarray:
+        r""":math:`\partial d / \partial q` (K, nv) of the pairs, after joint Jacobians.
+
+        pinocchio's ``data.J`` holds every joint's motion as spatial velocities at the
+        world origin: a point :math:`p` of a piece moves at :math:`v_O + \omega \times p`
+        over the piece's supporting joints, so an end's row (normal :math:`n`, world
+        frame) is :math:`[n;\ p \times n]^\top` ``data.J`` on the piece's support
+        (:meth:`_ends`), and a pair's row is the sum of its ends'."""
         if not len(near.pair):
             return np.zeros((0, self.model.nv))
-        starts, joints, r, n = ends or self.distance_rows(near)
-        unique, index = np.unique(joints, return_inverse=True)
-        local = pin.ReferenceFrame.LOCAL
-        J = np.array([pin.getJointJacobian(self.model, data, j, local) for j in unique.tolist()])
-        w = np.hstack([n, cross_rows(r, n)])
-        rows = np.einsum("ki,kij->kj", w, J[index])
+        starts, bodies, points, normals = self._ends(near)
+        w = np.hstack([normals, cross_rows(points, normals)])
+        rows = (w @ data.J) * self._pieces.support[bodies]
         return np.add.reduceat(rows, starts)
 
     def active_pairs(self, data: pin.Data) -> list[tuple[int, int, bool]]:
