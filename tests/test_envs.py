@@ -226,11 +226,13 @@ def test_a_short_wbc_episode() -> None:
     assert env.unwrapped.timing["physics"] > 0 and env.unwrapped.timing["controller"] > 0
 
 
-def test_sb3_ppo_and_maskable_ppo_train() -> None:
+def test_sb3_ppo_and_maskable_ppo_train(monkeypatch: pytest.MonkeyPatch, tmp_path) -> None:
     """PPO (flat action) and MaskablePPO (discrete action, masks) train a few thousand
     steps on the statics task without error."""
     from sb3_contrib import MaskablePPO
     from stable_baselines3 import PPO
+
+    monkeypatch.setenv("SB3_LOGDIR", str(tmp_path))  # SB3's logger makes a folder per run
 
     ppo = PPO("MultiInputPolicy", FlatContactAction(_statics()), n_steps=512, batch_size=128,
               n_epochs=2, seed=0)  # fmt: skip
