@@ -301,6 +301,21 @@ def test_constraint_jacobians_match_finite_differences(walk, kind: str) -> None:
         assert np.allclose(base.ineq_jac[:, index], fd_ineq, atol=1e-3, rtol=1e-3), index
 
 
+def _central_differences(model, data, q: np.ndarray, value, eps: float) -> np.ndarray:
+    """Central differences of ``value()`` (read after forward kinematics at q ± eps along
+    each velocity coordinate, on the manifold), one column per coordinate."""
+    columns = []
+    for index in range(model.nv):
+        step = np.zeros(model.nv)
+        step[index] = eps
+        ends = []
+        for sign in (1.0, -1.0):
+            pin.forwardKinematics(model, data, pin.integrate(model, q, sign * step))
+            ends.append(np.array(value(), dtype=float))
+        columns.append((ends[0] - ends[1]) / (2 * eps))
+    return np.column_stack(columns)
+
+
 def test_free_contact_pose_on_its_surface(walk) -> None:
     """The β term's (x, y, yaw) of a free foot is EnvSurface.from_world's, and its
     Jacobian matches central differences."""
@@ -319,15 +334,10 @@ def test_free_contact_pose_on_its_surface(walk) -> None:
     placement = term.pose(data)
     expected, _, _ = scene.surfaces["floor"].from_world(placement.translation, placement.rotation)
     assert np.allclose(pose, expected, atol=1e-12)
-    eps = 1e-6
-    for index in range(model.nv):
-        step = np.zeros(model.nv)
-        step[index] = eps
-        ends = []
-        for sign in (1.0, -1.0):
-            pin.forwardKinematics(model, data, pin.integrate(model, q, sign * step))
-            ends.append(term.pose_on_surface(model, data, False)[0])
-        assert np.allclose(jacobian[:, index], (ends[0] - ends[1]) / (2 * eps), atol=1e-6), index
+    differences = _central_differences(
+        model, data, q, lambda: term.pose_on_surface(model, data, False)[0], 1e-6
+    )
+    assert np.allclose(jacobian, differences, atol=1e-6)
 
 
 def test_collision_jacobians_match_finite_differences(walk) -> None:
@@ -345,15 +355,10 @@ def test_collision_jacobians_match_finite_differences(walk) -> None:
     assert len(pairs) > 5
     assert {is_self for _, _, is_self in pairs} == {False, True}  # both kinds of rows
     _, G = constraints.evaluate_pairs(data, pairs, True)
-    eps = 1e-4  # GJK's tolerance (~1e-8 m) would swamp smaller differences
-    for index in range(model.nv):
-        step = np.zeros(model.nv)
-        step[index] = eps
-        values = []
-        for sign in (1, -1):
-            pin.forwardKinematics(model, data, pin.integrate(model, q, sign * step))
-            values.append(constraints.evaluate_pairs(data, pairs, False)[0])
-        assert np.allclose(G[:, index], (values[0] - values[1]) / (2 * eps), atol=2e-3), index
+    differences = _central_differences(  # GJK's tolerance (~1e-8 m) would swamp eps < 1e-4
+        model, data, q, lambda: constraints.evaluate_pairs(data, pairs, False)[0], 1e-4
+    )
+    assert np.allclose(G, differences, atol=2e-3)
 
 
 def test_broad_phase_keeps_every_pair_within_activation(walk) -> None:
