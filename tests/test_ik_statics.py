@@ -317,8 +317,9 @@ def _central_differences(model, data, q: np.ndarray, value, eps: float) -> np.nd
 
 
 def test_free_contact_pose_on_its_surface(walk) -> None:
-    """The β term's (x, y, yaw) of a free foot is EnvSurface.from_world's, and its
-    Jacobian matches central differences."""
+    """The β term's (x, y, yaw) of a free foot is EnvSurface.from_world's; its Jacobian
+    matches central differences — the position rows anywhere, the yaw row where the foot
+    is flat on the floor (the base moved in the plane and turned about the vertical)."""
     robot, scene = walk
     feet = _feet(scene)
     free = Contact("right_foot", "floor", None, "free")
@@ -328,16 +329,24 @@ def test_free_contact_pose_on_its_surface(walk) -> None:
     term = problem.target_term
     model, data = robot.model, problem.data
     rng = np.random.default_rng(1)
-    q = pin.integrate(model, scene.q_start, 0.2 * rng.normal(size=model.nv))
-    pin.computeJointJacobians(model, data, q)
-    pose, jacobian = term.pose_on_surface(model, data)
-    placement = term.pose(data)
-    expected, _, _ = scene.surfaces["floor"].from_world(placement.translation, placement.rotation)
-    assert np.allclose(pose, expected, atol=1e-12)
-    differences = _central_differences(
-        model, data, q, lambda: term.pose_on_surface(model, data, False)[0], 1e-6
-    )
-    assert np.allclose(jacobian, differences, atol=1e-6)
+    tilted = pin.integrate(model, scene.q_start, 0.2 * rng.normal(size=model.nv))
+    flat = scene.q_start.copy()  # the whole robot turned about a vertical axis and moved
+    shift = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, 0.7), np.array([0.3, -0.2, 0.0]))
+    flat[:7] = pin.SE3ToXYZQUAT(shift * pin.XYZQUATToSE3(flat[:7]))
+    for q, yaw_tol in ((tilted, None), (flat, 1e-3)):  # the start's soles: flat to 1e-4 rad
+        pin.computeJointJacobians(model, data, q)
+        pose, jacobian = term.pose_on_surface(model, data)
+        placement = term.pose(data)
+        expected, _, _ = scene.surfaces["floor"].from_world(
+            placement.translation, placement.rotation
+        )
+        assert np.allclose(pose, expected, atol=1e-12)
+        differences = _central_differences(
+            model, data, q, lambda: term.pose_on_surface(model, data, False)[0], 1e-6
+        )
+        assert np.allclose(jacobian[:2], differences[:2], atol=1e-6)
+        if yaw_tol is not None:
+            assert np.allclose(jacobian[2], differences[2], atol=yaw_tol)
 
 
 def test_collision_jacobians_match_finite_differences(walk) -> None:

@@ -176,33 +176,30 @@ class ContactTerm:
         self, model: pin.Model, data: pin.Data, with_jacobian: bool = True
     ) -> tuple[np.ndarray, np.ndarray | None]:
         r"""(x, y, yaw) of the robot surface on its environment surface (as
-        :meth:`EnvSurface.from_world`), and its Jacobian (None without ``with_jacobian``).
+        :meth:`EnvSurface.from_world`), and the Gauss-Newton Jacobian of the β term (None
+        without ``with_jacobian``).
 
-        With :math:`o` and :math:`x_r` the surface frame's origin and x axis,
-        :math:`(t, b)` the environment surface's axes, :math:`x = t^\top (o - c_e)`,
-        :math:`y = b^\top (o - c_e)` and :math:`\psi = \operatorname{atan2}(\beta, \alpha)`,
-        :math:`\alpha = t^\top x_r`, :math:`\beta = b^\top x_r`. Since
-        :math:`\dot x_r = \omega \times x_r`,
-
-        .. math::
-
-            \dot \psi = \frac{\alpha \dot\beta - \beta \dot\alpha}{\alpha^2 + \beta^2}
-            = \frac{(\alpha\, x_r \times b - \beta\, x_r \times t)^\top}
-                {\alpha^2 + \beta^2} \, \omega
-
-        (:math:`n_e^\top \omega` when :math:`x_r` lies in the surface's plane).
+        With :math:`o` the surface frame's origin and :math:`(t, b, n_e)` the environment
+        surface's axes, the rows of x and y are those of :math:`t^\top o`, :math:`b^\top o`;
+        the yaw's row is the rate about the normal, :math:`n_e^\top \omega`: the yaw's
+        derivative once the contact is flat on its surface, as every feasible point has
+        it. Away from flat the exact derivative of the projected yaw,
+        :math:`(\alpha\, x_r \times b - \beta\, x_r \times t)^\top \omega / (\alpha^2 +
+        \beta^2)` with :math:`\alpha = t^\top x_r`, :math:`\beta = b^\top x_r`, grows without
+        bound as the robot x axis turns towards the normal; measured, it cost the
+        car-ingress search its plan (60 s, none against 36 transitions in 19 s) and the
+        tilted spiral's took 3× the IK calls.
         """
         T = self.pose(data)
         E = self.surface.rotation
-        t, b = E[:, 0], E[:, 1]
         offset, x_axis = T.translation - self.surface.center, T.rotation[:, 0]
-        alpha, beta = t @ x_axis, b @ x_axis
-        pose = np.array([t @ offset, b @ offset, np.arctan2(beta, alpha)])
+        pose = np.array(
+            [E[:, 0] @ offset, E[:, 1] @ offset, np.arctan2(E[:, 1] @ x_axis, E[:, 0] @ x_axis)]
+        )
         if not with_jacobian:
             return pose, None
         J = self.jacobian(model, data)
-        turn = skew(x_axis) @ (alpha * b - beta * t) / (alpha**2 + beta**2)
-        rows = np.vstack([E[:, :2].T @ T.rotation @ J[:3], turn @ T.rotation @ J[3:]])
+        rows = np.vstack([E[:, :2].T @ T.rotation @ J[:3], E[:, 2] @ T.rotation @ J[3:]])
         return pose, rows
 
     # --- forces -------------------------------------------------------------------------
