@@ -312,6 +312,7 @@ class CollisionConstraints:
         self._pieces, self._scenery = _pieces(robot), _environment(scene)
         self.robot_bodies, self.env_bodies = self._pieces.bodies, self._scenery.bodies
         self.joint = self._pieces.joint
+        self._halves = np.concatenate([self._pieces.box_half, self._scenery.half])
         # Robot-scene pairs, but a contact link (and the one before it: a wrist behind a
         # palm, an ankle above a sole, convex hulls being larger) with its surface, and
         # held links with anything.
@@ -502,19 +503,22 @@ class CollisionConstraints:
         return int(self.first[k]), second if is_self else second - count, is_self
 
     def _body_poses(self, data: pin.Data) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """The joint placements (njoints, 4, 4), read from pinocchio at once, and the robot
-        bodies' world rotations (B, 3, 3), origins (B, 3) and box centres (B, 3)."""
+        """The joint placements (njoints, 4, 4), read from pinocchio at once, the robot
+        bodies' world origins (B, 3), and the world box rotations (B + E, 3, 3) and
+        centres (B + E, 3) of the robot bodies then the scene's (indexed as the pair
+        table's second column)."""
         placements = np.array([M.homogeneous for M in data.oMi])
         joint_rotation = placements[self.joint, :3, :3]
         rotation = joint_rotation @ self._pieces.rotation
         origin = np.einsum("bij,bj->bi", joint_rotation, self._pieces.origin)
         origin += placements[self.joint, :3, 3]
         middle = np.einsum("bij,bj->bi", rotation, self._pieces.box_center) + origin
-        return placements, rotation, origin, middle
+        rotations = np.concatenate([rotation, self._scenery.rotation])
+        return placements, rotations, origin, np.concatenate([middle, self._scenery.middle])
 
     def _boxed(self, rotation: np.ndarray, middle: np.ndarray) -> np.ndarray:
         """Pairs (table rows) whose world boxes, then oriented boxes, are within their
-        activation of each other, given the robot bodies' box rotations and centres."""
+        activation of each other, given the box rotations and centres (:meth:`_body_poses`)."""
         near = self._box_near(rotation, middle)
         return near[self._oriented_near(near, rotation, middle)[0]]
 
@@ -522,10 +526,11 @@ class CollisionConstraints:
         """Pairs (table rows) whose world boxes are within their activation."""
         # Squared gaps of every robot body's box to every box at once (B, B + E), axis
         # by axis: bounds as (3, bodies) rows.
+        count = len(self.robot_bodies)
+        rotation, middle = rotation[:count], middle[:count]
         reach = np.einsum("nij,nj->in", np.abs(rotation), self._pieces.box_half)
         low = np.concatenate([middle.T - reach, self._scenery.low], axis=1)
         high = np.concatenate([middle.T + reach, self._scenery.high], axis=1)
-        count = len(middle)
         gap = np.maximum(
             low[:, None, :] - high[:, :count, None], low[:, :count, None] - high[:, None, :]
         )
@@ -541,25 +546,19 @@ class CollisionConstraints:
         a guard above GJK's tolerance for a robot piece and a scene body (a pair dropped
         is one the narrow phase would find beyond it), and the boxes' gaps (lower bounds
         of the distances)."""
-        rotations = np.concatenate([rotation, self._scenery.rotation])
-        middles = np.concatenate([middle, self._scenery.middle])
-        halves = np.concatenate([self._pieces.box_half, self._scenery.half])
+        halves = self._halves
         a, b = self.first[rows], self.second[rows]
-        gaps = _oriented_gaps(
-            rotations[a], middles[a], halves[a], rotations[b], middles[b], halves[b]
-        )
+        gaps = _oriented_gaps(rotation[a], middle[a], halves[a], rotation[b], middle[b], halves[b])
         guard = np.where(self.is_self[rows], 0.0, _GAP_GUARD)
         return gaps <= self.activations[rows] + guard, gaps
 
     def _coherent(self, rotation: np.ndarray, middle: np.ndarray, near: np.ndarray) -> np.ndarray:
         """The pairs of ``near`` the coherence bound leaves for the narrow phase; their
         frames are recorded for the next bound."""
-        rotations = np.concatenate([rotation, self._scenery.rotation])
-        middles = np.concatenate([middle, self._scenery.middle])
         a, b = self.first[near], self.second[near]
-        to_second = rotations[b].transpose(0, 2, 1)
-        center = np.einsum("kij,kj->ki", to_second, middles[a] - middles[b])
-        relative = to_second @ rotations[a]
+        to_second = rotation[b].transpose(0, 2, 1)
+        center = np.einsum("kij,kj->ki", to_second, middle[a] - middle[b])
+        relative = to_second @ rotation[a]
         moved = (
             np.linalg.norm(center - self._last_center[near], axis=1)
             + np.linalg.norm(relative - self._last_rotation[near], axis=(1, 2))

@@ -191,14 +191,11 @@ class ContactTerm:
         tilted spiral's took 3× the IK calls.
         """
         T = self.pose(data)
-        E = self.surface.rotation
-        offset, x_axis = T.translation - self.surface.center, T.rotation[:, 0]
-        pose = np.array(
-            [E[:, 0] @ offset, E[:, 1] @ offset, np.arctan2(E[:, 1] @ x_axis, E[:, 0] @ x_axis)]
-        )
+        pose = self.surface.planar_pose(T.translation, T.rotation[:, 0])
         if not with_jacobian:
             return pose, None
         J = self.jacobian(model, data)
+        E = self.surface.rotation
         rows = np.vstack([E[:, :2].T @ T.rotation @ J[:3], E[:, 2] @ T.rotation @ J[3:]])
         return pose, rows
 

@@ -40,7 +40,6 @@ from collections.abc import Iterable
 
 import daqp
 import numpy as np
-import pinocchio as pin
 import qpsolvers
 
 from mc_gym.exceptions import InvalidStanceError
@@ -230,10 +229,9 @@ def _restoration(
     step, _ = _qp_step(restoring, bounds, solver)
     if step is None:
         return None
-    model = problem.model
-    q_new = pin.integrate(model, q, step[: model.nv])
-    q_new[7:] = np.clip(q_new[7:], problem.joint_lower, problem.joint_upper)
-    phi_new = phi + step[model.nv :]
+    nv = problem.nv
+    q_new = problem.integrate(q, step[:nv])
+    phi_new = phi + step[nv:]
     trial = problem.evaluate(q_new, phi_new)
     if trial.merit_violation < evaluation.merit_violation:
         return q_new, phi_new, trial
@@ -359,9 +357,7 @@ def solve_ik_statics(
             problem.raise_penalty(evaluation, multipliers)
         merit = problem.merit(evaluation)
         for scale in _BACKTRACKING:
-            q_new = pin.integrate(model, q, scale * step[:nv])
-            # QP solvers meet bounds to their tolerance only: project on the joint box.
-            q_new[7:] = np.clip(q_new[7:], problem.joint_lower, problem.joint_upper)
+            q_new = problem.integrate(q, scale * step[:nv])
             phi_new = phi + scale * step[nv:]
             # The merit needs no Jacobian (nor the collision rows, left to the QP): the
             # accepted point alone is evaluated with them, ready for the next QP.

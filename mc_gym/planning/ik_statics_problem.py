@@ -174,6 +174,13 @@ class IKStaticsProblem:
             forces[joint] = pin.Force(wrenches[joint])
         return forces
 
+    def integrate(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """q ⊕ dq on the configuration manifold, projected on the joint box (QP solvers
+        meet the step's bounds to their tolerance only)."""
+        moved = pin.integrate(self.model, q, dq)
+        moved[7:] = np.clip(moved[7:], self.joint_lower, self.joint_upper)
+        return moved
+
     def evaluate(self, q: np.ndarray, phi: np.ndarray, with_jacobians: bool = True) -> Evaluation:
         """Constraints (and, with ``with_jacobians``, their Jacobians) and the objective."""
         model, data = self.model, self.data

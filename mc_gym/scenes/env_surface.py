@@ -76,13 +76,21 @@ class EnvSurface:
             ((x, y, yaw), distance of the origin to the plane [m], angle between the
             robot surface normal and the opposite of this normal [rad]).
         """
-        p = np.asarray(position, dtype=float) - self.center
+        p = np.asarray(position, dtype=float)
         Rr = np.asarray(rotation, dtype=float)
-        R = self.rotation
-        local = R.T @ Rr @ np.diag([1.0, -1.0, -1.0])
-        yaw = float(np.arctan2(local[1, 0], local[0, 0]))
+        x, y, yaw = self.planar_pose(p, Rr[:, 0])
         tilt = float(np.arccos(np.clip(-Rr[:, 2] @ self.normal, -1.0, 1.0)))
-        return (float(p @ R[:, 0]), float(p @ R[:, 1]), yaw), float(p @ self.normal), tilt
+        return (float(x), float(y), float(yaw)), float((p - self.center) @ self.normal), tilt
+
+    def planar_pose(self, position: np.ndarray, x_axis: np.ndarray) -> np.ndarray:
+        """(x, y, yaw) on this surface of a robot surface frame with world origin
+        ``position`` and x axis ``x_axis``: the origin's coordinates along the surface's
+        axes (t, b), and the angle of the x axis projected on them."""
+        R = self.rotation
+        offset = position - self.center
+        return np.array(
+            [R[:, 0] @ offset, R[:, 1] @ offset, np.arctan2(R[:, 1] @ x_axis, R[:, 0] @ x_axis)]
+        )
 
     @cached_property
     def halfplanes(self) -> tuple[np.ndarray, np.ndarray]:
