@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -18,15 +18,27 @@ from mc_gym.envs.low_level import StaticsLowLevel, WbcLowLevel
 from mc_gym.envs.move_table import MoveTable
 from mc_gym.envs.observation import ObservationBuilder, nearest_surfaces
 from mc_gym.exceptions import InvalidActionError, TaskConfigError
+from mc_gym.planning.add_placement import AddPlacement
+from mc_gym.planning.milestone_guide import MilestoneGuide
 from mc_gym.planning.transition import apply_move
 from mc_gym.robots import load_robot
 from mc_gym.scenes import Scene, load_scene
 from mc_gym.sim import MujocoSim
-from mc_gym.stance import Move, RemoveContact
+from mc_gym.stance import Move, RemoveContact, Stance
 
-__all__ = ["ContactEnv"]
+__all__ = ["ContactEnv", "TaskView"]
 
 TERMS = ("progress", "success", "failed_move", "fall", "step_cost")
+
+
+class TaskView(NamedTuple):
+    """What the agent sees in a state: the observation, the action mask (int8), the
+    environment surfaces of the slots (nearest first) and the goal potential [m]."""
+
+    observation: dict[str, np.ndarray]
+    action_mask: np.ndarray
+    surfaces: list[str]
+    potential: float
 
 
 class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
@@ -53,6 +65,9 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
         stance: the current stance.
         q: the current configuration (pinocchio's convention).
         v: the current velocity (zero with ``low_level="statics"``).
+        guide_path: the scene's milestones (§3.1), aimed at one by one as the stance
+            search does: milestone κ is the α term's guide of the next transition.
+        milestone: κ, the milestone aimed at.
         moves: the move table of the action.
         low_level: what realises the transitions (its ``sim`` is MuJoCo's, once built).
         timing: wall time [s] spent since construction by part: ``ik``, ``low_level``,
@@ -86,9 +101,11 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
         self.scene = self._load_scene(0 if cfg.scene_seed is None else cfg.scene_seed)
         self.robot = load_robot(self.scene.robot)
         self.moves = MoveTable(
-            tuple(self.robot.surfaces), cfg.surface_slots, cfg.reach, cfg.yaw_range,
+            tuple(self.robot.surfaces),
+            cfg.surface_slots,
+            AddPlacement(cfg.reach, cfg.yaw_range),
             cfg.mask_distance,
-        )  # fmt: skip
+        )
         self.action_space: spaces.Dict = spaces.Dict(
             {
                 "move": spaces.Discrete(self.moves.size),
@@ -103,6 +120,7 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
             else WbcLowLevel(self.robot, cfg.controller, cfg.fsm, cfg.mpc)
         )
         self._data = self.robot.model.createData()
+        self._node_data = self.robot.model.createData()  # for views of other states
         self._viewer: Any = None
         self._viewer_model: Any = None
         self.timing = dict.fromkeys(("ik", "low_level", "observation"), 0.0)
@@ -115,7 +133,10 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
         return load_scene(cfg.scene, seed=seed, robot=cfg.robot, **cfg.scene_parameters)
 
     def _begin(self, scene: Scene) -> None:
-        self.scene = scene
+        self.guide_path = MilestoneGuide.build(
+            self.robot, scene.milestones, self.config.milestone_radius
+        )
+        self.scene, self.milestone = scene, 0
         self.stance, self.q = scene.start, scene.q_start.copy()
         self.v = np.zeros(self.robot.model.nv)
         self.low_level.reset(scene, self.q)
@@ -124,13 +145,22 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-        """Start an episode; the scene's seed is drawn from the env's generator unless
-        the config fixes it."""
+        """Start an episode. The scene's seed is ``options["scene_seed"]`` when given,
+        else the config's ``scene_seed``, else drawn from the env's generator (within
+        the config's ``scene_seeds``)."""
         super().reset(seed=seed)
         cfg = self.config
-        scene_seed = (
-            int(self.np_random.integers(2**31 - 1)) if cfg.scene_seed is None else cfg.scene_seed
-        )
+        options = options or {}
+        unknown = sorted(set(options) - {"scene_seed"})
+        if unknown:
+            raise TaskConfigError(f"unknown reset options {unknown}; the one option is scene_seed")
+        scene_seed = options.get("scene_seed", cfg.scene_seed)
+        if scene_seed is None:
+            low, high = cfg.scene_seeds or (0, 2**31 - 1)
+            scene_seed = int(self.np_random.integers(low, high))
+        elif isinstance(scene_seed, bool) or not isinstance(scene_seed, int | np.integer):
+            raise TaskConfigError(f"scene_seed must be an integer, got {scene_seed!r}")
+        scene_seed = int(scene_seed)
         scene = self.scene if scene_seed == self.scene.seed else self._load_scene(scene_seed)
         self._begin(scene)
         terms = dict.fromkeys(TERMS, 0.0)
@@ -154,7 +184,13 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
             move = self._move(index, where)
             started = time.perf_counter()
             transition = apply_move(
-                self.robot, self.scene, self.stance, self.q, move, config=self.config.ik
+                self.robot,
+                self.scene,
+                self.stance,
+                self.q,
+                move,
+                q_guide=self.guide_path.guide(self.milestone),
+                config=self.config.ik,
             )
             self.timing["ik"] += time.perf_counter() - started
             if not transition.success:
@@ -167,6 +203,8 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
                     self.timing[part] = self.timing.get(part, 0.0) + seconds
                 self.stance, self.q, self.v = outcome.stance, outcome.q, outcome.v
                 failure, reason = outcome.failure, outcome.reason
+                if outcome.success:
+                    self.milestone = self.guide_path.advance(self.milestone, self.robot.com(self.q))
         fell = failure == "fell"
         if failure:
             terms["failed_move"] = -weights.failed_move
@@ -213,19 +251,28 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
     def _update(self) -> None:
         """Slots, mask and observation at the current state."""
         started = time.perf_counter()
-        robot = self.robot
-        pin.framesForwardKinematics(robot.model, self._data, self.q)
-        com = robot.com(self.q)
-        positions = {
-            name: robot.surface_placement(self._data, name).translation for name in robot.surfaces
-        }
-        self._potential = goal_potential(robot, self.scene, self.stance, com, positions)
-        self._slots = nearest_surfaces(self.scene, com, self.config.surface_slots)
-        self._mask = self.moves.mask(robot, self.scene, self.stance, self._data, self._slots)
-        self._observation = self._observe(
-            self.scene, self.stance, self.q, self.v, self._data, self._slots, com, self._potential
-        )
+        view = self._view(self.stance, self.q, self.v, self._data)
+        self._observation, self._mask, self._slots, self._potential = view
         self.timing["observation"] += time.perf_counter() - started
+
+    def _view(self, stance: Stance, q: np.ndarray, v: np.ndarray, data: pin.Data) -> TaskView:
+        """What the agent sees at (stance, q, v); ``data`` gets the frame placements."""
+        robot = self.robot
+        pin.framesForwardKinematics(robot.model, data, q)
+        com = robot.com(q)
+        positions = {
+            name: robot.surface_placement(data, name).translation for name in robot.surfaces
+        }
+        potential = goal_potential(robot, self.scene, stance, com, positions)
+        slots = nearest_surfaces(self.scene, com, self.config.surface_slots)
+        mask = self.moves.mask(robot, self.scene, stance, data, slots)
+        observation = self._observe(self.scene, stance, q, v, data, slots, com, potential)
+        return TaskView(observation, mask, slots, potential)
+
+    def observe(self, stance: Stance, q: np.ndarray) -> TaskView:
+        """What the agent would see at rest in ``stance`` at ``q`` (e.g. at a search
+        node), the env's own state untouched."""
+        return self._view(stance, q, np.zeros(self.robot.model.nv), self._node_data)
 
     def _info(
         self, move: str, failure: str, reason: str, terms: dict[str, float], success: bool
@@ -252,23 +299,32 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
     def _move(self, index: int, where: np.ndarray) -> Move:
         return self.moves.move(self.robot, self.scene, self._data, self._slots, index, where)
 
-    def action_for(self, move: Move) -> dict[str, Any]:
-        """The native action that makes ``move`` now (an add aimed at its target; the
-        inverse of the action's decoding), e.g. to replay a search's plan.
+    def action_for(
+        self, move: Move, stance: Stance | None = None, q: np.ndarray | None = None
+    ) -> dict[str, Any]:
+        """The native action that makes ``move`` (an add aimed at its target; the inverse
+        of the action's decoding, within float32), e.g. to replay a search's plan: now,
+        or at another ``stance`` and ``q`` (a search node).
 
         Raises:
-            InvalidActionError: the move's surface is in no slot, or an add has no target.
+            InvalidActionError: the move's surface is in no slot, an add has no target,
+                or its target lies beyond the reach of ``where``.
         """
         zero = np.zeros(3, dtype=np.float32)
         if isinstance(move, RemoveContact):
             return {"move": np.int64(self.moves.remove_index(move.robot_surface)), "where": zero}
-        if move.env_surface not in self._slots or move.target is None:
+        data, slots = self._data, self._slots
+        if stance is not None or q is not None:
+            if stance is None or q is None:
+                raise InvalidActionError("give both the stance and q of the node, or neither")
+            data, slots = self._node_data, self.observe(stance, q).surfaces
+        if move.env_surface not in slots or move.target is None:
             raise InvalidActionError(
-                f"cannot express {move}: its surface is in no slot ({', '.join(self._slots)}) "
+                f"cannot express {move}: its surface is in no slot ({', '.join(slots)}) "
                 "or it has no target"
             )
-        index = self.moves.add_index(move.robot_surface, self._slots.index(move.env_surface))
-        where = self.moves.where(self.robot, self.scene, self._data, move, move.target)
+        index = self.moves.add_index(move.robot_surface, slots.index(move.env_surface))
+        where = self.moves.where(self.robot, self.scene, data, move, move.target)
         return {"move": np.int64(index), "where": where}
 
     @property

@@ -58,10 +58,15 @@ class ContactEnvConfig:
         scene_parameters: scenario parameters (see ``mc-gym scenes``).
         scene_seed: the scene's seed; None draws one from the env's generator at
             every reset.
+        scene_seeds: (A, B): draw the scene's seed from A (inclusive) to B (exclusive),
+            e.g. to keep training scenes apart from held-out ones; None: from
+            [0, 2³¹ - 1).
         surface_slots: K, environment surfaces in the observation and the action.
         reach: ρ, half-size of the part of a surface an add's ``where`` spans [m].
         yaw_range: yaw an add's ``where`` spans either side of the current one [rad].
         mask_distance: adds onto surfaces farther than this from the body are masked [m].
+        milestone_radius: the COM this close [m] to the scene's milestone κ reaches it,
+            as in :class:`~mc_gym.planning.StanceSearch`.
         rewards: reward weights.
         ik: IK-and-statics settings of the transitions.
         controller: whole-body QP settings.
@@ -74,10 +79,12 @@ class ContactEnvConfig:
     mpc: str = "centroidal"
     scene_parameters: dict[str, Any] = field(default_factory=dict)
     scene_seed: int | None = None
+    scene_seeds: tuple[int, int] | None = None
     surface_slots: int = 8
-    reach: float = 0.5
+    reach: float = 0.8
     yaw_range: float = math.pi / 4
     mask_distance: float = 1.0
+    milestone_radius: float = 0.2
     rewards: RewardWeights = field(default_factory=RewardWeights)
     ik: IKStaticsConfig = field(default_factory=IKStaticsConfig)
     controller: ControllerConfig = field(default_factory=ControllerConfig)
@@ -94,10 +101,20 @@ class ContactEnvConfig:
             raise TaskConfigError(
                 f"surface_slots must be a positive integer, got {self.surface_slots!r}"
             )
-        for name in ("reach", "yaw_range", "mask_distance"):
+        for name in ("reach", "yaw_range", "mask_distance", "milestone_radius"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise TaskConfigError(f"{name} must be positive, got {value}")
+        if self.scene_seeds is not None:
+            seeds = self.scene_seeds
+            if (
+                not isinstance(seeds, tuple | list)
+                or len(seeds) != 2
+                or not all(isinstance(s, int) and not isinstance(s, bool) for s in seeds)
+                or not 0 <= seeds[0] < seeds[1]
+            ):
+                raise TaskConfigError(f"scene_seeds must be two integers 0 <= A < B, got {seeds!r}")
+            object.__setattr__(self, "scene_seeds", tuple(seeds))
         if isinstance(self.rewards, dict):
             object.__setattr__(self, "rewards", RewardWeights(**self.rewards))
 

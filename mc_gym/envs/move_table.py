@@ -8,20 +8,9 @@ environment surfaces, see :mod:`mc_gym.envs.observation`):
   :math:`k`;
 * ``m = R K + r``: remove robot surface :math:`r`.
 
-The continuous part ``where`` :math:`= (u, v, w) \in [-1, 1]^3` places an added contact.
-With :math:`(x_0, y_0, \psi_0)` the pose the robot surface has now, projected on the
-target surface, and :math:`[x_-, x_+] \times [y_-, y_+]` the surface polygon's bounding
-box in its own frame, the target is
-
-.. math::
-
-    x = \bar x + u\,\delta_x, \quad [\bar x - \delta_x, \bar x + \delta_x]
-        = [x_-, x_+] \cap [x_0 - \rho, x_0 + \rho]
-
-(and the same for :math:`y`), moved into the polygon shrunk by the robot surface's
-radius, and :math:`\psi = \psi_0 + w\,\psi_{\max}`: ``where`` spans the part of the
-surface within the reach :math:`\rho` of the body, so that a uniform ``where`` lands
-near the body whatever the surface's size. Removals ignore ``where``.
+The continuous part ``where`` :math:`= (u, v, w) \in [-1, 1]^3` places an added contact
+within the reach of the body (:class:`~mc_gym.planning.add_placement.AddPlacement`, the
+rule the stance search writes its targets by). Removals ignore ``where``.
 """
 
 from __future__ import annotations
@@ -31,16 +20,13 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from mc_gym.planning.transition import placement_margin
+from mc_gym.exceptions import InvalidActionError
+from mc_gym.planning.add_placement import AddPlacement
 from mc_gym.robots import Robot
-from mc_gym.scenes import EnvSurface, Scene
+from mc_gym.scenes import Scene
 from mc_gym.stance import AddContact, Move, Pose, RemoveContact, Stance
 
 __all__ = ["MoveTable"]
-
-
-def _wrap(angle: float) -> float:
-    return float((angle + np.pi) % (2.0 * np.pi) - np.pi)
 
 
 @dataclass(frozen=True)
@@ -50,15 +36,13 @@ class MoveTable:
     Args:
         robot_surfaces: the robot surface names, in the order of the table.
         slots: K, the number of surface slots.
-        reach: ρ, half-size of the part of a surface ``where`` spans [m].
-        yaw_range: ψ_max, the yaw ``where`` spans either side of the current one [rad].
+        placement: how ``where`` aims an add (reach, yaw range).
         mask_distance: adds onto a surface farther than this from the body [m] are masked.
     """
 
     robot_surfaces: tuple[str, ...]
     slots: int
-    reach: float
-    yaw_range: float
+    placement: AddPlacement
     mask_distance: float
 
     @property
@@ -125,23 +109,6 @@ class MoveTable:
             mask[:adds] &= near[:adds].astype(np.int8)
         return mask
 
-    def _window(self, surface: EnvSurface, x0: float, y0: float) -> tuple[np.ndarray, np.ndarray]:
-        """(centre, half-size) of the part of the surface's bounding box within reach."""
-        polygon = surface.patch.local_vertices()
-        low = np.maximum(polygon.min(axis=0), [x0 - self.reach, y0 - self.reach])
-        high = np.minimum(polygon.max(axis=0), [x0 + self.reach, y0 + self.reach])
-        empty = low > high  # the body is out of reach: the box edge nearest to it
-        nearest = np.clip([x0, y0], polygon.min(axis=0), polygon.max(axis=0))
-        low, high = np.where(empty, nearest, low), np.where(empty, nearest, high)
-        return (low + high) / 2, (high - low) / 2
-
-    def _current(
-        self, robot: Robot, data: pin.Data, surface: EnvSurface, robot_surface: str
-    ) -> Pose:
-        placement = robot.surface_placement(data, robot_surface)
-        pose, _, _ = surface.from_world(placement.translation, placement.rotation)
-        return pose
-
     def move(
         self,
         robot: Robot,
@@ -156,20 +123,23 @@ class MoveTable:
         if kind == "remove":
             return RemoveContact(r)
         surface = scene.surfaces[surfaces[k]]
-        x0, y0, yaw0 = self._current(robot, data, surface, r)
-        centre, half = self._window(surface, x0, y0)
-        xy = surface.clamp(centre + where[:2] * half, placement_margin(robot, r, surface))
-        yaw = _wrap(yaw0 + float(where[2]) * self.yaw_range)
-        return AddContact(r, surface.name, (float(xy[0]), float(xy[1]), yaw))
+        return AddContact(r, surface.name, self.placement.target(robot, data, surface, r, where))
 
     def where(
         self, robot: Robot, scene: Scene, data: pin.Data, move: AddContact, pose: Pose
     ) -> np.ndarray:
-        """The ``where`` (float32, clipped to [-1, 1]) that aims ``move`` at ``pose``: the
-        inverse of :meth:`move` inside the window."""
+        """The ``where`` (float32) that aims ``move`` at ``pose``: the inverse of
+        :meth:`move`.
+
+        Raises:
+            InvalidActionError: ``pose`` lies outside the window within reach.
+        """
         surface = scene.surfaces[move.env_surface]
-        x0, y0, yaw0 = self._current(robot, data, surface, move.robot_surface)
-        centre, half = self._window(surface, x0, y0)
-        uv = np.divide(np.asarray(pose[:2]) - centre, half, out=np.zeros(2), where=half > 1e-9)
-        w = _wrap(pose[2] - yaw0) / self.yaw_range
-        return np.clip(np.append(uv, w), -1.0, 1.0).astype(np.float32)
+        where = self.placement.where(robot, data, surface, move.robot_surface, pose)
+        if np.any(np.abs(where) > 1.0 + 1e-6):
+            raise InvalidActionError(
+                f"cannot aim {move.robot_surface} at {tuple(round(p, 4) for p in pose)} on "
+                f"{surface.name}: beyond the reach of {self.placement.reach} m (or the yaw "
+                f"range of {self.placement.yaw_range:.3f} rad) of where it is now"
+            )
+        return np.clip(where, -1.0, 1.0)

@@ -8,9 +8,9 @@ from typing import Any
 import numpy as np
 
 from mc_gym.envs.contact_env import ContactEnv
+from mc_gym.envs.task_search import task_search
 from mc_gym.planning.plan import Plan
-from mc_gym.planning.stance_search import StanceSearch
-from mc_gym.stance import AddContact, Move, RemoveContact
+from mc_gym.stance import Stance
 
 __all__ = ["RandomPolicy", "SearchPolicy"]
 
@@ -31,13 +31,16 @@ class RandomPolicy:
 
 
 class SearchPolicy:
-    """The best-first stance search (Algorithm 1) plans at reset; its moves are then
-    replayed, each aimed at the plan's contact pose. A move that fails is tried once
-    more, then the policy gives up (returns None).
+    """The best-first stance search (Algorithm 1) plans at reset; the plan's moves are
+    then replayed, each as the search made it (an add aimed at the search's target,
+    :meth:`ContactEnv.action_for`), so the task solves the same IK-and-statics problems
+    and reaches the plan's stances. The policy gives up (returns None) once the env's
+    stance leaves the plan's.
 
     Args:
         time_limit: search budget [s].
-        search_options: keywords of :class:`~mc_gym.planning.StanceSearch`.
+        search_options: keywords of :class:`~mc_gym.planning.StanceSearch` (the
+            task's settings are set by :func:`~mc_gym.envs.task_search.task_search`).
     """
 
     def __init__(self, time_limit: float = 60.0, **search_options: Any) -> None:
@@ -46,34 +49,23 @@ class SearchPolicy:
 
     def reset(self, env: ContactEnv) -> None:
         """Plan from the episode's start."""
-        search = StanceSearch(env.robot, env.scene, **self.search_options)
+        search = task_search(env, **self.search_options)
         self.plan = search.plan(time_limit=self.time_limit)
         self.stats = search.stats
-        self._step, self._tries = 1, 0
+        self._step = 0
 
     def __call__(self, env: ContactEnv, info: dict[str, Any]) -> dict[str, Any] | None:
-        """The plan's next move as an action, or None (no plan, done, or stuck)."""
-        if self.plan is None:
+        """The plan's next move as an action, or None (no plan, done, or off the plan)."""
+        if self.plan is None or self._step >= len(self.plan.moves):
             return None
-        stances = self.plan.stances
-        while self._step < len(stances) and _same(env, stances[self._step]):
-            self._step, self._tries = self._step + 1, 0
-        if self._step >= len(stances) or self._tries >= 2:
+        if self._step > 0 and not _same(env.stance, self.plan.stances[self._step]):
             return None
-        self._tries += 1
-        return env.action_for(_move(stances[self._step - 1], stances[self._step]))
+        self._step += 1
+        return env.action_for(self.plan.moves[self._step - 1])
 
 
-def _same(env: ContactEnv, stance: Any) -> bool:
-    """The env's stance has the plan stance's contacts (robot and env surfaces)."""
-    pairs = {(c.robot_surface, c.env_surface) for c in stance}
-    return pairs == {(c.robot_surface, c.env_surface) for c in env.stance}
-
-
-def _move(before: Any, after: Any) -> Move:
-    added = set(after.contacts) - set(before.contacts)
-    if added:
-        contact = next(iter(added))
-        return AddContact(contact.robot_surface, contact.env_surface, contact.pose)
-    removed = next(iter(set(before.contacts) - set(after.contacts)))
-    return RemoveContact(removed.robot_surface)
+def _same(stance: Stance, other: Stance) -> bool:
+    """The two stances have the same contacts (robot and env surfaces)."""
+    return {(c.robot_surface, c.env_surface) for c in stance} == {
+        (c.robot_surface, c.env_surface) for c in other
+    }

@@ -10,9 +10,9 @@ from typing import Any
 import numpy as np
 
 from mc_gym.exceptions import McGymError
-from mc_gym.stance import Contact, Stance
+from mc_gym.stance import AddContact, Contact, Move, RemoveContact, Stance
 
-__all__ = ["Plan"]
+__all__ = ["Plan", "stance_change"]
 
 
 def _stance_to_json(stance: Stance) -> list[dict[str, Any]]:
@@ -39,6 +39,44 @@ def _stance_from_json(items: list[dict[str, Any]]) -> Stance:
     )
 
 
+def _move_to_json(move: Move) -> dict[str, Any]:
+    if isinstance(move, RemoveContact):
+        return {"remove": move.robot_surface}
+    target = None if move.target is None else list(move.target)
+    return {"add": move.robot_surface, "on": move.env_surface, "target": target}
+
+
+def _move_from_json(item: dict[str, Any]) -> Move:
+    if "remove" in item:
+        return RemoveContact(item["remove"])
+    target = item.get("target")
+    return AddContact(item["add"], item["on"], None if target is None else tuple(target))
+
+
+def stance_change(before: Stance, after: Stance) -> Move:
+    """The move from ``before`` to ``after`` read off the two stances (an add aimed at
+    the pose the contact took).
+
+    Raises:
+        McGymError: the stances do not differ by exactly one contact.
+    """
+    added, removed = after.contacts - before.contacts, before.contacts - after.contacts
+    if len(added) == 1 and not removed:
+        (contact,) = added
+        return AddContact(contact.robot_surface, contact.env_surface, contact.pose)
+    if len(removed) == 1 and not added:
+        return RemoveContact(next(iter(removed)).robot_surface)
+    raise McGymError(f"{before} and {after} do not differ by one contact")
+
+
+def _made_by(move: Move, before: Stance, after: Stance) -> bool:
+    """Whether ``move`` turns ``before`` into ``after`` (contacts by surface names)."""
+    change = stance_change(before, after)
+    if isinstance(move, RemoveContact) or isinstance(change, RemoveContact):
+        return move == change
+    return (move.robot_surface, move.env_surface) == (change.robot_surface, change.env_surface)
+
+
 @dataclass(frozen=True, eq=False)
 class Plan:
     """A contact-switching sequence (§3.3, Fig. 11).
@@ -52,6 +90,10 @@ class Plan:
             between σ_{i-1} and σ_i (it makes the contacts of both).
         stats: search statistics (``ik_calls``, ``expanded``, ``time`` at least).
         parameters: the scenario parameters the scene was generated with.
+        moves: the move that made each stance, ``moves[i - 1]`` turning σ_{i-1} into
+            σ_i, an add with the target the search aimed it at (its β term, eq. 24);
+            default (and for plan files written without moves): read off the stances,
+            an add aimed at the pose its contact took.
     """
 
     scene: str
@@ -61,6 +103,7 @@ class Plan:
     configurations: list[np.ndarray]
     stats: dict[str, Any] = field(default_factory=dict)
     parameters: dict[str, Any] = field(default_factory=dict)
+    moves: list[Move] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         if len(self.stances) != len(self.configurations) or not self.stances:
@@ -68,6 +111,17 @@ class Plan:
                 f"a plan needs one configuration per stance, got {len(self.stances)} stances "
                 f"and {len(self.configurations)} configurations"
             )
+        pairs = list(zip(self.stances[:-1], self.stances[1:], strict=True))
+        if not self.moves:
+            object.__setattr__(self, "moves", [stance_change(a, b) for a, b in pairs])
+        if len(self.moves) != len(pairs):
+            raise McGymError(
+                f"a plan needs one move per transition, got {len(self.moves)} moves "
+                f"for {len(pairs)} transitions"
+            )
+        for i, (move, (before, after)) in enumerate(zip(self.moves, pairs, strict=True)):
+            if not _made_by(move, before, after):
+                raise McGymError(f"moves[{i}]: {move} does not turn {before} into {after}")
 
     def __len__(self) -> int:
         return len(self.stances) - 1
@@ -82,6 +136,7 @@ class Plan:
             "configurations": [np.round(q, 9).tolist() for q in self.configurations],
             "stats": self.stats,
             "parameters": self.parameters,
+            "moves": [_move_to_json(m) for m in self.moves],
         }
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         Path(path).write_text(json.dumps(payload, indent=1))
@@ -99,6 +154,7 @@ class Plan:
                 [np.asarray(q, dtype=float) for q in payload["configurations"]],
                 payload.get("stats", {}),
                 payload.get("parameters", {}),
+                [_move_from_json(m) for m in payload.get("moves", [])],
             )
         except (OSError, ValueError, KeyError, TypeError) as error:
             raise McGymError(f"{path}: not a plan file: {error}") from None

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import heapq
 import itertools
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -20,10 +21,12 @@ import numpy as np
 import pinocchio as pin
 
 from mc_gym.exceptions import McGymError
+from mc_gym.planning.add_placement import AddPlacement
 from mc_gym.planning.ik_statics import solve_ik_statics
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
+from mc_gym.planning.milestone_guide import MilestoneGuide
 from mc_gym.planning.plan import Plan
-from mc_gym.planning.transition import apply_move, moves, placement_margin
+from mc_gym.planning.transition import Transition, apply_move, moves, placement_margin
 from mc_gym.robots import Robot
 from mc_gym.scenes import Scene, scene_reference
 from mc_gym.stance import AddContact, Move, Stance
@@ -48,6 +51,7 @@ class _Node:
     parent: _Node | None = field(compare=False, default=None)
     depth: int = field(compare=False, default=0)
     milestone: int = field(compare=False, default=0)  # κ: the milestone aimed at
+    move: Move | None = field(compare=False, default=None)  # the move that made it
 
 
 def goal_point(scene: Scene) -> np.ndarray:
@@ -103,7 +107,9 @@ class StanceSearch:
         step_length: how far [m] an added contact's target lies from where its robot
             surface is, towards the goal.
         reach: moves onto surfaces farther than this [m] from the robot surface are
-            not tried.
+            not tried; ρ of the targets' window (:class:`AddPlacement`, the task's
+            ``reach``).
+        yaw_range: ψ_max of the targets' window [rad] (the task's ``yaw_range``).
         pose_grid: (position [m], yaw [rad]) cells that make two stances the same.
         milestone_radius: the COM this close [m] to a milestone's reaches it; the
             milestones (§3.1) are the guide of the α term, one by one.
@@ -124,6 +130,7 @@ class StanceSearch:
         config: IKStaticsConfig | None = None,
         step_length: float = 0.25,
         reach: float = 0.8,
+        yaw_range: float = math.pi / 4,
         pose_grid: tuple[float, float] = (0.05, 0.3),
         milestone_radius: float = 0.2,
         milestones: Sequence[np.ndarray] | None = None,
@@ -132,7 +139,7 @@ class StanceSearch:
         self.heuristic = heuristic or (lambda stance, q: goal_distance(robot, scene, stance, q))
         self.move_prior = move_prior
         self.step_length, self.reach, self.pose_grid = step_length, reach, pose_grid
-        self.milestone_radius = milestone_radius
+        self.placement = AddPlacement(reach, yaw_range)
         self.stats: dict[str, float] = {
             "ik_calls": 0,
             "expanded": 0,
@@ -149,12 +156,14 @@ class StanceSearch:
         if not start.success:
             raise SearchError(f"the start stance is not in static equilibrium: {start.reason}")
         self._nominal = self._offsets(scene.q_start)
-        self.milestones = tuple(
-            scene.milestones
-            if milestones is None
-            else (robot.check_configuration(q, "milestone") for q in milestones)
+        self.guide_path = MilestoneGuide.build(
+            robot, scene.milestones if milestones is None else milestones, milestone_radius
         )
-        self._milestone_coms = [robot.com(q) for q in self.milestones]
+
+    @property
+    def milestones(self) -> tuple[np.ndarray, ...]:
+        """The guide configurations aimed at, in order."""
+        return self.guide_path.milestones
 
     def _offsets(self, q: np.ndarray) -> dict[str, np.ndarray]:
         """Horizontal position of every robot surface relative to the COM, in the base's
@@ -185,19 +194,8 @@ class StanceSearch:
 
     def _aim(self, milestone: int) -> np.ndarray:
         """Where the COM heads for: milestone κ's COM, then the goal."""
-        if milestone < len(self._milestone_coms):
-            return self._milestone_coms[milestone][:2]
-        return goal_point(self.scene)
-
-    def _next_milestone(self, milestone: int, q: np.ndarray) -> int:
-        """κ advances once the COM is within ``milestone_radius`` of milestone κ's (eq. 24)."""
-        if milestone < len(self._milestone_coms):
-            if (
-                np.linalg.norm(self.robot.com(q)[:2] - self._milestone_coms[milestone][:2])
-                < self.milestone_radius
-            ):
-                return milestone + 1
-        return milestone
+        aim = self.guide_path.aim(milestone)
+        return goal_point(self.scene) if aim is None else aim
 
     def _targets(
         self, q: np.ndarray, move: AddContact, milestone: int = 0
@@ -230,18 +228,31 @@ class StanceSearch:
             xy = surface.clamp(E.T @ (desired - surface.center), margin)
             if np.linalg.norm(xy - [x, y]) > self.reach:
                 continue
-            if all(np.linalg.norm(xy - t[:2]) > _SAME_TARGET for t in targets):
-                targets.append((float(xy[0]), float(xy[1]), float(yaw)))
+            # The target as a task's action writes it (float32 ``where``), so that the
+            # plan replays move for move through the task.
+            pose = (float(xy[0]), float(xy[1]), float(yaw))
+            where = self.placement.where(self.robot, data, surface, move.robot_surface, pose)
+            if np.any(np.abs(where) > 1.0):
+                continue
+            target = self.placement.target(self.robot, data, surface, move.robot_surface, where)
+            if all(np.linalg.norm(np.subtract(target[:2], t[:2])) > _SAME_TARGET for t in targets):
+                targets.append(target)
         return targets
 
     def plan(
-        self, time_limit: float = 60.0, progress: Callable[[dict[str, float]], None] | None = None
+        self,
+        time_limit: float = 60.0,
+        progress: Callable[[dict[str, float]], None] | None = None,
+        on_transition: Callable[[Stance, np.ndarray, Transition], None] | None = None,
     ) -> Plan | None:
         """Search until the goal is reached or ``time_limit`` [s] passes.
 
         Args:
             time_limit: wall-time budget [s].
             progress: called with :attr:`stats` after each expansion.
+            on_transition: called with the node's stance and configuration and the
+                transition of every IK-and-statics attempt, solved or not (e.g. to
+                record the examples of a feasibility model).
 
         Returns:
             The plan, or None when no plan is found in time (``stats`` stay readable).
@@ -281,15 +292,18 @@ class StanceSearch:
             for move in expanded:
                 if time.perf_counter() - started >= time_limit:
                     break
-                guide = (
-                    self.milestones[node.milestone]
-                    if node.milestone < len(self.milestones)
-                    else None
-                )
                 transition = apply_move(
-                    robot, scene, node.stance, node.q, move, q_guide=guide, config=self.config
+                    robot,
+                    scene,
+                    node.stance,
+                    node.q,
+                    move,
+                    q_guide=self.guide_path.guide(node.milestone),
+                    config=self.config,
                 )
                 self.stats["ik_calls"] += 1
+                if on_transition is not None:
+                    on_transition(node.stance, node.q, transition)
                 if not transition.success:
                     continue
                 key = self._key(transition.stance)
@@ -298,7 +312,7 @@ class StanceSearch:
                 visited.add(key)
                 distance = self.heuristic(transition.stance, transition.q)
                 self.stats["best_distance"] = min(self.stats["best_distance"], distance)
-                milestone = self._next_milestone(node.milestone, transition.q)
+                milestone = self.guide_path.advance(node.milestone, robot.com(transition.q))
                 heapq.heappush(
                     queue,
                     _Node(
@@ -309,6 +323,7 @@ class StanceSearch:
                         node,
                         node.depth + 1,
                         milestone,
+                        move,
                     ),
                 )
         self.stats["time"] = time.perf_counter() - started
@@ -328,4 +343,5 @@ class StanceSearch:
             [n.q for n in chain],
             dict(self.stats),
             dict(self.scene.parameters),
+            [n.move for n in chain[1:] if n.move is not None],
         )

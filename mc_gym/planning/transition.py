@@ -14,10 +14,11 @@ import numpy as np
 import pinocchio as pin
 
 from mc_gym.exceptions import InvalidStanceError
+from mc_gym.planning.add_placement import placement_margin
 from mc_gym.planning.ik_statics import solve_ik_statics
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.robots import Robot
-from mc_gym.scenes import EnvSurface, Scene
+from mc_gym.scenes import Scene
 from mc_gym.stance import AddContact, Contact, ContactKind, Move, RemoveContact, Stance
 
 __all__ = ["Transition", "apply_move", "moves", "placement_margin"]
@@ -63,15 +64,6 @@ def moves(stance: Stance, scene: Scene) -> list[Move]:
         [RemoveContact(c.robot_surface) for c in stance] if len(stance) > 1 else []
     )
     return adds + removes
-
-
-def placement_margin(robot: Robot, robot_surface: str, surface: EnvSurface) -> float:
-    """How far [m] inside a surface's edges an added contact's target goes: the whole
-    robot polygon must fit, unless a gripper holds the surface (its centre is enough)."""
-    body = robot.surfaces[robot_surface]
-    if body.bilateral and surface.graspable:
-        return 0.005
-    return float(np.linalg.norm(body.local_polygon(), axis=1).max())
 
 
 def apply_move(
