@@ -209,6 +209,59 @@ def _rollout(args: argparse.Namespace) -> int:
     return 0 if success else 1
 
 
+def _train(args: argparse.Namespace) -> int:
+    from mc_gym.agents.training import train
+
+    final = train(
+        args.algo, args.task, args.out, args.init, args.n_envs, args.total_steps, args.resume,
+        args.seed, args.config,
+    )  # fmt: skip
+    print(f"wrote {final}")
+    return 0
+
+
+def _clone(args: argparse.Namespace) -> int:
+    from mc_gym.agents.algorithms import load_agent_config
+    from mc_gym.agents.behaviour_cloning import behaviour_cloning, demonstrations_from
+    from mc_gym.agents.demonstrations import load_demonstrations
+
+    demos = demonstrations_from(load_demonstrations(args.task, args.data, args.robot))
+    config = load_agent_config(args.algo, args.task, args.config)
+
+    def log(row: dict) -> None:
+        print(f"epoch {row['epoch']:3d}  loss {row['loss']:.4f}  accuracy {row['accuracy']:.3f}",
+              flush=True)  # fmt: skip
+
+    behaviour_cloning(demos, config, args.output, args.epochs, seed=args.seed, log=log)
+    print(f"cloned {len(demos)} demonstrated steps: wrote {args.output}")
+    return 0
+
+
+def _eval(args: argparse.Namespace) -> int:
+    from mc_gym.agents.evaluation import evaluate, write_csv
+    from mc_gym.agents.progress import progress_bar
+
+    with progress_bar(len(args.seeds), f"eval {args.model}") as bar:
+
+        def report(result: object) -> None:
+            bar.set_postfix_str(f"seed {result.seed}: {'success' if result.success else 'no'}")  # type: ignore[attr-defined]
+            bar.update()
+
+        results = evaluate(args.model, args.seeds, args.task, args.low_level, report)
+    n = len(results)
+    decisions = sum(r.decisions for r in results)
+    wall = sum(r.wall_time for r in results)
+    print(
+        f"success {sum(r.success for r in results)}/{n}  moves/episode "
+        f"{sum(r.moves for r in results) / n:.1f}  failed moves/episode "
+        f"{sum(r.failed_moves for r in results) / n:.1f}  decisions/s {decisions / wall:.1f}  "
+        f"inference {1e3 * sum(r.inference_time for r in results) / max(decisions, 1):.2f} ms/decision"
+    )
+    if args.csv:
+        print(f"wrote {write_csv(results, args.csv)}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``mc-gym``."""
     parser = argparse.ArgumentParser(
@@ -261,6 +314,37 @@ def build_parser() -> argparse.ArgumentParser:
     rollout.add_argument("--time-limit", type=float, default=60.0, help="search budget [s]")
     rollout.add_argument("--video", default=None, help="MP4 file, one frame per decision")
     rollout.set_defaults(func=_rollout)
+    from mc_gym.agents.progress import seed_range
+
+    algos = ["ppo", "sac", "maskable_ppo", "rsl_rl_ppo"]
+    train = commands.add_parser("train", help="train an agent (configs/agents/ALGO.yml)")
+    train.add_argument("--algo", required=True, choices=algos)
+    train.add_argument("--task", required=True, help="task id (mc-gym tasks)")
+    train.add_argument("--init", default=None, help="model to start from (mc-gym clone)")
+    train.add_argument("--n-envs", type=int, default=None, help="environments (subprocesses)")
+    train.add_argument("--total-steps", type=int, default=None, help="decisions to train")
+    train.add_argument("--resume", default=None, help="run folder to go on from")
+    train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--config", default=None, help="hyperparameter file")
+    train.add_argument("--out", default="runs", help="folder of the run folders")
+    train.set_defaults(func=_train)
+    clone = commands.add_parser("clone", help="behaviour cloning of a demonstration dataset")
+    clone.add_argument("--task", required=True, help="task id")
+    clone.add_argument("--data", default="datasets", help="collection folder (agents/collect.py)")
+    clone.add_argument("--algo", default="ppo", choices=algos[:3])
+    clone.add_argument("--robot", default="g1")
+    clone.add_argument("--epochs", type=int, default=50)
+    clone.add_argument("--seed", type=int, default=0)
+    clone.add_argument("--config", default=None, help="hyperparameter file")
+    clone.add_argument("-o", "--output", required=True, help="model file (.zip)")
+    clone.set_defaults(func=_clone)
+    evaluate = commands.add_parser("eval", help="evaluate a model on scene seeds")
+    evaluate.add_argument("model", help="model file (mc-gym train or clone)")
+    evaluate.add_argument("--task", default=None, help="task id (default: the model's)")
+    evaluate.add_argument("--seeds", type=seed_range, required=True, help="scene seeds A:B")
+    evaluate.add_argument("--low-level", choices=["wbc", "statics"], default="statics")
+    evaluate.add_argument("--csv", default=None, help="CSV file, one row per episode")
+    evaluate.set_defaults(func=_eval)
     return parser
 
 

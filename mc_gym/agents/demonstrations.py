@@ -1,0 +1,326 @@
+"""Demonstrations: the stance search's plans over scene seeds, replayed through a task
+and stored as a Minari dataset, with every IK-and-statics attempt of the search.
+
+A collection folder holds, per task (``<Task>-v0`` without the namespace):
+
+* ``plans/seed-<N>.json`` — the plan of scene seed N (a :class:`~mc_gym.planning.Plan`),
+  or ``seed-<N>.none.json`` with the search's statistics when none was found in time;
+* ``attempts/seed-<N>.npz`` — each IK-and-statics call of the search at a node: the
+  task's flattened observation of the node, the move index and ``where`` that express
+  it, and whether it succeeded (the examples of a feasibility model);
+* ``minari/`` — the Minari datasets (``MINARI_DATASETS_PATH``), one per task and robot:
+  each plan replayed through the task (:meth:`ContactEnv.action_for`), the actions
+  the native ``Dict`` ones, the infos ``action_mask``, ``move`` (index) and
+  ``failure`` (empty on every demonstrated step).
+
+A seed already planned is skipped, so an interrupted collection resumes where it was;
+the dataset is rebuilt from the plans at the end (replays are exact and cheap).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import warnings
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from mc_gym.envs.contact_env import ContactEnv
+from mc_gym.envs.task_search import task_search
+from mc_gym.exceptions import McGymError
+from mc_gym.planning.plan import Plan
+from mc_gym.planning.transition import Transition
+from mc_gym.stance import Stance
+
+__all__ = [
+    "DatasetError",
+    "collect",
+    "dataset_id",
+    "load_attempts",
+    "load_demonstrations",
+    "make_task",
+    "plan_scene",
+    "replay_plan",
+    "task_folder",
+]
+
+STATICS = {"low_level": "statics"}
+
+
+class DatasetError(McGymError, ValueError):
+    """A dataset that does not fit the task, or a collection that cannot run."""
+
+
+def make_task(task: str, **env_kwargs: Any) -> gym.Env:
+    """``gymnasium.make(task)`` with ``low_level="statics"`` unless said otherwise; an
+    unknown task id is a :class:`DatasetError` naming the registered ones."""
+    from mc_gym.envs import TASK_IDS
+
+    if task not in TASK_IDS:
+        raise DatasetError(f"unknown task {task!r}; the tasks are {', '.join(TASK_IDS)}")
+    return gym.make(task, **{**STATICS, **env_kwargs})
+
+
+def task_folder(root: str | Path, task: str) -> Path:
+    """The collection folder of a task: ``root/<Task>-v0``."""
+    return Path(root) / task.split("/")[-1]
+
+
+def dataset_id(task: str, robot: str) -> str:
+    """The Minari id of a task's demonstrations: ``mc_gym/<task>/search-<robot>-v0``."""
+    name = task.split("/")[-1].removesuffix("-v0").lower()
+    return f"mc_gym/{name}/search-{robot}-v0"
+
+
+def plan_scene(
+    task: str, seed: int, time_limit: float, env_kwargs: dict[str, Any] | None = None
+) -> dict[str, Any]:
+    """Plan scene seed ``seed`` of a task with :func:`task_search` (a worker's job).
+
+    Returns:
+        ``seed``, ``plan`` (its JSON payload, or None), ``stats`` and ``attempts``
+        (arrays ``observations`` (N, D), ``moves`` (N,), ``where`` (N, 3), ``success``).
+    """
+    env = make_task(task, **(env_kwargs or {}))
+    base: ContactEnv = env.unwrapped  # type: ignore[assignment]
+    base.reset(seed=seed, options={"scene_seed": seed})
+    space = base.observation_space
+    rows: dict[str, list] = {"observations": [], "moves": [], "where": [], "success": []}
+
+    def record(stance: Stance, q: np.ndarray, transition: Transition) -> None:
+        action = base.action_for(transition.move, stance, q)
+        observation = base.observe(stance, q).observation
+        rows["observations"].append(gym.spaces.flatten(space, observation))
+        rows["moves"].append(int(action["move"]))
+        rows["where"].append(action["where"])
+        rows["success"].append(transition.success)
+
+    search = task_search(base)
+    plan = search.plan(time_limit=time_limit, on_transition=record)
+    env.close()
+    width = gym.spaces.flatdim(space)
+    attempts = {
+        "observations": np.array(rows["observations"], np.float32).reshape(-1, width),
+        "moves": np.array(rows["moves"], np.int64),
+        "where": np.array(rows["where"], np.float32).reshape(-1, 3),
+        "success": np.array(rows["success"], bool),
+    }
+    payload = None if plan is None else _plan_payload(plan)
+    return {"seed": seed, "plan": payload, "stats": dict(search.stats), "attempts": attempts}
+
+
+def _plan_payload(plan: Plan) -> dict[str, Any]:
+    """A plan's JSON payload (the file :meth:`Plan.save` writes), for a process pipe."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "plan.json"
+        plan.save(path)
+        return json.loads(path.read_text())
+
+
+def _write(folder: Path, result: dict[str, Any]) -> None:
+    """Store one seed's result; the plan file last, so that it marks the seed done."""
+    seed = result["seed"]
+    (folder / "attempts").mkdir(parents=True, exist_ok=True)
+    (folder / "plans").mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(folder / "attempts" / f"seed-{seed}.npz", **result["attempts"])
+    name = f"seed-{seed}.json" if result["plan"] else f"seed-{seed}.none.json"
+    body = result["plan"] or {"seed": seed, "stats": result["stats"]}
+    partial = folder / "plans" / f".{name}.part"
+    partial.write_text(json.dumps(body, indent=1))
+    partial.rename(folder / "plans" / name)
+
+
+def _done(folder: Path) -> set[int]:
+    done = set()
+    for path in (folder / "plans").glob("seed-*.json"):
+        done.add(int(path.name.split(".")[0].removeprefix("seed-")))
+    return done
+
+
+def plan_files(folder: Path, seeds: Iterable[int] | None = None) -> list[tuple[int, Path]]:
+    """(seed, plan file) of the found plans in a task folder, by seed."""
+    wanted = None if seeds is None else set(seeds)
+    found = []
+    for path in (folder / "plans").glob("seed-*.json"):
+        if path.name.endswith(".none.json"):
+            continue
+        seed = int(path.stem.removeprefix("seed-"))
+        if wanted is None or seed in wanted:
+            found.append((seed, path))
+    return sorted(found)
+
+
+def collect(
+    task: str,
+    seeds: Sequence[int],
+    root: str | Path,
+    workers: int | None = None,
+    time_limit: float = 60.0,
+    progress: Callable[[dict[str, Any]], None] | None = None,
+) -> Path:
+    """Plan every seed not yet planned in worker processes, then (re)build the task's
+    Minari dataset from all its plans in ``seeds``.
+
+    Args:
+        task: task id.
+        seeds: scene seeds.
+        root: collection folder (see the module docstring).
+        workers: processes (default: the cores).
+        time_limit: search budget per seed [s].
+        progress: called with each seed's summary (``seed``, ``found``, ``moves``,
+            ``ik_calls``, ``time``) as it finishes.
+
+    Returns:
+        The path of the Minari dataset.
+    """
+    make_task(task).close()  # an unknown task fails here, before any worker starts
+    folder = task_folder(root, task)
+    folder.mkdir(parents=True, exist_ok=True)
+    todo = [s for s in seeds if s not in _done(folder)]
+    workers = workers or os.cpu_count() or 1
+    with ProcessPoolExecutor(max_workers=min(workers, max(len(todo), 1))) as pool:
+        futures = [pool.submit(plan_scene, task, seed, time_limit) for seed in todo]
+        for future in as_completed(futures):
+            result = future.result()
+            _write(folder, result)
+            if progress is not None:
+                plan = result["plan"]
+                progress(
+                    {
+                        "seed": result["seed"],
+                        "found": plan is not None,
+                        "moves": 0 if plan is None else len(plan["stances"]) - 1,
+                        "ik_calls": result["stats"]["ik_calls"],
+                        "time": result["stats"]["time"],
+                    }
+                )
+    return build_dataset(task, folder, seeds)
+
+
+def replay_plan(env: gym.Env, plan: Plan) -> Iterable[dict[str, Any]]:
+    """Replay a plan through a task, move by move (a generator of the step infos).
+
+    Raises:
+        DatasetError: a move the task refuses, or an episode that does not succeed.
+    """
+    base: ContactEnv = env.unwrapped  # type: ignore[assignment]
+    if plan.seed is None:
+        raise DatasetError("a plan without a scene seed cannot be replayed")
+    env.reset(seed=plan.seed, options={"scene_seed": plan.seed})
+    info: dict[str, Any] = {}
+    for step, move in enumerate(plan.moves, 1):
+        _, _, terminated, truncated, info = env.step(base.action_for(move))
+        if info["failure"]:
+            raise DatasetError(
+                f"seed {plan.seed}, move {step} ({info['move']}): {info['failure']}, {info['reason']}"
+            )
+        yield info
+        if (terminated or truncated) and step < len(plan.moves):
+            raise DatasetError(f"seed {plan.seed}: the episode ended at move {step}")
+    if not info.get("is_success"):
+        raise DatasetError(f"seed {plan.seed}: the replay did not reach the goal")
+
+
+@contextmanager
+def _datasets_path(path: Path) -> Any:
+    old = os.environ.get("MINARI_DATASETS_PATH")
+    os.environ["MINARI_DATASETS_PATH"] = str(path.resolve())
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop("MINARI_DATASETS_PATH", None)
+        else:
+            os.environ["MINARI_DATASETS_PATH"] = old
+
+
+def build_dataset(task: str, folder: Path, seeds: Iterable[int] | None = None) -> Path:
+    """The task's Minari dataset made anew from its plans (those of ``seeds``)."""
+    import minari
+
+    env = make_task(task)
+    robot = env.unwrapped.robot.name  # type: ignore[attr-defined]
+    identifier = dataset_id(task, robot)
+    plans = plan_files(folder, seeds)
+    if not plans:
+        raise DatasetError(f"{folder}: no plan to store")
+    with _datasets_path(folder / "minari"):
+        target = Path(folder / "minari" / identifier)
+        if target.exists():
+            shutil.rmtree(target)
+        collector = minari.DataCollector(
+            env,
+            step_data_callback=_minari_step_class(),
+            record_infos=True,
+        )
+        for _, path in plans:
+            for _ in replay_plan(collector, Plan.load(path)):
+                pass
+        with warnings.catch_warnings():  # Minari's advice on author and links
+            warnings.simplefilter("ignore", UserWarning)
+            collector.create_dataset(
+                dataset_id=identifier,
+                eval_env=task,
+                algorithm_name="StanceSearch (Algorithm 1) replayed by ContactEnv.action_for",
+                author="mc_gym",
+                description=f"{len(plans)} stance-search plans of {task} ({robot}), statics",
+            )
+        collector.close()
+    return target
+
+
+def _minari_step_class() -> type:
+    import minari
+
+    class MinariStep(minari.StepDataCallback):
+        """Minari's step record, the infos cut to arrays (strings and name lists are
+        not): the action mask, whether the move failed, and success."""
+
+        def __call__(self, env: gym.Env, obs: Any, info: dict[str, Any], **step: Any) -> Any:
+            data = super().__call__(env, obs, info, **step)
+            data["info"] = {
+                "action_mask": np.asarray(info["action_mask"], np.int8),
+                "failure": np.int8(bool(info.get("failure"))),
+                "is_success": np.bool_(info.get("is_success", False)),
+            }
+            return data
+
+    return MinariStep
+
+
+def load_demonstrations(task: str, root: str | Path, robot: str = "g1") -> Any:
+    """The task's Minari dataset in a collection folder."""
+    import minari
+
+    folder = task_folder(root, task)
+    with _datasets_path(folder / "minari"):
+        try:
+            return minari.load_dataset(dataset_id(task, robot))
+        except FileNotFoundError as error:
+            raise DatasetError(f"{folder}: no dataset of {task} ({error})") from None
+
+
+def load_attempts(task: str, root: str | Path) -> dict[str, np.ndarray]:
+    """Every recorded IK-and-statics attempt of a task's collection, seeds concatenated
+    (plus ``seeds``, the scene seed of each)."""
+    files = sorted((task_folder(root, task) / "attempts").glob("seed-*.npz"))
+    if not files:
+        raise DatasetError(f"{task_folder(root, task)}: no recorded attempts")
+    parts = [dict(np.load(f)) for f in files]
+    merged = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+    merged["seeds"] = np.concatenate(
+        [
+            np.full(len(p["moves"]), int(f.stem.removeprefix("seed-")))
+            for f, p in zip(files, parts, strict=True)
+        ]
+    )
+    return merged

@@ -1,0 +1,165 @@
+"""Evaluation of a trained model on scene seeds: one episode each, greedy actions.
+
+The policy acts greedily among the unmasked actions. A move that failed leaves the
+robot where it was (the same observation), so the greedy action would repeat it: the
+policy then takes its next-best action in that state, as a search would try the next
+move; the failed actions are forgotten once a move succeeds.
+"""
+
+from __future__ import annotations
+
+import csv
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from mc_gym.agents.algorithms import ModelCard, load_model
+from mc_gym.agents.behaviour_cloning import _find, _heads
+from mc_gym.envs.wrappers import DiscreteContactAction, FlatContactAction
+
+__all__ = ["EpisodeResult", "ModelPolicy", "evaluate", "write_csv"]
+
+
+@dataclass
+class EpisodeResult:
+    """One evaluation episode (the CSV row)."""
+
+    seed: int
+    success: bool
+    moves: int
+    failed_moves: int
+    episode_return: float
+    wall_time: float
+    decisions: int  # each one IK-and-statics solve (the policy picks no masked action)
+    inference_time: float
+
+    def row(self) -> dict[str, Any]:
+        """The CSV row (``return`` for the episode's return)."""
+        row = asdict(self)
+        row["return"] = round(row.pop("episode_return"), 6)
+        return row
+
+
+class ModelPolicy:
+    """Greedy masked actions of an SB3 model in its wrapped task, with the next-best
+    action after a failure (see the module docstring).
+
+    Args:
+        model: the SB3 model.
+        env: the task inside the model's action wrapper.
+    """
+
+    def __init__(self, model: Any, env: gym.Env) -> None:
+        self.model, self.env = model, env
+        self.discrete = _find(env, DiscreteContactAction)
+        self.flat = _find(env, FlatContactAction)
+        if self.discrete is None and self.flat is None:
+            raise TypeError("ModelPolicy needs DiscreteContactAction or FlatContactAction")
+        self.tried: set[int] = set()
+        self.inference_time = 0.0
+
+    def scores(self, observation: dict[str, np.ndarray]) -> np.ndarray:
+        """The policy's preference of each action (logits or mean move scores)."""
+        import torch
+
+        started = time.perf_counter()
+        with torch.no_grad():
+            obs, _ = self.model.policy.obs_to_tensor(observation)
+            moves = 0 if self.flat is None else self.flat.moves
+            logits, where = _heads(self.model.policy, obs, self.discrete is not None, moves)
+        self.inference_time += time.perf_counter() - started
+        self._where = None if where is None else where[0].numpy().clip(-1, 1)
+        return logits[0].numpy()
+
+    def mask(self) -> np.ndarray:
+        wrapper = self.discrete if self.discrete is not None else self.env
+        return np.asarray(wrapper.get_wrapper_attr("action_masks")(), bool)
+
+    def __call__(self, observation: dict[str, np.ndarray]) -> Any | None:
+        """The next action of the wrapped task, or None when every allowed one failed."""
+        scores = self.scores(observation)
+        allowed = self.mask()
+        allowed[list(self.tried)] = False
+        if not allowed.any():
+            return None
+        choice = int(np.argmax(np.where(allowed, scores, -np.inf)))
+        self._choice = choice
+        if self.discrete is not None:
+            return np.int64(choice)
+        return self.flat.encode(choice, self._where.astype(np.float32))  # type: ignore[union-attr]
+
+    def observe(self, failed: bool) -> None:
+        """After the step: remember a failed choice, forget them after a success."""
+        if failed:
+            self.tried.add(self._choice)
+        else:
+            self.tried.clear()
+
+
+def run_episode(model: Any, card: ModelCard, seed: int, **env_kwargs: Any) -> EpisodeResult:
+    """One greedy episode of a model on scene seed ``seed``."""
+    env = card.make_env(**env_kwargs)
+    policy = ModelPolicy(model, env)
+    started = time.perf_counter()
+    observation, info = env.reset(seed=seed, options={"scene_seed": seed})
+    total, moves, failed, decisions, done = 0.0, 0, 0, 0, False
+    while not done:
+        action = policy(observation)
+        if action is None:
+            break
+        observation, reward, terminated, truncated, info = env.step(action)
+        decisions += 1
+        total += float(reward)
+        failed += bool(info["failure"])
+        moves += not info["failure"]
+        policy.observe(bool(info["failure"]))
+        done = terminated or truncated
+    result = EpisodeResult(
+        seed,
+        bool(info.get("is_success", False)),
+        moves,
+        failed,
+        total,
+        time.perf_counter() - started,
+        decisions,
+        policy.inference_time,
+    )
+    env.close()
+    return result
+
+
+def evaluate(
+    model_path: str | Path,
+    seeds: Sequence[int],
+    task: str | None = None,
+    low_level: str = "statics",
+    progress: Callable[[EpisodeResult], None] | None = None,
+) -> list[EpisodeResult]:
+    """One episode per scene seed (see :func:`run_episode`)."""
+    model, card = load_model(model_path, task)
+    results = []
+    for seed in seeds:
+        result = run_episode(model, card, seed, low_level=low_level)
+        results.append(result)
+        if progress is not None:
+            progress(result)
+    return results
+
+
+def write_csv(results: Sequence[EpisodeResult], path: str | Path) -> Path:
+    """One row per episode: seed, success, moves, failed_moves, return, wall_time, …"""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    rows = [r.row() for r in results]
+    columns = ["seed", "success", "moves", "failed_moves", "return", "wall_time"]
+    columns += [c for c in rows[0] if c not in columns] if rows else []
+    with path.open("w", newline="") as file:
+        writer = csv.DictWriter(file, fieldnames=columns)
+        writer.writeheader()
+        writer.writerows(rows)
+    return path

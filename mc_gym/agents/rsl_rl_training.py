@@ -1,0 +1,89 @@
+"""rsl_rl's PPO (``OnPolicyRunner``) on :class:`~mc_gym.envs.wrappers.RslRlVecEnv`.
+
+The runner config is ``configs/agents/rsl_rl_ppo.yml``'s entry of the task (``runner``,
+``num_envs``, ``env_kwargs``, ``n_timesteps``); the run folder gets rsl_rl's
+tensorboard events and its checkpoints ``model_<iteration>.pt``, which ``resume``
+continues from.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import yaml
+
+from mc_gym.agents.algorithms import CONFIG_DIR
+from mc_gym.agents.demonstrations import DatasetError, make_task
+
+__all__ = ["train_rsl_rl"]
+
+_KEYS = {"num_envs", "env_kwargs", "n_timesteps", "runner"}
+
+
+def _config(task: str, path: str | Path | None) -> dict:
+    file = Path(path) if path is not None else CONFIG_DIR / "rsl_rl_ppo.yml"
+    entries = yaml.safe_load(file.read_text()) or {}
+    if task not in entries:
+        raise DatasetError(f"{file}: no entry for task {task!r}; it has {', '.join(entries)}")
+    entry = dict(entries[task])
+    unknown = sorted(set(entry) - _KEYS)
+    if unknown:
+        raise DatasetError(f"{file} [{task}]: unknown keys {unknown}; the keys are {sorted(_KEYS)}")
+    return entry
+
+
+def _latest(run: Path) -> Path | None:
+    found = [
+        (int(m.group(1)), p)
+        for p in run.glob("model_*.pt")
+        if (m := re.search(r"model_(\d+)", p.name))
+    ]
+    return max(found)[1] if found else None
+
+
+def train_rsl_rl(
+    task: str,
+    out: str | Path,
+    n_envs: int | None,
+    total_steps: int | None,
+    resume: str | Path | None,
+    seed: int,
+    config_path: str | Path | None,
+    init: str | Path | None = None,
+) -> Path:
+    """Train rsl_rl's PPO; returns the last checkpoint."""
+    from rsl_rl.runners import OnPolicyRunner
+
+    from mc_gym.agents.training import TRAIN_SEEDS
+    from mc_gym.envs.wrappers import RslRlVecEnv
+
+    if init is not None:
+        raise DatasetError("rsl_rl_ppo starts from scratch or --resume; --init takes SB3 models")
+    entry = _config(task, config_path)
+    make_task(task).close()
+    run = (
+        Path(resume)
+        if resume is not None
+        else Path(out) / f"rsl_rl_ppo-{task.split('/')[-1]}-s{seed}"
+    )
+    start = _latest(run) if resume is not None else None
+    if resume is not None and start is None:
+        raise DatasetError(f"{run}: no checkpoint to resume from")
+    runner_cfg = {**entry["runner"], "seed": seed}
+    num_envs = n_envs or int(entry.get("num_envs", 1))
+    env_kwargs = {"low_level": "statics", **entry.get("env_kwargs", {}), "scene_seeds": TRAIN_SEEDS}
+    env = RslRlVecEnv(task, num_envs=num_envs, seed=seed, **env_kwargs)
+    run.mkdir(parents=True, exist_ok=True)
+    runner = OnPolicyRunner(env, runner_cfg, log_dir=str(run), device="cpu")
+    if start is not None:
+        runner.load(str(start))
+    steps = int(float(total_steps or entry.get("n_timesteps", 1e4)))
+    per_iteration = num_envs * int(runner_cfg["num_steps_per_env"])
+    done = (runner.current_learning_iteration or 0) * per_iteration
+    iterations = max((steps - done + per_iteration - 1) // per_iteration, 1)
+    runner.learn(num_learning_iterations=iterations)
+    env.close()
+    last = _latest(run)
+    assert last is not None  # the runner saves once at the end
+    return last
