@@ -61,14 +61,16 @@ def main(argv: list[str] | None = None) -> int:
         table.write_text(",".join(COLUMNS) + "\n")
     todo = [(p, s) for s in args.seeds for p in ("policy", "search") if (p, s) not in done]
     with ProcessPoolExecutor(args.workers) as pool, progress_bar(len(todo), args.task) as bar:
-        futures = [pool.submit(instance, p, args.task, s, args.model, args.time_limit) for p, s in todo]
+        futures = [
+            pool.submit(instance, p, args.task, s, args.model, args.time_limit) for p, s in todo
+        ]
         for future in as_completed(futures):
             row = future.result()
             with table.open("a", newline="") as file:
                 csv.DictWriter(file, fieldnames=COLUMNS).writerow(row)
             bar.update()
     rows = [r for r in csv.DictReader(table.open()) if int(r["seed"]) in set(args.seeds)]
-    print(f"| planner | success | wall time per solved instance [s] | IK calls per instance |")
+    print("| planner | success | wall time per solved instance [s] | IK calls per instance |")
     print("|---|---|---|---|")
     for planner in ("search", "policy"):
         mine = [r for r in rows if r["planner"] == planner]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import platform
 import sys
 
+from benchmarks.agent_benchmarks import heldout_rows, inference_rows, throughput_rows
 from benchmarks.contact_benchmarks import polygon_rows, query_rows, wrench_cone_rows
 from benchmarks.controller_benchmarks import realtime_rows, success_rows, tick_rows
 from benchmarks.env_benchmarks import decision_rows
@@ -36,6 +37,9 @@ def main() -> int:
         *success_rows(),
         *mpc_execution_rows(),
         *decision_rows(),
+        *inference_rows(),
+        *throughput_rows(),
+        *heldout_rows(),
     ]
     print_table(rows)
     return 0

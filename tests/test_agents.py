@@ -52,7 +52,7 @@ def test_collected_demonstrations_replay_to_the_same_observations(collection: Pa
             assert env.action_space.contains(action)
             assert info["action_mask"][action["move"]] == 1
             np.testing.assert_array_equal(episode.infos["action_mask"][t], info["action_mask"])
-            obs, reward, terminated, truncated, info = env.step(action)
+            obs, reward, terminated, _, info = env.step(action)
             assert info["failure"] == "" and reward == pytest.approx(episode.rewards[t])
         assert info["is_success"] and terminated
     attempts = load_attempts(TASK, collection)
@@ -151,5 +151,10 @@ def test_bad_agent_input_is_named(collection: Path, tmp_path: Path) -> None:
         load_model(tmp_path / "m.zip", "mc_gym/Stairs-v0")
     with pytest.raises(DatasetError, match="no dataset of mc_gym/Stairs-v0"):
         load_demonstrations("mc_gym/Stairs-v0", collection)
-    env = make_task(TASK)
-    del env
+    with pytest.raises(
+        DatasetError, match=r"observation 'contact_slots' has shape \(88,\), the task's \(99,\)"
+    ):
+        config = load_agent_config("ppo", TASK)
+        wider = type(config)(**{**config.__dict__, "env_kwargs": {**config.env_kwargs,
+                                                                   "surface_slots": 9}})  # fmt: skip
+        behaviour_cloning(demos, wider, tmp_path / "w.zip", epochs=1)

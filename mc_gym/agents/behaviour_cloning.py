@@ -31,7 +31,7 @@ from mc_gym.agents.algorithms import AgentConfig, ModelCard, algorithm_class, ch
 from mc_gym.agents.demonstrations import DatasetError
 from mc_gym.envs.wrappers import DiscreteContactAction, FlatContactAction
 
-__all__ = ["Demonstrations", "behaviour_cloning", "demonstrations_from"]
+__all__ = ["Demonstrations", "behaviour_cloning", "check_demonstrations", "demonstrations_from"]
 
 
 @dataclass(frozen=True)
@@ -79,6 +79,24 @@ def demonstrations_from(dataset: Any, gamma: float = 0.99) -> Demonstrations:
         np.concatenate(parts["returns"]).astype(np.float32),
         np.concatenate(parts["episodes"]),
     )
+
+
+def check_demonstrations(demos: Demonstrations, env: gym.Env) -> None:
+    """Refuse demonstrations whose observations or moves differ from the task's (another
+    task's, robot's or surface count's)."""
+    space = env.unwrapped.observation_space
+    for key, box in space.items():  # type: ignore[attr-defined]
+        got = demos.observations.get(key)
+        if got is None or got.shape[1:] != box.shape:
+            shape = None if got is None else got.shape[1:]
+            raise DatasetError(
+                f"the demonstrations' observation {key!r} has shape {shape}, the task's {box.shape}"
+            )
+    moves = int(env.unwrapped.action_space["move"].n)  # type: ignore[index]
+    if demos.masks.shape[1] != moves:
+        raise DatasetError(
+            f"the demonstrations have {demos.masks.shape[1]} moves, the task {moves}"
+        )
 
 
 def _find(env: gym.Env, kind: type) -> Any:
@@ -142,6 +160,7 @@ def behaviour_cloning(
         **config.hyperparameters,
     )  # fmt: skip
     check_spaces(model, env, "behaviour cloning")
+    check_demonstrations(demos, env)
     policy = model.policy
     discrete = _find(env, DiscreteContactAction)
     flat = _find(env, FlatContactAction)

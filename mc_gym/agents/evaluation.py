@@ -62,6 +62,10 @@ class ModelPolicy:
             raise TypeError("ModelPolicy needs DiscreteContactAction or FlatContactAction")
         self.tried: set[int] = set()
         self.inference_time = 0.0
+        import torch
+
+        # One state's forward pass: more intra-op threads only add their overhead.
+        torch.set_num_threads(1)
 
     def scores(self, observation: dict[str, np.ndarray]) -> np.ndarray:
         """The policy's preference of each action (logits or mean move scores)."""
@@ -69,7 +73,7 @@ class ModelPolicy:
 
         started = time.perf_counter()
         with torch.no_grad():
-            obs, _ = self.model.policy.obs_to_tensor(observation)
+            obs = {k: torch.as_tensor(v)[None] for k, v in observation.items()}
             moves = 0 if self.flat is None else self.flat.moves
             logits, where = _heads(self.model.policy, obs, self.discrete is not None, moves)
         self.inference_time += time.perf_counter() - started
