@@ -106,6 +106,7 @@ def test_rsl_rl_training_runs_and_resumes(tmp_path: Path) -> None:
     assert first.exists() and list(first.parent.glob("events.out.tfevents.*"))
     second = train("rsl_rl_ppo", TASK, tmp_path, total_steps=256, n_envs=2, resume=first.parent)
     assert second != first
+    assert main(["eval", str(second), "--seeds", "43:44", "--csv", str(tmp_path / "e.csv")]) == 0
 
 
 def test_the_rl_zoo_runs_a_shipped_config(tmp_path: Path) -> None:

@@ -196,7 +196,8 @@ class ModelCard:
 
 
 def load_model(model_path: str | Path, task: str | None = None) -> tuple[Any, ModelCard]:
-    """A model file written by ``mc-gym train`` or behaviour cloning, with its card.
+    """A model file written by ``mc-gym train`` or behaviour cloning, with its card (an
+    rsl_rl checkpoint comes as its :class:`~mc_gym.agents.rsl_rl_training.RslRlActor`).
 
     Raises:
         DatasetError: no card beside the file, or a model of another task (``task``),
@@ -205,6 +206,10 @@ def load_model(model_path: str | Path, task: str | None = None) -> tuple[Any, Mo
     card = ModelCard.load(model_path)
     if task is not None and task != card.task:
         raise DatasetError(f"{model_path}: a model of {card.task}, not of {task}")
+    if card.algo == "rsl_rl_ppo":
+        from mc_gym.agents.rsl_rl_training import RslRlActor
+
+        return RslRlActor(model_path, card), card
     env = card.make_env()
     model = algorithm_class(card.algo).load(str(Path(model_path).with_suffix(".zip")), device="cpu")
     check_spaces(model, env, str(model_path))

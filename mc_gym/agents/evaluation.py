@@ -50,7 +50,7 @@ class ModelPolicy:
     action after a failure (see the module docstring).
 
     Args:
-        model: the SB3 model.
+        model: the SB3 model (or an rsl_rl actor, :func:`~mc_gym.agents.algorithms.load_model`).
         env: the task inside the model's action wrapper.
     """
 
@@ -72,9 +72,14 @@ class ModelPolicy:
         import torch
 
         started = time.perf_counter()
+        moves = 0 if self.flat is None else self.flat.moves
+        if not hasattr(self.model, "policy"):  # an rsl_rl actor: the flat action's mean
+            action = self.model(observation)
+            self.inference_time += time.perf_counter() - started
+            self._where = action[moves:].clip(-1, 1)
+            return action[:moves]
         with torch.no_grad():
             obs = {k: torch.as_tensor(v)[None] for k, v in observation.items()}
-            moves = 0 if self.flat is None else self.flat.moves
             logits, where = _heads(self.model.policy, obs, self.discrete is not None, moves)
         self.inference_time += time.perf_counter() - started
         self._where = None if where is None else where[0].numpy().clip(-1, 1)
@@ -95,7 +100,7 @@ class ModelPolicy:
         self._choice = choice
         if self.discrete is not None:
             return np.int64(choice)
-        return self.flat.encode(choice, self._where.astype(np.float32))  # type: ignore[union-attr]
+        return self.flat.encode(choice, self._where.astype(np.float32))
 
     def observe(self, failed: bool) -> None:
         """After the step: remember a failed choice, forget them after a success."""

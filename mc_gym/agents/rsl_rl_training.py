@@ -11,12 +11,13 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import numpy as np
 import yaml
 
-from mc_gym.agents.algorithms import CONFIG_DIR
+from mc_gym.agents.algorithms import CONFIG_DIR, ModelCard
 from mc_gym.agents.demonstrations import DatasetError, make_task
 
-__all__ = ["train_rsl_rl"]
+__all__ = ["RslRlActor", "train_rsl_rl"]
 
 _KEYS = {"num_envs", "env_kwargs", "n_timesteps", "runner"}
 
@@ -86,4 +87,35 @@ def train_rsl_rl(
     env.close()
     last = _latest(run)
     assert last is not None  # the runner saves once at the end
+    wrapper: list[tuple[str, dict]] = [("mc_gym.envs.wrappers.FlatContactAction", {})]
+    notes = {"runner": runner_cfg, "num_envs": num_envs}
+    ModelCard("rsl_rl_ppo", task, wrapper, env_kwargs, notes).save(last)
     return last
+
+
+class RslRlActor:
+    """The deterministic actor of an rsl_rl checkpoint, on one observation dict."""
+
+    def __init__(self, checkpoint: str | Path, card: ModelCard) -> None:
+        from rsl_rl.runners import OnPolicyRunner
+
+        from mc_gym.envs.wrappers import RslRlVecEnv
+
+        kwargs = {k: v for k, v in card.env_kwargs.items() if k != "scene_seeds"}
+        env = RslRlVecEnv(card.task, num_envs=1, **kwargs)
+        runner = OnPolicyRunner(env, dict(card.notes["runner"]), log_dir=None, device="cpu")
+        runner.load(str(checkpoint))
+        self.actor = runner.get_inference_policy()
+        self.space = env.envs[0].env.observation_space  # the Dict before flattening
+        env.close()
+
+    def __call__(self, observation: dict[str, np.ndarray]) -> np.ndarray:
+        """The flat action's mean (move scores, then ``where``)."""
+        import gymnasium as gym
+        import torch
+        from tensordict import TensorDict
+
+        flat = torch.as_tensor(gym.spaces.flatten(self.space, observation))[None]
+        group = TensorDict({"policy": flat, "critic": flat}, batch_size=[1])
+        with torch.no_grad():
+            return self.actor(group).numpy()[0]

@@ -2,8 +2,9 @@
 
 A run folder ``<out>/<algo>-<Task>-s<seed>/`` holds the tensorboard events (``tb/``),
 checkpoints (``checkpoints/model_<steps>_steps.zip``), ``evaluations.csv`` (the
-success rate on the validation scene seeds, every ``eval_freq`` decisions) and the
-final ``model.zip`` with its card. Training scenes are drawn from ``train_seeds``,
+success rate on the validation scene seeds, every ``eval_freq`` decisions), the model
+of the best validation so far ``best_model.zip`` and the final ``model.zip``, each
+with its card. Training scenes are drawn from ``train_seeds``,
 apart from the validation seeds and from any held-out seeds of a comparison.
 """
 
@@ -65,7 +66,7 @@ def _callbacks(
 
         def __init__(self) -> None:
             super().__init__()
-            self.last = -eval_freq
+            self.last, self.best = -eval_freq, -1.0
 
         def _on_step(self) -> bool:
             if self.num_timesteps - self.last < eval_freq:
@@ -84,6 +85,12 @@ def _callbacks(
                 if new:
                     writer.writerow(["timesteps", "success_rate", "seeds"])
                 writer.writerow([self.num_timesteps, rate, len(results)])
+            if rate >= self.best:  # the latest of the best: validation picks the model
+                self.best = rate
+                self.model.save(str(run / "best_model.zip"))
+                ModelCard(card.algo, card.task, card.env_wrapper, card.env_kwargs,
+                          {**card.notes, "timesteps": self.num_timesteps,
+                           "validation_success": rate}).save(run / "best_model.zip")  # fmt: skip
             return True
 
     every = max(checkpoint_freq // n_envs, 1)  # the callback counts vector steps
