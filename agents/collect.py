@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from mc_gym.agents.demonstrations import collect
+from mc_gym.agents.demonstrations import collect, pending_seeds
 from mc_gym.agents.progress import progress_bar, seed_range
 
 
@@ -23,7 +23,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--time-limit", type=float, default=60.0, help="search budget [s]")
     args = parser.parse_args(argv)
     for task in args.tasks:
-        with progress_bar(len(args.seeds), f"collect {task}") as bar:
+        todo = len(pending_seeds(task, args.seeds, args.out))
+        with progress_bar(
+            todo, f"collect {task} ({len(args.seeds) - todo} seeds done before)"
+        ) as bar:
 
             def report(done: dict, bar=bar) -> None:
                 found = f"{done['moves']} moves" if done["found"] else "no plan"

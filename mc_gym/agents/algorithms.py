@@ -181,7 +181,13 @@ class ModelCard:
 
     @classmethod
     def load(cls, model_path: str | Path) -> ModelCard:
+        """The card beside a model file, else its run's ``card.json`` (a checkpoint's)."""
         path = Path(model_path).with_suffix(".json")
+        if not path.exists():
+            for folder in Path(model_path).parents[:2]:
+                if (folder / "card.json").exists():
+                    path = folder / "card.json"
+                    break
         try:
             payload = json.loads(path.read_text())
             return cls(

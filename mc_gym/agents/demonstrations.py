@@ -139,8 +139,14 @@ def _write(folder: Path, result: dict[str, Any]) -> None:
     partial.rename(folder / "plans" / name)
 
 
+def pending_seeds(task: str, seeds: Iterable[int], root: str | Path) -> list[int]:
+    """The seeds of ``seeds`` not yet planned in a collection folder."""
+    done = _done(task_folder(root, task))
+    return [s for s in seeds if s not in done]
+
+
 def _done(folder: Path) -> set[int]:
-    done = set()
+    done: set[int] = set()
     for path in (folder / "plans").glob("seed-*.json"):
         done.add(int(path.name.split(".")[0].removeprefix("seed-")))
     return done
@@ -185,7 +191,7 @@ def collect(
     make_task(task).close()  # an unknown task fails here, before any worker starts
     folder = task_folder(root, task)
     folder.mkdir(parents=True, exist_ok=True)
-    todo = [s for s in seeds if s not in _done(folder)]
+    todo = pending_seeds(task, seeds, root)
     workers = workers or os.cpu_count() or 1
     with ProcessPoolExecutor(max_workers=min(workers, max(len(todo), 1))) as pool:
         futures = [pool.submit(plan_scene, task, seed, time_limit) for seed in todo]

@@ -1,9 +1,13 @@
 """Evaluation of a trained model on scene seeds: one episode each, greedy actions.
 
-The policy acts greedily among the unmasked actions. A move that failed leaves the
-robot where it was (the same observation), so the greedy action would repeat it: the
-policy then takes its next-best action in that state, as a search would try the next
-move; the failed actions are forgotten once a move succeeds.
+The policy acts greedily among the unmasked actions, with the stance search's two
+rules against going round in circles (Algorithm 1): a move that failed leaves the robot
+where it was (the same observation), so the greedy action would repeat it — the
+policy takes its next-best action in that stance instead; an action whose stance the
+episode has already visited (contacts and poses on the search's grid,
+:func:`~mc_gym.planning.stance_search.stance_key`; an add's pose its target) is passed
+over while another one is left; and an action that failed, or that led back to a
+visited stance, is not taken again from the stance it was taken in.
 """
 
 from __future__ import annotations
@@ -21,6 +25,8 @@ import numpy as np
 from mc_gym.agents.algorithms import ModelCard, load_model
 from mc_gym.agents.behaviour_cloning import _find, _heads
 from mc_gym.envs.wrappers import DiscreteContactAction, FlatContactAction
+from mc_gym.planning.stance_search import stance_key
+from mc_gym.stance import Contact, RemoveContact
 
 __all__ = ["EpisodeResult", "ModelPolicy", "evaluate", "write_csv"]
 
@@ -60,7 +66,8 @@ class ModelPolicy:
         self.flat = _find(env, FlatContactAction)
         if self.discrete is None and self.flat is None:
             raise TypeError("ModelPolicy needs DiscreteContactAction or FlatContactAction")
-        self.tried: set[int] = set()
+        self.tabu: set[tuple[tuple, int]] = set()  # (stance key, action) not to repeat
+        self.visited: set[tuple] = set()
         self.inference_time = 0.0
         import torch
 
@@ -90,24 +97,49 @@ class ModelPolicy:
         return np.asarray(wrapper.get_wrapper_attr("action_masks")(), bool)
 
     def __call__(self, observation: dict[str, np.ndarray]) -> Any | None:
-        """The next action of the wrapped task, or None when every allowed one failed."""
+        """The next action of the wrapped task, or None when every allowed one is
+        known to fail here."""
+        here = stance_key(self.env.unwrapped.stance)  # type: ignore[attr-defined]
+        self.visited.add(here)
         scores = self.scores(observation)
         allowed = self.mask()
-        allowed[list(self.tried)] = False
+        allowed[[c for s, c in self.tabu if s == here]] = False
         if not allowed.any():
             return None
-        choice = int(np.argmax(np.where(allowed, scores, -np.inf)))
-        self._choice = choice
+        order = np.argsort(-np.where(allowed, scores, -np.inf), kind="stable")
+        candidates = [int(c) for c in order[: int(allowed.sum())]]
+        choice = next((c for c in candidates if not self._revisits(c)), candidates[0])
+        self._decision = (here, choice)
+        return self._action(choice)
+
+    def _action(self, choice: int) -> Any:
         if self.discrete is not None:
             return np.int64(choice)
         return self.flat.encode(choice, self._where.astype(np.float32))
 
-    def observe(self, failed: bool) -> None:
-        """After the step: remember a failed choice, forget them after a success."""
-        if failed:
-            self.tried.add(self._choice)
+    def _native(self, choice: int) -> dict[str, Any]:
+        if self.discrete is not None:
+            return self.discrete.action(np.int64(choice))
+        return {"move": np.int64(choice), "where": self._where.astype(np.float32)}
+
+    def _revisits(self, choice: int) -> bool:
+        """Whether the action's stance (an add's pose its target) was visited."""
+        base = self.env.unwrapped
+        move = base.decode_action(self._native(choice))  # type: ignore[attr-defined]
+        stance = base.stance  # type: ignore[attr-defined]
+        if isinstance(move, RemoveContact):
+            after = stance.removed(move.robot_surface)
         else:
-            self.tried.clear()
+            after = stance.added(Contact(move.robot_surface, move.env_surface, move.target))
+        return stance_key(after) in self.visited
+
+    def observe(self, failed: bool) -> None:
+        """After the step: a failed action, or one that led back to a visited stance,
+        is not taken again in the stance it was taken in."""
+        reached = stance_key(self.env.unwrapped.stance)  # type: ignore[attr-defined]
+        if failed or reached in self.visited:
+            self.tabu.add(self._decision)
+        self.visited.add(reached)
 
 
 def run_episode(model: Any, card: ModelCard, seed: int, **env_kwargs: Any) -> EpisodeResult:

@@ -164,6 +164,7 @@ def train(
             tensorboard_log=str(run / "tb"), **config.hyperparameters,
         )  # fmt: skip
     run.mkdir(parents=True, exist_ok=True)
+    card.save(run / "card.json")  # the checkpoints' card
     remaining = max(steps - (model.num_timesteps if start is not None else 0), 0)
     model.learn(
         remaining,

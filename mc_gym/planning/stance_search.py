@@ -31,7 +31,7 @@ from mc_gym.robots import Robot
 from mc_gym.scenes import Scene, scene_reference
 from mc_gym.stance import AddContact, Move, Stance
 
-__all__ = ["SearchError", "StanceSearch", "goal_distance", "goal_point"]
+__all__ = ["SearchError", "StanceSearch", "goal_distance", "goal_point", "stance_key"]
 
 Heuristic = Callable[[Stance, np.ndarray], float]
 _SAME_TARGET = 1e-3  # [m] targets closer than this give one transition
@@ -86,6 +86,23 @@ def goal_distance(robot: Robot, scene: Scene, stance: Stance, q: np.ndarray) -> 
     if goal.com_min_height is not None:
         distance += max(0.0, goal.com_min_height - float(com[2]))
     return distance
+
+
+def stance_key(stance: Stance, pose_grid: tuple[float, float] = (0.05, 0.3)) -> tuple:
+    """What makes two stances the same for the search: their contacts by surfaces, the
+    poses on a grid of (position [m], yaw [rad]) cells."""
+    step, turn = pose_grid
+    return tuple(
+        (
+            c.robot_surface,
+            c.env_surface,
+            round(c.pose[0] / step),
+            round(c.pose[1] / step),
+            round(c.pose[2] / turn),
+        )
+        for c in stance
+        if c.pose is not None
+    )
 
 
 def _heading(q: np.ndarray) -> float:
@@ -178,20 +195,6 @@ class StanceSearch:
             for name in self.robot.surfaces
         }
 
-    def _key(self, stance: Stance) -> tuple:
-        step, turn = self.pose_grid
-        return tuple(
-            (
-                c.robot_surface,
-                c.env_surface,
-                round(c.pose[0] / step),
-                round(c.pose[1] / step),
-                round(c.pose[2] / turn),
-            )
-            for c in stance
-            if c.pose is not None
-        )
-
     def _aim(self, milestone: int) -> np.ndarray:
         """Where the COM heads for: milestone κ's COM, then the goal."""
         aim = self.guide_path.aim(milestone)
@@ -266,7 +269,7 @@ class StanceSearch:
             self.heuristic(scene.start, scene.q_start), next(counter), scene.start, scene.q_start
         )
         queue = [root]
-        visited = {self._key(scene.start)}
+        visited = {stance_key(scene.start, self.pose_grid)}
         self.stats.update(ik_calls=0, expanded=0, best_distance=root.priority)
         while queue and time.perf_counter() - started < time_limit:
             node = heapq.heappop(queue)
@@ -306,7 +309,7 @@ class StanceSearch:
                     on_transition(node.stance, node.q, transition)
                 if not transition.success:
                     continue
-                key = self._key(transition.stance)
+                key = stance_key(transition.stance, self.pose_grid)
                 if key in visited:
                     continue
                 visited.add(key)
