@@ -7,7 +7,8 @@ policy takes its next-best action in that stance instead; an action whose stance
 episode has already visited (contacts and poses on the search's grid,
 :func:`~mc_gym.planning.stance_search.stance_key`; an add's pose its target) is passed
 over while another one is left; and an action that failed, or that led back to a
-visited stance, is not taken again from the stance it was taken in.
+visited stance, is not taken again from the stance it was taken in (when every way on
+leads round in circles, the circles are forgotten).
 """
 
 from __future__ import annotations
@@ -66,7 +67,8 @@ class ModelPolicy:
         self.flat = _find(env, FlatContactAction)
         if self.discrete is None and self.flat is None:
             raise TypeError("ModelPolicy needs DiscreteContactAction or FlatContactAction")
-        self.tabu: set[tuple[tuple, int]] = set()  # (stance key, action) not to repeat
+        self.failed: set[tuple[tuple, int]] = set()  # (stance key, action) known to fail
+        self.circled: set[tuple[tuple, int]] = set()  # ... that led back to a visited stance
         self.visited: set[tuple] = set()
         self.inference_time = 0.0
         import torch
@@ -98,14 +100,21 @@ class ModelPolicy:
 
     def __call__(self, observation: dict[str, np.ndarray]) -> Any | None:
         """The next action of the wrapped task, or None when every allowed one is
-        known to fail here."""
+        known to fail here (when all the others lead round in circles, the circles
+        are forgotten)."""
         here = stance_key(self.env.unwrapped.stance)  # type: ignore[attr-defined]
         self.visited.add(here)
         scores = self.scores(observation)
-        allowed = self.mask()
-        allowed[[c for s, c in self.tabu if s == here]] = False
-        if not allowed.any():
+        mask = self.mask()
+        mask[[c for s, c in self.failed if s == here]] = False
+        if not mask.any():
             return None
+        allowed = mask.copy()
+        allowed[[c for s, c in self.circled if s == here]] = False
+        if not allowed.any():  # every way on circles: forget the circles, go round once more
+            self.circled.clear()
+            self.visited = {here}
+            allowed = mask
         order = np.argsort(-np.where(allowed, scores, -np.inf), kind="stable")
         candidates = [int(c) for c in order[: int(allowed.sum())]]
         choice = next((c for c in candidates if not self._revisits(c)), candidates[0])
@@ -137,8 +146,10 @@ class ModelPolicy:
         """After the step: a failed action, or one that led back to a visited stance,
         is not taken again in the stance it was taken in."""
         reached = stance_key(self.env.unwrapped.stance)  # type: ignore[attr-defined]
-        if failed or reached in self.visited:
-            self.tabu.add(self._decision)
+        if failed:
+            self.failed.add(self._decision)
+        elif not failed and reached in self.visited:
+            self.circled.add(self._decision)
         self.visited.add(reached)
 
 
