@@ -8,6 +8,7 @@ well-formed request is a result with ``success=False``, never an exception.
 from __future__ import annotations
 
 __all__ = [
+    "AgentError",
     "InvalidActionError",
     "InvalidConfigurationError",
     "InvalidHorizonError",
@@ -40,6 +41,11 @@ class UnboundedRegionError(McGymError):
 
 class PolyhedronError(McGymError):
     """Double description (pycddlib) failed to give a consistent representation."""
+
+
+class AgentError(McGymError, ValueError):
+    """Bad input to the agents: an unknown task, algorithm or config key, or a dataset
+    or model that does not fit its task."""
 
 
 class InvalidActionError(McGymError, ValueError):

@@ -14,7 +14,6 @@ import pytest
 from mc_gym.agents.algorithms import load_agent_config, load_model
 from mc_gym.agents.behaviour_cloning import behaviour_cloning, demonstrations_from
 from mc_gym.agents.demonstrations import (
-    DatasetError,
     collect,
     load_attempts,
     load_demonstrations,
@@ -22,6 +21,7 @@ from mc_gym.agents.demonstrations import (
 )
 from mc_gym.agents.training import latest_checkpoint, train
 from mc_gym.cli import main
+from mc_gym.exceptions import AgentError
 
 TASK = "mc_gym/Walk-v0"
 SEEDS = [41, 42]  # seeds no other test uses
@@ -138,22 +138,22 @@ def test_eval_writes_the_csv(collection: Path, tmp_path: Path) -> None:
 def test_bad_agent_input_is_named(collection: Path, tmp_path: Path) -> None:
     """An unknown task, algorithm or config key, and a model of another task, are
     refused with their names."""
-    with pytest.raises(DatasetError, match="unknown task 'mc_gym/Nope-v0'"):
+    with pytest.raises(AgentError, match="unknown task 'mc_gym/Nope-v0'"):
         make_task("mc_gym/Nope-v0")
-    with pytest.raises(DatasetError, match="unknown algorithm 'a2c'"):
+    with pytest.raises(AgentError, match="unknown algorithm 'a2c'"):
         load_agent_config("a2c", TASK)
     bad = tmp_path / "bad.yml"
     bad.write_text(f"{TASK}:\n  policy: MultiInputPolicy\n  learning_rat: 0.1\n")
-    with pytest.raises(DatasetError, match=r"unknown keys \['learning_rat'\] for PPO"):
+    with pytest.raises(AgentError, match=r"unknown keys \['learning_rat'\] for PPO"):
         load_agent_config("ppo", TASK, bad)
     demos = demonstrations_from(load_demonstrations(TASK, collection))
     behaviour_cloning(demos, load_agent_config("ppo", TASK), tmp_path / "m.zip", epochs=1)
-    with pytest.raises(DatasetError, match="a model of mc_gym/Walk-v0, not of mc_gym/Stairs-v0"):
+    with pytest.raises(AgentError, match="a model of mc_gym/Walk-v0, not of mc_gym/Stairs-v0"):
         load_model(tmp_path / "m.zip", "mc_gym/Stairs-v0")
-    with pytest.raises(DatasetError, match="no dataset of mc_gym/Stairs-v0"):
+    with pytest.raises(AgentError, match="no dataset of mc_gym/Stairs-v0"):
         load_demonstrations("mc_gym/Stairs-v0", collection)
     with pytest.raises(
-        DatasetError, match=r"observation 'contact_slots' has shape \(88,\), the task's \(99,\)"
+        AgentError, match=r"observation 'contact_slots' has shape \(88,\), the task's \(99,\)"
     ):
         config = load_agent_config("ppo", TASK)
         wider = type(config)(**{**config.__dict__, "env_kwargs": {**config.env_kwargs,

@@ -20,7 +20,8 @@ from typing import Any
 import gymnasium as gym
 import yaml
 
-from mc_gym.agents.demonstrations import DatasetError, make_task
+from mc_gym.agents.demonstrations import make_task
+from mc_gym.exceptions import AgentError
 
 __all__ = [
     "ALGORITHMS",
@@ -46,9 +47,7 @@ _ZOO_KEYS = {"env_wrapper", "env_kwargs", "n_envs", "n_timesteps", "policy", "po
 def algorithm_class(algo: str) -> Any:
     """The SB3 class of an algorithm name (``ppo``, ``sac``, ``maskable_ppo``)."""
     if algo not in ALGORITHMS:
-        raise DatasetError(
-            f"unknown algorithm {algo!r}; the algorithms are {', '.join(ALGORITHMS)}"
-        )
+        raise AgentError(f"unknown algorithm {algo!r}; the algorithms are {', '.join(ALGORITHMS)}")
     module, name = ALGORITHMS[algo]
     return getattr(importlib.import_module(module), name)
 
@@ -90,7 +89,7 @@ def _wrappers(value: Any, where: str) -> list[tuple[str, dict[str, Any]]]:
             ((name, kwargs),) = item.items()
             wrappers.append((name, dict(kwargs or {})))
         else:
-            raise DatasetError(f"{where}: env_wrapper entries are names or {{name: kwargs}}")
+            raise AgentError(f"{where}: env_wrapper entries are names or {{name: kwargs}}")
     return wrappers
 
 
@@ -105,29 +104,29 @@ def _policy_kwargs(value: Any, where: str) -> dict[str, Any]:
         result = eval(value, {"__builtins__": {}}, names)  # the zoo's own convention
         if isinstance(result, dict):
             return result
-    raise DatasetError(f"{where}: policy_kwargs must be a dict, got {value!r}")
+    raise AgentError(f"{where}: policy_kwargs must be a dict, got {value!r}")
 
 
 def load_agent_config(algo: str, task: str, path: str | Path | None = None) -> AgentConfig:
     """A task's hyperparameters from ``configs/agents/<algo>.yml`` (or ``path``).
 
     Raises:
-        DatasetError: an unknown algorithm or task, or a key the algorithm does not take.
+        AgentError: an unknown algorithm or task, or a key the algorithm does not take.
     """
     cls = algorithm_class(algo)
     file = Path(path) if path is not None else CONFIG_DIR / f"{algo}.yml"
     try:
         entries = yaml.safe_load(file.read_text()) or {}
     except OSError as error:
-        raise DatasetError(f"{file}: cannot read the agent config ({error})") from None
+        raise AgentError(f"{file}: cannot read the agent config ({error})") from None
     if task not in entries:
-        raise DatasetError(f"{file}: no entry for task {task!r}; it has {', '.join(entries)}")
+        raise AgentError(f"{file}: no entry for task {task!r}; it has {', '.join(entries)}")
     entry = dict(entries[task])
     where = f"{file} [{task}]"
     accepted = set(inspect.signature(cls.__init__).parameters) - {"self", "env", "policy"}
     unknown = sorted(set(entry) - _ZOO_KEYS - accepted)
     if unknown:
-        raise DatasetError(f"{where}: unknown keys {unknown} for {cls.__name__}")
+        raise AgentError(f"{where}: unknown keys {unknown} for {cls.__name__}")
     return AgentConfig(
         algo,
         task,
@@ -198,7 +197,7 @@ class ModelCard:
                 dict(payload.get("notes", {})),
             )
         except (OSError, ValueError, KeyError, TypeError) as error:
-            raise DatasetError(f"{path}: not a model card of mc_gym ({error})") from None
+            raise AgentError(f"{path}: not a model card of mc_gym ({error})") from None
 
 
 def load_model(model_path: str | Path, task: str | None = None) -> tuple[Any, ModelCard]:
@@ -206,12 +205,12 @@ def load_model(model_path: str | Path, task: str | None = None) -> tuple[Any, Mo
     rsl_rl checkpoint comes as its :class:`~mc_gym.agents.rsl_rl_training.RslRlActor`).
 
     Raises:
-        DatasetError: no card beside the file, or a model of another task (``task``),
+        AgentError: no card beside the file, or a model of another task (``task``),
             or spaces that differ from the task's.
     """
     card = ModelCard.load(model_path)
     if task is not None and task != card.task:
-        raise DatasetError(f"{model_path}: a model of {card.task}, not of {task}")
+        raise AgentError(f"{model_path}: a model of {card.task}, not of {task}")
     if card.algo == "rsl_rl_ppo":
         from mc_gym.agents.rsl_rl_training import RslRlActor
 
@@ -228,4 +227,4 @@ def check_spaces(model: Any, env: Any, what: str) -> None:
     for name in ("observation_space", "action_space"):
         mine, theirs = getattr(model, name), getattr(env, name)
         if mine != theirs:
-            raise DatasetError(f"{what}: its {name} {mine} differs from the task's {theirs}")
+            raise AgentError(f"{what}: its {name} {mine} differs from the task's {theirs}")

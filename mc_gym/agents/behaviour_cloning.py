@@ -28,8 +28,8 @@ import gymnasium as gym
 import numpy as np
 
 from mc_gym.agents.algorithms import AgentConfig, ModelCard, algorithm_class, check_spaces
-from mc_gym.agents.demonstrations import DatasetError
 from mc_gym.envs.wrappers import DiscreteContactAction, FlatContactAction
+from mc_gym.exceptions import AgentError
 
 __all__ = ["Demonstrations", "behaviour_cloning", "check_demonstrations", "demonstrations_from"]
 
@@ -70,7 +70,7 @@ def demonstrations_from(dataset: Any, gamma: float = 0.99) -> Demonstrations:
         parts["returns"].append(returns)
         parts["episodes"].append(np.full(T, index))
     if not parts["moves"]:
-        raise DatasetError("the dataset holds no episode")
+        raise AgentError("the dataset holds no episode")
     return Demonstrations(
         {k: np.concatenate(v).astype(np.float32) for k, v in observations.items()},
         np.concatenate(parts["moves"]).astype(np.int64),
@@ -89,14 +89,12 @@ def check_demonstrations(demos: Demonstrations, env: gym.Env) -> None:
         got = demos.observations.get(key)
         if got is None or got.shape[1:] != box.shape:
             shape = None if got is None else got.shape[1:]
-            raise DatasetError(
+            raise AgentError(
                 f"the demonstrations' observation {key!r} has shape {shape}, the task's {box.shape}"
             )
     moves = int(env.unwrapped.action_space["move"].n)  # type: ignore[index]
     if demos.masks.shape[1] != moves:
-        raise DatasetError(
-            f"the demonstrations have {demos.masks.shape[1]} moves, the task {moves}"
-        )
+        raise AgentError(f"the demonstrations have {demos.masks.shape[1]} moves, the task {moves}")
 
 
 def _find(env: gym.Env, kind: type) -> Any:
@@ -169,7 +167,7 @@ def behaviour_cloning(
     elif flat is not None:
         labels, masks = demos.moves, demos.masks.astype(bool)
     else:
-        raise DatasetError("behaviour cloning needs DiscreteContactAction or FlatContactAction")
+        raise AgentError("behaviour cloning needs DiscreteContactAction or FlatContactAction")
     moves = flat.moves if flat is not None else 0
     has_values = hasattr(policy, "predict_values")
     optimizer = torch.optim.Adam(policy.parameters(), lr=learning_rate)

@@ -34,13 +34,12 @@ import numpy as np
 
 from mc_gym.envs.contact_env import ContactEnv
 from mc_gym.envs.task_search import task_search
-from mc_gym.exceptions import McGymError
+from mc_gym.exceptions import AgentError
 from mc_gym.planning.plan import Plan
 from mc_gym.planning.transition import Transition
 from mc_gym.stance import Stance
 
 __all__ = [
-    "DatasetError",
     "collect",
     "dataset_id",
     "load_attempts",
@@ -54,17 +53,13 @@ __all__ = [
 STATICS = {"low_level": "statics"}
 
 
-class DatasetError(McGymError, ValueError):
-    """A dataset that does not fit the task, or a collection that cannot run."""
-
-
 def make_task(task: str, **env_kwargs: Any) -> gym.Env:
     """``gymnasium.make(task)`` with ``low_level="statics"`` unless said otherwise; an
-    unknown task id is a :class:`DatasetError` naming the registered ones."""
+    unknown task id is a :class:`AgentError` naming the registered ones."""
     from mc_gym.envs import TASK_IDS
 
     if task not in TASK_IDS:
-        raise DatasetError(f"unknown task {task!r}; the tasks are {', '.join(TASK_IDS)}")
+        raise AgentError(f"unknown task {task!r}; the tasks are {', '.join(TASK_IDS)}")
     return gym.make(task, **{**STATICS, **env_kwargs})
 
 
@@ -112,18 +107,8 @@ def plan_scene(
         "where": np.array(rows["where"], np.float32).reshape(-1, 3),
         "success": np.array(rows["success"], bool),
     }
-    payload = None if plan is None else _plan_payload(plan)
+    payload = None if plan is None else plan.to_json()
     return {"seed": seed, "plan": payload, "stats": dict(search.stats), "attempts": attempts}
-
-
-def _plan_payload(plan: Plan) -> dict[str, Any]:
-    """A plan's JSON payload (the file :meth:`Plan.save` writes), for a process pipe."""
-    import tempfile
-
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "plan.json"
-        plan.save(path)
-        return json.loads(path.read_text())
 
 
 def _write(folder: Path, result: dict[str, Any]) -> None:
@@ -216,24 +201,24 @@ def replay_plan(env: gym.Env, plan: Plan) -> Iterable[dict[str, Any]]:
     """Replay a plan through a task, move by move (a generator of the step infos).
 
     Raises:
-        DatasetError: a move the task refuses, or an episode that does not succeed.
+        AgentError: a move the task refuses, or an episode that does not succeed.
     """
     base: ContactEnv = env.unwrapped  # type: ignore[assignment]
     if plan.seed is None:
-        raise DatasetError("a plan without a scene seed cannot be replayed")
+        raise AgentError("a plan without a scene seed cannot be replayed")
     env.reset(seed=plan.seed, options={"scene_seed": plan.seed})
     info: dict[str, Any] = {}
     for step, move in enumerate(plan.moves, 1):
         _, _, terminated, truncated, info = env.step(base.action_for(move))
         if info["failure"]:
-            raise DatasetError(
+            raise AgentError(
                 f"seed {plan.seed}, move {step} ({info['move']}): {info['failure']}, {info['reason']}"
             )
         yield info
         if (terminated or truncated) and step < len(plan.moves):
-            raise DatasetError(f"seed {plan.seed}: the episode ended at move {step}")
+            raise AgentError(f"seed {plan.seed}: the episode ended at move {step}")
     if not info.get("is_success"):
-        raise DatasetError(f"seed {plan.seed}: the replay did not reach the goal")
+        raise AgentError(f"seed {plan.seed}: the replay did not reach the goal")
 
 
 @contextmanager
@@ -258,7 +243,7 @@ def build_dataset(task: str, folder: Path, seeds: Iterable[int] | None = None) -
     identifier = dataset_id(task, robot)
     plans = plan_files(folder, seeds)
     if not plans:
-        raise DatasetError(f"{folder}: no plan to store")
+        raise AgentError(f"{folder}: no plan to store")
     with _datasets_path(folder / "minari"):
         target = Path(folder / "minari" / identifier)
         if target.exists():
@@ -312,7 +297,7 @@ def load_demonstrations(task: str, root: str | Path, robot: str = "g1") -> Any:
         try:
             return minari.load_dataset(dataset_id(task, robot))
         except FileNotFoundError as error:
-            raise DatasetError(f"{folder}: no dataset of {task} ({error})") from None
+            raise AgentError(f"{folder}: no dataset of {task} ({error})") from None
 
 
 def load_attempts(task: str, root: str | Path) -> dict[str, np.ndarray]:
@@ -320,7 +305,7 @@ def load_attempts(task: str, root: str | Path) -> dict[str, np.ndarray]:
     (plus ``seeds``, the scene seed of each)."""
     files = sorted((task_folder(root, task) / "attempts").glob("seed-*.npz"))
     if not files:
-        raise DatasetError(f"{task_folder(root, task)}: no recorded attempts")
+        raise AgentError(f"{task_folder(root, task)}: no recorded attempts")
     parts = [dict(np.load(f)) for f in files]
     merged = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
     merged["seeds"] = np.concatenate(

@@ -15,7 +15,8 @@ import numpy as np
 import yaml
 
 from mc_gym.agents.algorithms import CONFIG_DIR, ModelCard
-from mc_gym.agents.demonstrations import DatasetError, make_task
+from mc_gym.agents.demonstrations import make_task
+from mc_gym.exceptions import AgentError
 
 __all__ = ["RslRlActor", "train_rsl_rl"]
 
@@ -26,11 +27,11 @@ def _config(task: str, path: str | Path | None) -> dict:
     file = Path(path) if path is not None else CONFIG_DIR / "rsl_rl_ppo.yml"
     entries = yaml.safe_load(file.read_text()) or {}
     if task not in entries:
-        raise DatasetError(f"{file}: no entry for task {task!r}; it has {', '.join(entries)}")
+        raise AgentError(f"{file}: no entry for task {task!r}; it has {', '.join(entries)}")
     entry = dict(entries[task])
     unknown = sorted(set(entry) - _KEYS)
     if unknown:
-        raise DatasetError(f"{file} [{task}]: unknown keys {unknown}; the keys are {sorted(_KEYS)}")
+        raise AgentError(f"{file} [{task}]: unknown keys {unknown}; the keys are {sorted(_KEYS)}")
     return entry
 
 
@@ -60,7 +61,7 @@ def train_rsl_rl(
     from mc_gym.envs.wrappers import RslRlVecEnv
 
     if init is not None:
-        raise DatasetError("rsl_rl_ppo starts from scratch or --resume; --init takes SB3 models")
+        raise AgentError("rsl_rl_ppo starts from scratch or --resume; --init takes SB3 models")
     entry = _config(task, config_path)
     make_task(task).close()
     run = (
@@ -70,7 +71,7 @@ def train_rsl_rl(
     )
     start = _latest(run) if resume is not None else None
     if resume is not None and start is None:
-        raise DatasetError(f"{run}: no checkpoint to resume from")
+        raise AgentError(f"{run}: no checkpoint to resume from")
     runner_cfg = {**entry["runner"], "seed": seed}
     num_envs = n_envs or int(entry.get("num_envs", 1))
     env_kwargs = {"low_level": "statics", **entry.get("env_kwargs", {}), "scene_seeds": TRAIN_SEEDS}

@@ -23,8 +23,9 @@ from mc_gym.agents.algorithms import (
     check_spaces,
     load_agent_config,
 )
-from mc_gym.agents.demonstrations import DatasetError, make_task
+from mc_gym.agents.demonstrations import make_task
 from mc_gym.agents.evaluation import run_episode
+from mc_gym.exceptions import AgentError
 
 __all__ = ["TRAIN_SEEDS", "VALIDATION_SEEDS", "latest_checkpoint", "train"]
 
@@ -153,7 +154,7 @@ def train(
     cls = algorithm_class(algo)
     start = latest_checkpoint(run) if resume is not None else None
     if resume is not None and start is None:
-        raise DatasetError(f"{run}: no checkpoint to resume from")
+        raise AgentError(f"{run}: no checkpoint to resume from")
     source = start or init
     if source is not None:
         model = cls.load(str(source), env=env, device="cpu", tensorboard_log=str(run / "tb"))

@@ -126,9 +126,9 @@ class Plan:
     def __len__(self) -> int:
         return len(self.stances) - 1
 
-    def save(self, path: str | Path) -> None:
-        """Write the plan as readable JSON (stances by surface names and poses)."""
-        payload = {
+    def to_json(self) -> dict[str, Any]:
+        """The plan as JSON data (stances by surface names and poses)."""
+        return {
             "scene": self.scene,
             "seed": self.seed,
             "robot": self.robot,
@@ -138,23 +138,30 @@ class Plan:
             "parameters": self.parameters,
             "moves": [_move_to_json(m) for m in self.moves],
         }
+
+    def save(self, path: str | Path) -> None:
+        """Write the plan as readable JSON (:meth:`to_json`)."""
         Path(path).parent.mkdir(parents=True, exist_ok=True)
-        Path(path).write_text(json.dumps(payload, indent=1))
+        Path(path).write_text(json.dumps(self.to_json(), indent=1))
+
+    @classmethod
+    def from_json(cls, payload: dict[str, Any]) -> Plan:
+        """The plan of :meth:`to_json`'s data."""
+        return cls(
+            payload["scene"],
+            payload["seed"],
+            payload["robot"],
+            [_stance_from_json(s) for s in payload["stances"]],
+            [np.asarray(q, dtype=float) for q in payload["configurations"]],
+            payload.get("stats", {}),
+            payload.get("parameters", {}),
+            [_move_from_json(m) for m in payload.get("moves", [])],
+        )
 
     @classmethod
     def load(cls, path: str | Path) -> Plan:
         """Read a plan written by :meth:`save`."""
         try:
-            payload = json.loads(Path(path).read_text())
-            return cls(
-                payload["scene"],
-                payload["seed"],
-                payload["robot"],
-                [_stance_from_json(s) for s in payload["stances"]],
-                [np.asarray(q, dtype=float) for q in payload["configurations"]],
-                payload.get("stats", {}),
-                payload.get("parameters", {}),
-                [_move_from_json(m) for m in payload.get("moves", [])],
-            )
+            return cls.from_json(json.loads(Path(path).read_text()))
         except (OSError, ValueError, KeyError, TypeError) as error:
             raise McGymError(f"{path}: not a plan file: {error}") from None
