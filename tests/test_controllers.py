@@ -299,12 +299,11 @@ def test_bad_plans_are_refused_before_anything_moves(walk, walk_plan: Plan) -> N
     other_scene = dataclasses.replace(walk_plan, scene="stairs")
     with pytest.raises(InvalidStanceError, match="the plan is for scene 'stairs'"):
         execute_plan(sim, other_scene)
-    broken = dataclasses.replace(
-        walk_plan,
-        stances=[walk_plan.stances[0], walk_plan.stances[2], *walk_plan.stances[2:]],
-    )
     with pytest.raises(InvalidStanceError, match="plan stances 0 and 1 differ by 2 contacts"):
-        execute_plan(sim, broken)
+        dataclasses.replace(
+            walk_plan,
+            stances=[walk_plan.stances[0], walk_plan.stances[2], *walk_plan.stances[2:]],
+        )
     sim.data.qvel[0] = np.nan
     with pytest.raises(InvalidConfigurationError, match="NaN"):
         execute_plan(sim, walk_plan)
@@ -325,7 +324,10 @@ def test_a_gripper_closes_with_the_hand_on_its_surface() -> None:
         if any(scene.surfaces[c.env_surface].graspable for c in stance)
     )
     short = dataclasses.replace(
-        plan, stances=plan.stances[: step + 1], configurations=plan.configurations[: step + 1]
+        plan,
+        stances=plan.stances[: step + 1],
+        configurations=plan.configurations[: step + 1],
+        moves=plan.moves[:step],
     )
     sim = MujocoSim(robot, scene)
     result = execute_plan(sim, short)

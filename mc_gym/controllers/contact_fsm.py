@@ -32,7 +32,7 @@ from mc_gym.controllers.min_jerk import min_jerk
 from mc_gym.controllers.mpc_com_reference import MpcComReference
 from mc_gym.controllers.tasks import AngularMomentumTask, BodyTask, ComTask, PostureTask, Task
 from mc_gym.controllers.whole_body_controller import WholeBodyController
-from mc_gym.exceptions import InvalidStanceError, McGymError
+from mc_gym.exceptions import McGymError
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.planning.plan import Plan
 from mc_gym.planning.transition import apply_move
@@ -49,16 +49,6 @@ _RETARGET = IKStaticsConfig(area_tol=0.02)
 # [rad] a retargeted configuration keeps this much more than the joint-limit dampers'
 # security distance from the limits: the dampers slow the joints before it.
 _JOINT_SLACK = 0.005
-
-
-def check_chain(plan: Plan) -> None:
-    """Consecutive stances differ by exactly one contact."""
-    for i, (before, after) in enumerate(zip(plan.stances, plan.stances[1:], strict=False)):
-        changed = set(before.contacts) ^ set(after.contacts)
-        if len(changed) != 1:
-            raise InvalidStanceError(
-                f"plan stances {i} and {i + 1} differ by {len(changed)} contacts, expected 1"
-            )
 
 
 class ContactFSM:
@@ -88,7 +78,6 @@ class ContactFSM:
         config: FSMConfig | None = None,
         com_reference: MpcComReference | None = None,
     ) -> None:
-        check_chain(plan)
         self.com_reference = com_reference
         self.controller, self.scene, self.plan = controller, scene, plan
         self.config = config or FSMConfig()

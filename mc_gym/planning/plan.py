@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from mc_gym.exceptions import McGymError
+from mc_gym.exceptions import InvalidStanceError, McGymError
 from mc_gym.stance import AddContact, Contact, Move, RemoveContact, Stance
 
 __all__ = ["Plan", "stance_change"]
@@ -58,7 +58,7 @@ def stance_change(before: Stance, after: Stance) -> Move:
     the pose the contact took).
 
     Raises:
-        McGymError: the stances do not differ by exactly one contact.
+        InvalidStanceError: the stances do not differ by exactly one contact.
     """
     added, removed = after.contacts - before.contacts, before.contacts - after.contacts
     if len(added) == 1 and not removed:
@@ -66,7 +66,9 @@ def stance_change(before: Stance, after: Stance) -> Move:
         return AddContact(contact.robot_surface, contact.env_surface, contact.pose)
     if len(removed) == 1 and not added:
         return RemoveContact(next(iter(removed)).robot_surface)
-    raise McGymError(f"{before} and {after} do not differ by one contact")
+    raise InvalidStanceError(
+        f"{before} and {after} differ by {len(added) + len(removed)} contacts, not one"
+    )
 
 
 def _made_by(move: Move, before: Stance, after: Stance) -> bool:
@@ -112,6 +114,12 @@ class Plan:
                 f"and {len(self.configurations)} configurations"
             )
         pairs = list(zip(self.stances[:-1], self.stances[1:], strict=True))
+        for i, (before, after) in enumerate(pairs):
+            count = len(before.contacts ^ after.contacts)
+            if count != 1:
+                raise InvalidStanceError(
+                    f"plan stances {i} and {i + 1} differ by {count} contacts, expected 1"
+                )
         if not self.moves:
             object.__setattr__(self, "moves", [stance_change(a, b) for a, b in pairs])
         if len(self.moves) != len(pairs):
