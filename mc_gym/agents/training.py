@@ -29,7 +29,7 @@ from mc_gym.exceptions import AgentError
 
 __all__ = ["TRAIN_SEEDS", "VALIDATION_SEEDS", "latest_checkpoint", "train"]
 
-TRAIN_SEEDS = (0, 4000)  # scene seeds of training (demonstrations: 1000-1099)
+TRAIN_SEEDS = (0, 4000)  # scene seeds of training (the demonstrations: 1000-1159)
 VALIDATION_SEEDS = tuple(range(4900, 4910))  # periodic evaluation; held-out from 5000 on
 
 
