@@ -41,7 +41,7 @@ def inference_rows() -> list[Row]:
     return rows
 
 
-def throughput_rows(decisions: int = 1024) -> list[Row]:
+def throughput_rows(decisions: int = 2048) -> list[Row]:
     """PPO's training decisions per second with SubprocVecEnv on two cores against one
     env in the process (the same number of decisions, rollouts and updates)."""
     from stable_baselines3 import PPO
