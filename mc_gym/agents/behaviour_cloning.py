@@ -151,8 +151,7 @@ def behaviour_cloning(
     from stable_baselines3.common.utils import set_random_seed
 
     set_random_seed(seed)
-    card = ModelCard.of(config, trained_on=f"{len(demos)} demonstrated steps", method="bc")
-    env = card.make_env()
+    env = ModelCard.of(config).make_env()
     model = algorithm_class(config.algo)(
         config.policy, env, policy_kwargs=config.policy_kwargs, seed=seed, device="cpu",
         **config.hyperparameters,
