@@ -279,15 +279,27 @@ def test_executes_a_weight_shift_and_steps(walk, walk_plan: Plan) -> None:
     assert sum(final.values()) == pytest.approx(robot.mass * 9.81, rel=0.1)
 
 
-def test_an_infeasible_qp_ends_cleanly(walk, walk_plan: Plan) -> None:
-    """A QP that cannot be solved (every contact must push ten times the weight) ends
-    the execution with the controller's reason, without an exception."""
+def test_a_qp_that_cannot_hold_is_relaxed_and_reported(walk, walk_plan: Plan) -> None:
+    """Constraints that cannot hold together (every contact must push ten times the
+    weight) are relaxed tick by tick, named in the log, and the execution goes on
+    under the simulator's judgement instead of stopping at the controller."""
     robot, scene = walk
     config = ControllerConfig(min_normal_force=10 * robot.mass * 9.81)
     result = execute_plan(MujocoSim(robot, scene), walk_plan, controller_config=config)
-    assert not result.success
-    assert result.reason.startswith("controller: QP infeasible (")
-    assert "normal-force bounds" in result.reason
+    relaxed = [families for families in result.log["relaxed"] if families]
+    assert len(relaxed) > 0.9 * len(result.log["t"])
+    assert all("normal-force bounds" in families for families in relaxed)
+    assert all(result.log["qp_ok"])
+    assert not result.reason.startswith("controller")
+
+
+def test_relaxation_leaves_a_feasible_qp_alone(walk, walk_plan: Plan) -> None:
+    """The default execution of the walk needs no relaxation: the relaxed QP is a
+    fallback, not the controller."""
+    robot, scene = walk
+    result = execute_plan(MujocoSim(robot, scene), walk_plan)
+    assert result.success, result.reason
+    assert sum(bool(families) for families in result.log["relaxed"]) == 0
 
 
 def test_bad_plans_are_refused_before_anything_moves(walk, walk_plan: Plan) -> None:

@@ -33,6 +33,7 @@ from mc_gym.controllers.mpc_com_reference import MpcComReference
 from mc_gym.controllers.tasks import AngularMomentumTask, BodyTask, ComTask, PostureTask, Task
 from mc_gym.controllers.whole_body_controller import WholeBodyController
 from mc_gym.exceptions import McGymError
+from mc_gym.planning.ik_statics import solve_ik_statics
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.planning.plan import Plan
 from mc_gym.planning.transition import apply_move
@@ -141,6 +142,9 @@ class ContactFSM:
 
     def _enter(self, state: str, t: float) -> None:
         self.state, self._entered = state, t
+        if state not in ("move_com", "go_to_waypoint", "go_to_contact"):
+            # the posture holds where its motion got to
+            self.posture_task.target_velocity = self.posture_task.target_acceleration = None
 
     def _timed_out(self, t: float, duration: float) -> bool:
         return t - self._entered > self.config.timeout_factor * duration + 1.0
@@ -172,6 +176,7 @@ class ContactFSM:
         elapsed = t - self._entered
         if self.state == "move_com":
             s, _, _ = self._track_com(elapsed, self._com_time, state)
+            self._track_posture(elapsed)
             if removed is not None:
                 # Unload as far as the COM has actually come (never faster than the
                 # reference): a lagging COM still needs the contact.
@@ -204,7 +209,9 @@ class ContactFSM:
             assert added is not None and self.body_task is not None
             half = 0.5 * cfg.swing_duration
             self._track_body(elapsed, half)
-            self._follow_mpc(elapsed, state)
+            swung = t - self._swing_started  # the COM and the posture move through both legs
+            self._track_com(swung, cfg.swing_duration, state)
+            self._track_posture(swung)
             if self.state == "go_to_waypoint":
                 if elapsed >= half:
                     self._set_leg(self.body_task.target, self._landing)
@@ -256,16 +263,11 @@ class ContactFSM:
         added, _ = self._change()
         q_i = self._retarget(state)
         self._q_i = q_i
-        # Before a swing the moving limb keeps its joints of q_{i-1}; the rest of the
-        # body takes q_i's, consistent with the COM target.
-        reference = q_i.copy()
-        if added is not None:
-            for index in self._limb_coordinates(added.robot_surface):
-                reference[index] = self._q_previous[index]
-        self.posture_task.target = reference
+        reference = q_i if added is None else self._pre_swing(state, added, q_i)
+        self._start_posture(state.q, reference)
         self._q_previous = q_i
         self._com_start = state.data.com[0].copy()
-        self._com_goal = self.robot.com(q_i)
+        self._com_goal = self.robot.com(reference)
         # Quasi-static: the min-jerk peak acceleration 5.77 D / T² stays below the bound.
         distance = float(np.linalg.norm(self._com_goal - self._com_start))
         self._com_time = max(
@@ -284,6 +286,7 @@ class ContactFSM:
                 ]
             )
             self.com_reference.start(phases, self._com_goal, *self._com_state(state))
+        self._posture_time = self._com_time
         self._enter("move_com", t)
 
     def _start_swing(self, added: Contact, t: float, state: ControlState) -> None:
@@ -304,14 +307,32 @@ class ContactFSM:
         self._landing_normal = surface.normal
         self._set_leg(start, waypoint)
         self.body_task = BodyTask(self.robot, added.robot_surface, start)
-        if self.com_reference is not None:  # balance on the held contacts through the swing
+        # The COM goes on to c(q_i) with the limb, balanced on the held contacts.
+        self._com_start, self._com_goal = self.com_task.target.copy(), self.robot.com(self._q_i)
+        if self.com_reference is not None:
             held = Stance(c for c in self.plan.stances[self.step - 1])
             phases = [(self._patches(held, state), self.config.swing_duration)]
-            self.com_reference.start(phases, self.com_task.target.copy(), *self._com_state(state))
+            self.com_reference.start(phases, self._com_goal, *self._com_state(state))
         self._resting.discard(added.robot_surface)
-        self.posture_task.target = self._q_i.copy()
+        self._start_posture(self.posture_task.target, self._q_i)
+        self._posture_time = self.config.swing_duration
         self._tasks()
+        self._swing_started = t
         self._enter("go_to_waypoint", t)
+
+    def _start_posture(self, start: np.ndarray, goal: np.ndarray) -> None:
+        r"""The configuration task's reference from ``start`` to ``goal``, a minimum-jerk
+        motion in the tangent space, :math:`q^*(s) = q_0 \oplus s\,(q_g \ominus q_0)`,
+        timed like the COM's (a step's posture can differ by most of a radian at the
+        waist: a reference that jumps there drags the body off its COM path)."""
+        self._posture = (start.copy(), pin.difference(self.robot.model, start, goal))
+
+    def _track_posture(self, elapsed: float) -> None:
+        start, delta = self._posture
+        s, ds, dds = min_jerk(elapsed, self._posture_time)
+        task = self.posture_task
+        task.target = pin.integrate(self.robot.model, start, s * delta)
+        task.target_velocity, task.target_acceleration = ds * delta, dds * delta
 
     def _limb_coordinates(self, robot_surface: str) -> list[int]:
         """Configuration indices of a robot surface's limb: the joints from its link up
@@ -331,6 +352,39 @@ class ContactFSM:
             joint = model.parents[joint]
         return indices
 
+    def _pre_swing(self, state: ControlState, added: Contact, q_i: np.ndarray) -> np.ndarray:
+        """Where the body goes before a swing: the moving limb keeps its joints of
+        :math:`q_{i-1}`, the rest takes :math:`q_i`'s, re-balanced on the held contacts.
+
+        :math:`c(q_i)` has the limb at its target: a leg or an arm elsewhere moves the COM
+        by centimetres (a G1 leg 0.25 m forward: ~3 cm), which the rest of the body,
+        asked to keep both the posture and :math:`c(q_i)`, may have no joint range left
+        to absorb (a straight knee, an ankle at its limit). The COM target is therefore
+        that of a configuration in static equilibrium on the held contacts — the
+        IK-and-statics solve (§3.2) guided by the mixed posture — and the COM moves on
+        to :math:`c(q_i)` with the limb, through the swing. When that solve fails, the
+        mixed posture (the dampers and the COM task share the difference)."""
+        mixed = q_i.copy()
+        for index in self._limb_coordinates(added.robot_surface):
+            mixed[index] = self._q_previous[index]
+        try:
+            result = solve_ik_statics(
+                self.robot, self.scene, self._measured(state), mixed,
+                q_guide=mixed, config=self._retarget_config,
+            )  # fmt: skip
+        except McGymError:
+            return mixed
+        return result.q if result.success else mixed
+
+    def _measured(self, state: ControlState) -> Stance:
+        """The held contacts, at their measured poses."""
+        held = []
+        for contact in self._held:
+            pose = self._surface_pose(state, contact.robot_surface)
+            (x, y, yaw), _, _ = contact.surface.from_world(pose.translation, pose.rotation)
+            held.append(Contact(contact.robot_surface, contact.surface.name, (x, y, yaw)))
+        return Stance(held)
+
     def _retarget(self, state: ControlState) -> np.ndarray:
         """The step's transition configuration re-solved from where the contacts are
         (Algorithm 1's transition, with the held contacts at their measured poses and
@@ -339,11 +393,6 @@ class ContactFSM:
         planned = self.plan.configurations[self.step]
         added, removed = self._change()
         self._target_pose = added.pose if added is not None else None
-        held = []
-        for contact in self._held:
-            pose = self._surface_pose(state, contact.robot_surface)
-            (x, y, yaw), _, _ = contact.surface.from_world(pose.translation, pose.rotation)
-            held.append(Contact(contact.robot_surface, contact.surface.name, (x, y, yaw)))
         move: Move = (
             AddContact(added.robot_surface, added.env_surface, added.pose)
             if added is not None
@@ -351,7 +400,13 @@ class ContactFSM:
         )
         try:
             transition = apply_move(
-                self.robot, self.scene, Stance(held), state.q, move, planned, self._retarget_config
+                self.robot,
+                self.scene,
+                self._measured(state),
+                state.q,
+                move,
+                planned,
+                self._retarget_config,
             )
         except McGymError:
             return planned

@@ -49,7 +49,8 @@ class ExecutionResult:
         log: per control tick, ``t``, ``com`` (MuJoCo's), ``com_target`` (the COM task's
             reference), ``forces`` (the force [N] of MuJoCo's contacts on each robot
             body, named by its padded surface: a sole's includes its arch), ``qp_ok``,
-            ``tau``, ``state``;
+            ``relaxed`` (the constraint families the QP relaxed, see
+            :class:`~mc_gym.controllers.WholeBodyController`), ``tau``, ``state``;
             and the controller's ``qp_forces`` (world vertex forces per held contact).
     """
 
@@ -135,7 +136,18 @@ def execute_plan(
     substeps = max(1, round(period / sim.model.opt.timestep))
     weight = robot.mass * _GRAVITY
     log: dict[str, list] = {
-        k: [] for k in ("t", "com", "com_target", "forces", "qp_ok", "tau", "state", "qp_forces")
+        k: []
+        for k in (
+            "t",
+            "com",
+            "com_target",
+            "forces",
+            "qp_ok",
+            "relaxed",
+            "tau",
+            "state",
+            "qp_forces",
+        )
     }
     anchors: dict[str, np.ndarray] = {}
     reason, t, ticks = "", 0.0, 0
@@ -169,6 +181,7 @@ def execute_plan(
         log["com_target"].append(fsm.com_task.target.copy())
         log["forces"].append({n: norm for n in bodies if (norm := math.hypot(*forces[n].tolist()))})
         log["qp_ok"].append(output.success)
+        log["relaxed"].append(output.relaxed)
         log["tau"].append(output.tau)
         log["state"].append(fsm.state)
         log["qp_forces"].append(output.forces)

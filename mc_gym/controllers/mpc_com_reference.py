@@ -12,9 +12,12 @@ the whole-body QP's COM task tracks:
     \ddot c_{\text{task}} = \ddot c^{\text{mpc}}(t)
         + 2\sqrt{k}\,(\dot c^{\text{mpc}}(t) - \dot c) + k\,(c^{\text{mpc}}(t) - c).
 
-A request the MPC finds infeasible (or malformed for its model, e.g. a target its last
-phase cannot hold) leaves the FSM's minimum-jerk reference in charge until the next
-step; :attr:`MpcComReference.failures` counts them.
+A step the MPC finds infeasible at its start (or malformed for its model, e.g. a
+target its last phase cannot hold) is left to the FSM's minimum-jerk reference; a
+replanning it cannot solve keeps the last plan, which still ends at the target at rest
+(falling back to the minimum-jerk profile mid-step would jump the reference back to
+where that slower profile is: 12 cm on a stepping-stones step).
+:attr:`MpcComReference.failures` counts both.
 """
 
 from __future__ import annotations
@@ -115,15 +118,14 @@ class MpcComReference:
         # The tail of a horizon is left as planned: a replanning needs two intervals.
         remaining = self._ends[-1] - t
         tail = max(self.replan_period, 2.0 * self.mpc.config.timestep)
-        if t - self._solved_at >= self.replan_period and remaining > tail:
-            if not self._plan(t, com, com_vel, angular_momentum):
-                return None
-        assert self._solution is not None
+        if t - self._tried_at >= self.replan_period and remaining > tail:
+            self._plan(t, com, com_vel, angular_momentum)
         return self._solution.sample(t - self._solved_at)
 
     def _plan(
         self, t: float, com: np.ndarray, com_vel: np.ndarray, angular_momentum: np.ndarray
     ) -> bool:
+        self._tried_at = t
         later = self._ends > t + 1e-9
         phases = [
             (patches, float(end - max(t, start)))
@@ -144,7 +146,8 @@ class MpcComReference:
             self.solve_time += solution.solve_time
         if solution is None or not solution.success:
             self.failures += 1
-            self._solution = None
+            if t == 0.0:  # at a step's start; later, the last plan goes on
+                self._solution = None
             return False
         self._solution, self._solved_at = solution, t
         return True

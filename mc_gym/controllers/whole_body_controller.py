@@ -19,6 +19,24 @@ rows, friction (30 or 31), a bound on each contact's summed normal force, and th
 joint-limit and collision velocity dampers (32-34). The joint-limit dampers bound one
 joint's :math:`\ddot q` each: they are the QP's box. The torque limits, which seldom
 bind, join the QP only when its torques leave them (:meth:`WholeBodyController.solve`).
+
+When the constraints cannot hold together for a tick (a damper that the contacts keep
+from braking, a torque limit met at the edge of a posture), the controller degrades
+as the mature whole-body controllers do rather than stopping: the physical rows —
+equations of motion, fixed contacts, friction — stay hard, and the *soft* rows
+:math:`G_s x \leq h_s` (torque limits, normal-force bounds, the dampers; each row scaled
+to unit norm) get slack variables :math:`s \geq 0` whose squares weigh far more than
+any task (:math:`w = 10^6`, against task weights of at most :math:`10^3`):
+
+.. math::
+
+    \min_{\ddot q, z,\ s \geq 0}\ \text{eq. 26} + w \|s\|^2
+    \quad \text{s.t. hard rows}, \quad G_s x \leq h_s + s,
+
+nearly the least violation first and then the tasks; the tick is reported as relaxed,
+naming the families. (A two-stage, exactly lexicographic form — the least violation,
+then the tasks within it — loses its second stage to DAQP's tolerances: the set left is
+thin.)
 """
 
 from __future__ import annotations
@@ -48,6 +66,9 @@ _FORCE_BOUND = 1e5  # [N] box on the force variables: keeps the QP bounded
 _JOINT_LIMITS = "joint-limit dampers"  # the family the box holds (the others are rows)
 _TORQUE_LIMITS = "torque limits"
 _TORQUE_TOLERANCE = 1e-6  # [N m] a torque limit met to DAQP's primal tolerance
+_HARD = ("friction",)  # the inequality families never relaxed (the others are soft)
+_SLACK_WEIGHT = 1e6  # w of a soft row's violation, the row at unit norm over (q̈, z)
+_SLACK_TOLERANCE = 1e-6  # a slack below this is no relaxation
 
 
 @dataclass(frozen=True)
@@ -58,8 +79,10 @@ class ControlOutput:
         tau: joint torques [N m] (pinocchio joint order).
         qdd: joint accelerations of the QP.
         forces: world vertex forces (N, 3) per robot surface in contact [N].
-        success: whether the QP was solved (else ``tau`` is the last safe command).
-        status: "ok" or why the QP failed.
+        success: whether the QP was solved, exactly or relaxed (else ``tau`` is the last
+            safe command).
+        status: "ok", "relaxed (families)" or why the QP failed.
+        relaxed: the soft constraint families this tick relaxed (see the module).
     """
 
     tau: np.ndarray
@@ -67,6 +90,7 @@ class ControlOutput:
     forces: dict[str, np.ndarray]
     success: bool
     status: str
+    relaxed: tuple[str, ...] = ()
 
 
 class WholeBodyController:
@@ -190,6 +214,12 @@ class WholeBodyController:
             problem = problem._replace(**_stack(families.values())._asdict())
             x = None if x is None else self._qp(problem)
             tau = None if x is None else self._torques(state, JtT, x)
+        relaxed: tuple[str, ...] = ()
+        if x is None or tau is None:
+            if _TORQUE_LIMITS not in families:
+                families = {_TORQUE_LIMITS: self._torque_limits(state, JtT), **families}
+            x, relaxed = self._least_violation(problem, families, nv)
+            tau = None if x is None else self._torques(state, JtT, x)
         if x is None or tau is None:
             blocking = [
                 name
@@ -206,7 +236,49 @@ class WholeBodyController:
             count = 3 * contact.vertex_count
             forces[contact.robot_surface] = f[offset : offset + count].reshape(-1, 3)
             offset += count
-        return ControlOutput(tau, qdd, forces, True, "ok")
+        status = f"relaxed ({', '.join(relaxed)})" if relaxed else "ok"
+        return ControlOutput(tau, qdd, forces, True, status, relaxed)
+
+    def _least_violation(
+        self, problem: DenseQP, families: dict[str, Constraint], nv: int
+    ) -> tuple[np.ndarray | None, tuple[str, ...]]:
+        """The QP with its soft rows relaxed by penalised slacks (module docstring);
+        (None, ()) when even the hard rows cannot hold."""
+        n = len(problem.c)
+        joints = np.eye(n)[6:nv]
+        soft = {k: c for k, c in families.items() if k not in _HARD}
+        soft[_JOINT_LIMITS] = Constraint(
+            np.vstack([joints, -joints]),
+            np.concatenate([problem.upper[6:nv], -problem.lower[6:nv]]),
+        )
+        names = np.concatenate([np.full(len(c.h), k, dtype=object) for k, c in soft.items()])
+        G, h = _stack(soft.values(), n)
+        finite = np.isfinite(h)
+        norms = np.linalg.norm(G, axis=1)
+        keep = finite & (norms > 0)
+        G, h, names = G[keep] / norms[keep, None], h[keep] / norms[keep], names[keep]
+        hard = _stack((c for k, c in families.items() if k in _HARD), n)
+        lower, upper = problem.lower.copy(), problem.upper.copy()
+        lower[6:nv], upper[6:nv] = -np.inf, np.inf  # the joint box is among the soft rows
+        m = len(h)
+        H = np.zeros((n + m, n + m))
+        H[:n, :n] = problem.H
+        H[n:, n:] = 2.0 * _SLACK_WEIGHT * np.eye(m)
+        relaxed = DenseQP(
+            H,
+            np.concatenate([problem.c, np.zeros(m)]),
+            np.block([[hard.G, np.zeros((len(hard.h), m))], [G, -np.eye(m)]]),
+            np.concatenate([hard.h, h]),
+            np.hstack([problem.A, np.zeros((len(problem.b), m))]),
+            problem.b,
+            np.concatenate([lower, np.zeros(m)]),
+            np.concatenate([upper, np.full(m, np.inf)]),
+        )
+        y = self._qp(relaxed)
+        if y is None:
+            return None, ()
+        x, slack = y[:n], y[n:]
+        return x, tuple(dict.fromkeys(names[slack > _SLACK_TOLERANCE]))
 
     def _torques(self, state: ControlState, JtT: np.ndarray, x: np.ndarray) -> np.ndarray:
         """The joint rows of the equations of motion (27) at the QP's (q̈, z)."""
