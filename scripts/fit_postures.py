@@ -3,10 +3,11 @@
 Surfaces are measured on the URDF visual meshes: each is the face of the link's mesh
 (optionally restricted to a box) whose outward normal is a given frame axis, namely the
 extreme vertex plane along that axis and the extents of the vertices lying within ``BAND``
-of it. Postures solve ``scipy.optimize.least_squares`` over the free-flyer pose and joint
-angles (joint-limit bounds) with residuals: contact vertices at z = 0, contact normals at
--z, no mesh point below the floor, COM at least ``COM_GOAL`` inside the support hull and
-near its centroid, posture-specific tasks and a small pull towards a neutral posture.
+of it, pushed out to the collision meshes of its rigid body where they reach past it.
+Postures solve ``scipy.optimize.least_squares`` over the free-flyer pose and joint angles
+(joint-limit bounds) with residuals: contact vertices at z = 0, contact normals at -z, no
+mesh point below the floor, COM at least ``COM_GOAL`` inside the support hull and near its
+centroid, posture-specific tasks and a small pull towards a neutral posture.
 
 Each posture is then verified from its joint angles alone: the contacts are placed on a
 common best-fit plane, and the script asserts vertex heights within 2 mm, normals within
@@ -33,6 +34,9 @@ SHARE = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share"
 ROBOTS_DIR = SHARE / "example-robot-data" / "robots"
 OUT_DIR = Path(__file__).resolve().parents[1] / "configs" / "robots"
 BAND, COM_GOAL = 0.005, 0.04  # face band [m]; COM margin aimed at by the fit [m]
+# [m] how far a collision mesh of a surface's body may reach past its face (within the
+# IK-and-statics contact sink, IKStaticsConfig.contact_sink); farther, the face moves out
+HULL_SLACK = 0.001
 AX = {"x": 0, "y": 1, "z": 2}
 ARCH_LENGTH = 0.03  # [m] of the sole strip under the ankle that stands on a ladder rung
 Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]] | None
@@ -280,6 +284,12 @@ class Robot:
             self.model, str(ROBOTS_DIR / urdf), pin.GeometryType.VISUAL, package_dirs=[str(SHARE)]
         )
         self.gdata = self.geom.createData()
+        self.collision = pin.buildGeomFromUrdf(
+            self.model,
+            str(ROBOTS_DIR / urdf),
+            pin.GeometryType.COLLISION,
+            package_dirs=[str(SHARE)],
+        )
         self.pts: list[tuple[int, np.ndarray]] = []  # (frame id, hull points in frame) per geometry
         self.raw: list[tuple[int, np.ndarray]] = []  # (frame id, all mesh vertices in frame)
         for go in self.geom.geometryObjects:
@@ -300,8 +310,33 @@ class Robot:
                     ]
                 )
             self.pts.append((go.parentFrame, (M.rotation @ V.T).T + M.translation))
-        self.surfaces = {n: self.face(*spec) for n, spec in surf.items()}
         self.surf_spec = surf
+        self.surfaces = {
+            n: self.clear_of_hull(spec[0], self.face(*spec)) for n, spec in surf.items()
+        }
+
+    def clear_of_hull(self, frame: str, V: np.ndarray) -> np.ndarray:
+        """The face pushed out along its normal to the collision meshes of its rigid body
+        where they reach more than ``HULL_SLACK`` past it (G1's wrist, 11 mm thicker than
+        the rubber hand whose face the palm is): a contact made with the face then leaves
+        no piece of that body inside the surface (coal's and MuJoCo's). The link before
+        it moves; IK-and-statics keeps it out (``IKStaticsConfig.contact_sink``)."""
+        n = np.cross(V[1] - V[0], V[2] - V[1])
+        n /= np.linalg.norm(n)
+        q = pin.neutral(self.model)
+        pin.framesForwardKinematics(self.model, self.data, q)
+        fid = self.model.getFrameId(frame)
+        joint = self.model.frames[fid].parentJoint
+        reach = -np.inf
+        for go in self.collision.geometryObjects:
+            if go.parentJoint != joint or not isinstance(go.geometry, coal.BVHModelBase):
+                continue
+            M = self.data.oMf[fid].inverse() * self.data.oMi[joint] * go.placement
+            P = np.asarray(go.geometry.vertices()) @ M.rotation.T + M.translation
+            reach = max(reach, float((P @ n).max() - V[0] @ n))
+        if reach <= HULL_SLACK:
+            return V
+        return V + np.ceil(reach * 1e4) / 1e4 * n
 
     def link_points(self, frame: str, links: list[str]) -> np.ndarray:
         """Mesh vertices of ``links`` expressed in ``frame`` at the neutral configuration."""

@@ -11,7 +11,7 @@ surfaces:
     bilateral: false
   left_hand:
     frame: left_rubber_hand
-    vertices: [[0.0000, -0.0158, -0.0321], [0.0590, -0.0158, -0.0321], [0.0590, -0.0158, 0.0431], [0.0000, -0.0158, 0.0431]]  # outward normal -y
+    vertices: [[0.0000, -0.0269, -0.0321], [0.0590, -0.0269, -0.0321], [0.0590, -0.0269, 0.0431], [0.0000, -0.0269, 0.0431]]  # outward normal -y
     bilateral: true
   left_knee:
     frame: left_knee_link
@@ -27,7 +27,7 @@ surfaces:
     bilateral: false
   right_hand:
     frame: right_rubber_hand
-    vertices: [[0.0000, 0.0158, -0.0305], [0.0000, 0.0158, 0.0431], [0.0596, 0.0158, 0.0431], [0.0596, 0.0158, -0.0305]]  # outward normal +y
+    vertices: [[0.0000, 0.0269, -0.0305], [0.0000, 0.0269, 0.0431], [0.0596, 0.0269, 0.0431], [0.0596, 0.0269, -0.0305]]  # outward normal +y
     bilateral: true
   right_knee:
     frame: right_knee_link

@@ -10,12 +10,18 @@ first body to the second. The constraint and its Jacobian are
     d(q) \geq d_{\min}, \qquad \frac{\partial d}{\partial q} = n^\top (J_{p_2} - J_{p_1}),
 
 with :math:`J_p` the world-aligned Jacobian of the witness point, fixed on its body
-(zero for the environment). Excluded, as in the chapter: each body carrying a contact
-with the surface it touches (with the link before it, whose convex hull reaches the
-contact plane: a wrist behind a palm); pairs of robot pieces on one limb (one
-unbranched chain: a leg, an arm, the waist), which joint limits hold apart; and pairs
-that already touch in the robot's standing posture (neighbours whose meshes overlap
-by design). Pairs farther apart than ``activation`` are left out, exactly, by three
+(zero for the environment). Excluded, as in the chapter: each contact's pad (the
+piece that makes it: :func:`~mc_gym.robots.robot.pad_name`) with the surface it
+touches; pairs of robot pieces on one limb (one unbranched chain: a leg, an arm, the
+waist), which joint limits hold apart; and pairs that already touch in the robot's
+standing posture (neighbours whose meshes overlap by design). The other pieces of a
+contact's link and of the link before it stay off its surface, but ``contact_sink``
+deep (a hull a little larger than the link's mesh): exempting them, as MuJoCo does
+not, let a wrist sink 16 mm into the floor its palm was put on. A grasp's wrist (the
+link before a gripper's, on a graspable surface) stays exempt, as it is in MuJoCo
+(:class:`~mc_gym.sim.MujocoSim`), which the grasp's weld holds. With
+``contact_sink=None`` the two links are exempt against the surface whole (the
+controller's dampers, which must let a pad land). Pairs farther apart than ``activation`` are left out, exactly, by three
 bounds before the narrow phase (world boxes, oriented boxes, and the coherence of the
 motion since a pair's last distance: :class:`CollisionConstraints`). The scene's bodies
 are built once per scene. The whole-body controller's dampers use the same pairs
@@ -36,6 +42,7 @@ import pinocchio as pin
 
 from mc_gym.contact.spatial import cross_rows
 from mc_gym.robots import Robot
+from mc_gym.robots.robot import pad_name
 from mc_gym.scenes import Scene
 from mc_gym.stance import Contact
 
@@ -294,6 +301,9 @@ class CollisionConstraints:
         held: robot surfaces whose links a controller holds fixed (6-D contacts): their
             links keep no distance to the scene, which cannot change while they are
             held (a sole on a tread next to the landing's slab).
+        contact_sink: how deep [m] the pieces of a contact's link and of the link
+            before it, other than its pad, may reach into its surface (their margin is
+            ``margin - contact_sink``); None exempts them.
     """
 
     def __init__(
@@ -306,6 +316,7 @@ class CollisionConstraints:
         self_collisions: bool = True,
         self_activation: float | None = None,
         held: Sequence[str] = (),
+        contact_sink: float | None = None,
     ) -> None:
         self.model, self.margin, self.activation = robot.model, margin, activation
         self.self_activation = activation if self_activation is None else self_activation
@@ -313,15 +324,28 @@ class CollisionConstraints:
         self.robot_bodies, self.env_bodies = self._pieces.bodies, self._scenery.bodies
         self.joint = self._pieces.joint
         self._halves = np.concatenate([self._pieces.box_half, self._scenery.half])
-        # Robot-scene pairs, but a contact link (and the one before it: a wrist behind a
-        # palm, an ankle above a sole, convex hulls being larger) with its surface, and
-        # held links with anything.
+        # Robot-scene pairs, but a contact's pad with its surface, and held links with
+        # anything; the rest of the contact's link and of the one before it (a wrist
+        # behind a palm, an ankle above a sole) keep off the surface but the sink.
         excluded = np.zeros((len(self.robot_bodies), len(self.env_bodies)), dtype=bool)
+        sunk = np.zeros_like(excluded)
         column = {b.name: j for j, b in enumerate(self.env_bodies)}
+        names = [b.name for b in self.robot_bodies]
         for contact in contacts:
+            surface = column[contact.env_surface]
             joint = robot.surface_joints[contact.robot_surface]
-            for link in (joint, robot.model.parents[joint]):
-                excluded[self.joint == link, column[contact.env_surface]] = True
+            parent = robot.model.parents[joint]
+            near = np.isin(self.joint, [joint, parent])
+            if contact_sink is None:
+                excluded[near, surface] = True
+                continue
+            sunk[near, surface] = True
+            excluded[names.index(pad_name(robot.surfaces, contact.robot_surface)), surface] = True
+            if (
+                robot.surfaces[contact.robot_surface].bilateral
+                and scene.surfaces[contact.env_surface].graspable
+            ):
+                excluded[self.joint == parent, surface] = True
         excluded[np.isin(self.joint, [robot.surface_joints[name] for name in held])] = True
         env_first, env_second = np.nonzero(~excluded)
         self_pairs = _self_pair_table(robot) if self_collisions else np.zeros((0, 2), dtype=int)
@@ -329,6 +353,10 @@ class CollisionConstraints:
         self.first = np.concatenate([env_first, self_pairs[:, 0]])
         self.second = np.concatenate([count + env_second, self_pairs[:, 1]])
         self.is_self = np.arange(len(self.first)) >= len(env_first)
+        # d_min of each pair [m]
+        self.margins = np.full(len(self.first), float(margin))
+        if contact_sink is not None:
+            self.margins[: len(env_first)] -= contact_sink * sunk[env_first, env_second]
         self.activations = np.where(self.is_self, self.self_activation, activation)
         self._squared = self.activations**2
         self._functors: dict[int, coal.ComputeDistance] = {}
@@ -361,7 +389,7 @@ class CollisionConstraints:
             (g, G) with :math:`g = d_{\min} - d` and :math:`G = -\partial d / \partial q`.
         """
         near = self.witnesses(data)
-        g = self.margin - near.distance
+        g = self.margins[near.pair] - near.distance
         if not with_jacobians:
             return g, np.zeros((0, self.model.nv))
         return g, -self.distance_jacobian(data, near)
@@ -491,7 +519,7 @@ class CollisionConstraints:
         placements, rotation, origin, _ = self._body_poses(data)
         rows = np.array([table[pair] for pair in pairs], dtype=int)
         near, _ = self._narrow(rows, rotation, origin, placements)
-        g = self.margin - near.distance
+        g = self.margins[near.pair] - near.distance
         if not with_jacobians:
             return g, np.zeros((0, self.model.nv))
         return g, -self.distance_jacobian(data, near)

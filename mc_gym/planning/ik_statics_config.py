@@ -49,6 +49,12 @@ class IKStaticsConfig:
         statics: False for pure inverse kinematics: no forces, no balance, no torques.
         collisions: avoid collisions with the scene and between robot links.
         collision_margin: smallest distance kept between bodies [m].
+        contact_sink: how deep [m] the pieces of a contact's link and of the link
+            before it, other than the pad that makes the contact, may reach into its
+            surface: as deep as the simulator's check tolerates
+            (:func:`mc_gym.sim.penetration.penetrations`, 5 mm; G1's wrist pitch link
+            reaches 4.6 mm past a flat palm). None exempts them against that surface,
+            as the controller's dampers do.
         reach_check: refuse, before any iteration, a request with two contacts farther
             apart than the kinematic chain between them can span (a necessary
             condition: :mod:`mc_gym.planning.reach_bound`).
@@ -80,4 +86,5 @@ class IKStaticsConfig:
     statics: bool = True
     collisions: bool = True
     collision_margin: float = 0.0
+    contact_sink: float | None = 0.005
     reach_check: bool = True

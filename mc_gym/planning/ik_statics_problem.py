@@ -137,7 +137,9 @@ class IKStaticsProblem:
         # A reserve of each limit for the controller that will execute the stance.
         self.tau_max = (1.0 - config.torque_margin) * robot.model.effortLimit[6:]
         self.collisions = (
-            CollisionConstraints(robot, scene, contacts, config.collision_margin)
+            CollisionConstraints(
+                robot, scene, contacts, config.collision_margin, contact_sink=config.contact_sink
+            )
             if config.collisions
             else None
         )

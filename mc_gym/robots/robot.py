@@ -15,7 +15,14 @@ import yaml
 from mc_gym.exceptions import InvalidConfigurationError, RobotError
 from mc_gym.robots.robot_surface import RobotSurface
 
-__all__ = ["ROBOT_SURFACE_NAMES", "Robot", "list_robots", "load_robot", "robots_data_dir"]
+__all__ = [
+    "ROBOT_SURFACE_NAMES",
+    "Robot",
+    "list_robots",
+    "load_robot",
+    "pad_name",
+    "robots_data_dir",
+]
 
 ROBOT_SURFACE_NAMES = (
     "left_foot",
@@ -204,6 +211,17 @@ def padded_surfaces(surfaces: dict[str, RobotSurface]) -> list[str]:
             o.frame == s.frame and other != name and inside(s, o) for other, o in surfaces.items()
         )
     ]
+
+
+def pad_name(surfaces: dict[str, RobotSurface], name: str) -> str:
+    """The collision piece that makes a robot surface's contacts (in coal's model and
+    MuJoCo's): ``pad_<name>``, or the pad of the surface of its frame it lies within
+    (an arch rests on its sole's pad: :func:`padded_surfaces`)."""
+    padded = padded_surfaces(surfaces)
+    if name in padded:
+        return f"pad_{name}"
+    frame = surfaces[name].frame
+    return next(f"pad_{other}" for other in padded if surfaces[other].frame == frame)
 
 
 def _add_pads(
