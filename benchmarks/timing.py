@@ -78,4 +78,5 @@ def print_table(rows: list[Row]) -> None:
         shown = _format_time if row.unit == "time" else partial(_format_number, unit=row.unit)
         peer = f"{shown(row.peer)} ({row.peer_name})" if row.peer is not None else "—"
         ratio = f"{row.ratio:.2f}×" if row.ratio is not None else "—"
-        print(f"| {row.name} | {shown(row.ours)} | {peer} | {ratio} | {row.goal} | {row.note} |")
+        ours = shown(row.ours) if np.isfinite(row.ours) else "—"  # not measured: see note
+        print(f"| {row.name} | {ours} | {peer} | {ratio} | {row.goal} | {row.note} |")

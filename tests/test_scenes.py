@@ -60,6 +60,37 @@ def test_start_makes_its_contacts_in_static_equilibrium(name: str, seed: int) ->
     assert np.all((scene.q_start[7:] >= lo - 1e-9) & (scene.q_start[7:] <= hi + 1e-9))
 
 
+TALOS_REFUSED = {"wall_standup"}  # its file's unsupported_robots: no floor sit for Talos
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_every_scenario_loads_for_talos_or_refuses_it(name: str) -> None:
+    """Each scenario loads for Talos (start contacts on their surfaces, the COM
+    supported), except those whose file refuses Talos, with a SceneError that says
+    why."""
+    if name in TALOS_REFUSED:
+        with pytest.raises(SceneError) as error:
+            load_scene(name, seed=0, robot="talos")
+        assert f"unsupported_robots.talos: {name} is not available for talos: " in str(error.value)
+        return
+    for seed in (0, 1):
+        scene = load_scene(name, seed=seed, robot="talos")
+        robot = load_robot("talos")
+        assert scene.robot == "talos" and scene.q_start.shape == (robot.model.nq,)
+        data = robot.model.createData()
+        pin.framesForwardKinematics(robot.model, data, scene.q_start)
+        patches = []
+        for contact in scene.start:
+            surface = scene.surfaces[contact.env_surface]
+            vertices = robot.surface_vertices(data, contact.robot_surface)
+            assert np.abs((vertices - surface.center) @ surface.normal).max() < 5e-3
+            bilateral = robot.surfaces[contact.robot_surface].bilateral and surface.graspable
+            offsets = (vertices - surface.center) @ surface.normal
+            on_plane = vertices - np.outer(offsets, surface.normal)
+            patches.append(ContactPatch(on_plane, surface.normal, surface.mu, bilateral))
+        assert in_static_equilibrium(patches, robot.com(scene.q_start))
+
+
 @pytest.mark.parametrize("name", SCENES)
 def test_surfaces_are_well_formed(name: str) -> None:
     """Unit normals, counter-clockwise vertices about them, goal surfaces that exist."""

@@ -1,7 +1,8 @@
 """Scene files: parse ``configs/scenes/<name>.yaml`` (and procedural generators) into a Scene.
 
 A scene file holds ``name``, ``description``, ``robot``, ``surfaces``, ``obstacles``,
-``start``, ``goal`` and ``allowed_pairs``; a procedural one names a ``generator`` in
+``start``, ``goal`` and ``allowed_pairs`` (and ``unsupported_robots``: robot name to
+why the scenario refuses it); a procedural one names a ``generator`` in
 :mod:`mc_gym.scenes.generators` and its default ``parameters``, and the generator,
 given a seeded random generator and the parameters, returns any of those fields.
 """
@@ -223,12 +224,19 @@ def load_scene(
         raise SceneError(f"{path}: cannot read: {error}") from None
     if not isinstance(config, dict):
         raise reader.error("", "a scene file is a mapping")
+    robot_name = robot or config.get("robot", "g1")
+    refused = config.get("unsupported_robots", {}) or {}
+    if robot_name in refused:
+        raise reader.error(
+            f"unsupported_robots.{robot_name}",
+            f"{config.get('name', path.stem)} is not available for {robot_name}: "
+            f"{refused[robot_name]}",
+        )
     used = dict(config.get("parameters", {}) or {})
     if "generator" in config:
         config, used = _generated(reader, config, seed, params)
     elif params:
         raise reader.error("parameters", f"this scene takes none, got {sorted(params)}")
-    robot_name = robot or config.get("robot", "g1")
     robot_model = load_robot(robot_name)
 
     surfaces: dict[str, EnvSurface] = {}
