@@ -7,8 +7,9 @@ import sys
 
 from benchmarks.agent_benchmarks import heldout_rows, inference_rows, throughput_rows
 from benchmarks.contact_benchmarks import polygon_rows, query_rows, wrench_cone_rows
-from benchmarks.controller_benchmarks import realtime_rows, success_rows, tick_rows
+from benchmarks.controller_benchmarks import realtime_rows, tick_rows
 from benchmarks.env_benchmarks import decision_rows
+from benchmarks.execution_benchmarks import execution_rows
 from benchmarks.ik_benchmarks import ik_rows, pure_ik_rows
 from benchmarks.mpc_benchmarks import mpc_rows
 from benchmarks.mpc_execution_benchmarks import mpc_execution_rows
@@ -34,7 +35,8 @@ def main() -> int:
         *tick_rows(),
         *realtime_rows(),
         *mpc_rows(),
-        *success_rows(),
+        *execution_rows("g1"),
+        *execution_rows("talos", seed_count=3),
         *mpc_execution_rows(),
         *decision_rows(),
         *inference_rows(),

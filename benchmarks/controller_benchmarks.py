@@ -15,7 +15,6 @@ import proxsuite
 from benchmarks.timing import Row
 from mc_gym.controllers import ControlContact, WholeBodyController, execute_plan
 from mc_gym.controllers.tasks import AngularMomentumTask, ComTask, PostureTask
-from mc_gym.demo import DEMO_REACH
 from mc_gym.exceptions import McGymError
 from mc_gym.planning import Contact, StanceSearch, solve_ik_statics
 from mc_gym.robots import load_robot
@@ -103,36 +102,3 @@ def realtime_rows() -> list[Row]:
     note = f"{'success' if result.success else result.reason}; {result.sim_time:.1f} s simulated"
     name = "execute_plan real-time factor (walk 1 m, 500 Hz)"
     return [Row(name, factor, 2.0, "goal", "≥ 2", note, unit="")]
-
-
-def success_rows(seeds: int = 10) -> list[Row]:
-    """Executing the planner's plans in MuJoCo over seeds: walk (1 m), stairs; ladder tried.
-
-    Plans as the demo makes them (``reach`` of :data:`~mc_gym.demo.DEMO_REACH`)."""
-    rows = []
-    for name, params, seed_count, limit in (
-        ("walk", {"distance": 1.0}, seeds, 30.0),
-        ("stairs", {}, seeds, 60.0),
-        ("ladder", {}, 1, 300.0),
-    ):
-        done, planned, reasons = 0, 0, []
-        for seed in range(seed_count):
-            scene = load_scene(name, seed=seed, **params)
-            robot = load_robot(scene.robot)
-            plan = StanceSearch(robot, scene, reach=DEMO_REACH).plan(time_limit=limit)
-            if plan is None:
-                reasons.append(f"seed {seed}: no plan in {limit:.0f} s")
-                continue
-            planned += 1
-            result = execute_plan(MujocoSim(robot, scene), plan)
-            done += result.success
-            if not result.success:
-                reasons.append(f"seed {seed}: {result.reason}")
-        note = f"{done}/{planned} plans executed" + (
-            f"; first failure: {reasons[0]}" if reasons else ""
-        )
-        rate = done / max(seed_count, 1)
-        rows.append(
-            Row(f"execute {name} plans ({seed_count} seeds)", rate, None, "", "reported", note, "")
-        )
-    return rows

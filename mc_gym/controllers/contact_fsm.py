@@ -93,7 +93,7 @@ class ContactFSM:
         self.momentum_task = AngularMomentumTask()
         self.body_task: BodyTask | None = None
         self._holds: dict[str, BodyTask] = {}  # released bodies, holding their pose
-        self._resting: set[str] = set()  # released bodies not moved since
+        self._resting: dict[str, str] = {}  # released bodies not moved since: their surface
         self.step, self.state, self.done, self.failure = 0, "start", False, ""
         self._q_previous = plan.configurations[0]
         self._entered = 0.0
@@ -124,7 +124,7 @@ class ContactFSM:
     def touching(self) -> set[str]:
         """Robot surfaces that may touch the scene now: held contacts, released bodies
         still resting by their surface, and the body landing."""
-        names = {c.robot_surface for c in self._held} | self._resting
+        names = {c.robot_surface for c in self._held} | set(self._resting)
         return names | ({self.body_task.surface} if self.body_task is not None else set())
 
     @property
@@ -313,7 +313,7 @@ class ContactFSM:
             held = Stance(c for c in self.plan.stances[self.step - 1])
             phases = [(self._patches(held, state), self.config.swing_duration)]
             self.com_reference.start(phases, self._com_goal, *self._com_state(state))
-        self._resting.discard(added.robot_surface)
+        self._resting.pop(added.robot_surface, None)
         self._start_posture(self.posture_task.target, self._q_i)
         self._posture_time = self.config.swing_duration
         self._tasks()
@@ -363,14 +363,26 @@ class ContactFSM:
         that of a configuration in static equilibrium on the held contacts — the
         IK-and-statics solve (§3.2) guided by the mixed posture — and the COM moves on
         to :math:`c(q_i)` with the limb, through the swing. When that solve fails, the
-        mixed posture (the dampers and the COM task share the difference)."""
+        mixed posture (the dampers and the COM task share the difference). A limb
+        released at the step before stays where it rests (a zero-force contact of the
+        solve): balance is not bought by swinging a free leg about."""
         mixed = q_i.copy()
         for index in self._limb_coordinates(added.robot_surface):
             mixed[index] = self._q_previous[index]
+        contacts = list(self._measured(state))
+        if added.robot_surface in self._resting:  # it stays where it was released
+            contacts.append(
+                self._on_surface(
+                    state,
+                    added.robot_surface,
+                    self._resting[added.robot_surface],
+                    ContactKind.ZERO_FORCE,
+                )
+            )
         try:
             result = solve_ik_statics(
-                self.robot, self.scene, self._measured(state), mixed,
-                q_guide=mixed, config=self._retarget_config,
+                self.robot, self.scene, contacts, mixed, q_guide=mixed,
+                config=self._retarget_config,
             )  # fmt: skip
         except McGymError:
             return mixed
@@ -378,12 +390,22 @@ class ContactFSM:
 
     def _measured(self, state: ControlState) -> Stance:
         """The held contacts, at their measured poses."""
-        held = []
-        for contact in self._held:
-            pose = self._surface_pose(state, contact.robot_surface)
-            (x, y, yaw), _, _ = contact.surface.from_world(pose.translation, pose.rotation)
-            held.append(Contact(contact.robot_surface, contact.surface.name, (x, y, yaw)))
-        return Stance(held)
+        return Stance(self._on_surface(state, c.robot_surface, c.surface.name) for c in self._held)
+
+    def _on_surface(
+        self,
+        state: ControlState,
+        robot_surface: str,
+        env_surface: str,
+        kind: ContactKind = ContactKind.FIXED,
+    ) -> Contact:
+        """A contact of a robot surface where it is now, projected on an environment
+        surface."""
+        pose = self._surface_pose(state, robot_surface)
+        (x, y, yaw), _, _ = self.scene.surfaces[env_surface].from_world(
+            pose.translation, pose.rotation
+        )
+        return Contact(robot_surface, env_surface, (x, y, yaw), kind)
 
     def _retarget(self, state: ControlState) -> np.ndarray:
         """The step's transition configuration re-solved from where the contacts are
@@ -426,7 +448,7 @@ class ContactFSM:
         normal = self.scene.surfaces[removed.env_surface].normal
         lifted = pin.SE3(pose.rotation, pose.translation + self.config.release_lift * normal)
         self._holds[removed.robot_surface] = BodyTask(self.robot, removed.robot_surface, lifted)
-        self._resting.add(removed.robot_surface)
+        self._resting[removed.robot_surface] = removed.env_surface
         self._tasks()
 
     def _surface_pose(self, state: ControlState, name: str) -> pin.SE3:

@@ -17,11 +17,14 @@ class ComTask(Task):
 
     Args:
         target: :math:`c^*` [m].
-        weight: task weight.
+        weight: task weight. Balance comes first: a swinging body's task (weight 300,
+            stiffness 200) asks for accelerations some 20 times the COM task's, so at
+            weight 1 000 the QP traded the COM for the swing, and a hand reaching up
+            tipped G1 over its heels (car ingress, step 1); at 10⁴ it does not.
         stiffness: task stiffness [1/s²].
     """
 
-    def __init__(self, target: ArrayLike, weight: float = 1000.0, stiffness: float = 50.0) -> None:
+    def __init__(self, target: ArrayLike, weight: float = 1e4, stiffness: float = 50.0) -> None:
         super().__init__(weight, stiffness)
         self.target = np.asarray(target, dtype=float).copy()
 
