@@ -199,6 +199,23 @@ G1_POST: dict[str, Spec] = {
         ),
         0.0,
     ),
+    "crouch": (  # a guide posture under low ceilings (cargo_bay): pelvis 0.32 m lower
+        ["left_foot", "right_foot"],
+        [0, 0, 0.45],
+        [0, 0, 0],
+        sym(
+            {
+                "left_hip_pitch_joint": -1.2758,
+                "left_knee_joint": 2.1034,
+                "left_ankle_pitch_joint": -0.8,
+                "left_shoulder_roll_joint": 0.15,
+                "left_elbow_joint": 1.2,
+                "waist_pitch_joint": 0.45,
+            },
+            flip=G1_FLIP,
+        ),
+        0.2,
+    ),
 }
 TALOS_POST: dict[str, Spec] = {
     "stand": (
@@ -270,6 +287,23 @@ TALOS_POST: dict[str, Spec] = {
             flip=TALOS_FLIP,
         ),
         0.0,
+    ),
+    "crouch": (  # a guide posture under low ceilings: the pelvis 0.6 m above the soles
+        ["left_foot", "right_foot"],
+        [0, 0, 0.6],
+        [0, 0, 0],
+        sym(
+            {
+                "leg_left_3_joint": -1.3695,
+                "leg_left_4_joint": 2.4757,
+                "leg_left_5_joint": -1.1061,
+                "arm_left_2_joint": 0.15,
+                "arm_left_4_joint": -0.3,
+                "torso_2_joint": 0.6283,
+            },
+            flip=TALOS_FLIP,
+        ),
+        0.2,
     ),
 }
 

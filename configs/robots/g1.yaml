@@ -56,10 +56,13 @@ postures:  # radians; joints left out are 0
   sit: {left_hip_pitch_joint: -2.5307, left_hip_roll_joint: 0.1365, left_hip_yaw_joint: 0.1574, left_knee_joint: 2.1536, left_ankle_pitch_joint: 0.3966, left_ankle_roll_joint: 0.1891, right_hip_pitch_joint: -2.5307, right_hip_roll_joint: -0.1386, right_hip_yaw_joint: -0.161, right_knee_joint: 2.1559, right_ankle_pitch_joint: 0.3951, right_ankle_roll_joint: -0.1924, waist_roll_joint: 0.002, waist_pitch_joint: -0.153, left_shoulder_pitch_joint: 0.1972, left_shoulder_roll_joint: 0.4807, left_shoulder_yaw_joint: 0.0564, left_elbow_joint: 0.9063, left_wrist_roll_joint: -0.0024, left_wrist_pitch_joint: -0.054, left_wrist_yaw_joint: 0.0322, right_shoulder_pitch_joint: 0.1931, right_shoulder_roll_joint: -0.4784, right_shoulder_yaw_joint: -0.0568, right_elbow_joint: 0.9022, right_wrist_roll_joint: 0.0034, right_wrist_pitch_joint: -0.0567, right_wrist_yaw_joint: -0.0317}
   # contacts: [left_knee, right_knee, left_forearm, right_forearm]
   all_fours: {left_hip_pitch_joint: -1.6474, left_knee_joint: 1.5815, left_ankle_pitch_joint: 0.5, right_hip_pitch_joint: -1.6474, right_knee_joint: 1.5815, right_ankle_pitch_joint: 0.5, waist_pitch_joint: 0.2898, left_shoulder_pitch_joint: -1.6814, left_shoulder_roll_joint: 0.281, left_shoulder_yaw_joint: 0.3418, left_elbow_joint: -0.4244, left_wrist_pitch_joint: -0.5, right_shoulder_pitch_joint: -1.6814, right_shoulder_roll_joint: -0.281, right_shoulder_yaw_joint: -0.3418, right_elbow_joint: -0.4244, right_wrist_pitch_joint: -0.5}
+  # contacts: [left_foot, right_foot]; the pelvis 0.32 m below stand's, the head under 0.9 m (a guide posture under low ceilings)
+  crouch: {left_hip_pitch_joint: -1.2758, left_hip_roll_joint: -0.0269, left_hip_yaw_joint: 0.0129, left_knee_joint: 2.1034, left_ankle_pitch_joint: -0.8, left_ankle_roll_joint: 0.0297, right_hip_pitch_joint: -1.2758, right_hip_roll_joint: 0.0269, right_hip_yaw_joint: -0.0129, right_knee_joint: 2.1034, right_ankle_pitch_joint: -0.8, right_ankle_roll_joint: -0.0297, waist_pitch_joint: 0.45, left_shoulder_pitch_joint: -0.0001, left_shoulder_roll_joint: 0.15, left_elbow_joint: 1.2, right_shoulder_pitch_joint: -0.0001, right_shoulder_roll_joint: -0.15, right_elbow_joint: 1.2}
 posture_contacts:
   stand: [left_foot, right_foot]
   sit: [seat, left_foot, right_foot]
   all_fours: [left_knee, right_knee, left_forearm, right_forearm]
+  crouch: [left_foot, right_foot]
 # The variant with dexterous hands (urdf_with_hands) has palm links instead of the
 # rubber hands: the palm's inner face, from the bounding box of its mesh.
 hand_variant_surfaces:

@@ -32,6 +32,7 @@ from mc_gym.exceptions import McGymError
 from mc_gym.planning.collision_constraints import CollisionConstraints
 from mc_gym.robots import Robot
 from mc_gym.scenes import EnvSurface, Scene
+from mc_gym.scenes.base_heading import base_heading
 
 __all__ = ["GuidePathConfig", "GuidePathError", "plan_guide_path"]
 
@@ -75,7 +76,9 @@ class GuidePathConfig:
 
 
 def _yaw(rotation: np.ndarray) -> float:
-    return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+    # the way the posture faces (a crawl's base is pitched past vertical): samples
+    # head it, not its base's forward axis, at the goal
+    return base_heading(rotation)
 
 
 def _rz(angle: float) -> np.ndarray:

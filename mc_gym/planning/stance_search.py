@@ -35,6 +35,10 @@ __all__ = ["SearchError", "StanceSearch", "goal_distance", "goal_point", "stance
 
 Heuristic = Callable[[Stance, np.ndarray], float]
 _SAME_TARGET = 1e-3  # [m] targets closer than this give one transition
+_FAR = 0.1  # [m] a failed add whose body stays this far from the surface skips its other targets
+_PROGRESS = 0.05  # [m] a child this much better than its stance ends a partial expansion
+_PLATEAU = 1e-3  # [m] a child whose priority exceeds its parent's by less does not worsen it
+_RARE = 0.05  # a pair that gives progress less often is tried once the queue runs dry
 MovePrior = Callable[[Stance, np.ndarray, list[Move]], Sequence[Move]]
 
 
@@ -52,6 +56,8 @@ class _Node:
     depth: int = field(compare=False, default=0)
     milestone: int = field(compare=False, default=0)  # κ: the milestone aimed at
     move: Move | None = field(compare=False, default=None)  # the move that made it
+    untried: list[Move] | None = field(compare=False, default=None)  # None: not expanded yet
+    distance: float = field(compare=False, default=0.0)  # the heuristic's value
 
 
 def goal_point(scene: Scene) -> np.ndarray:
@@ -66,8 +72,9 @@ def goal_distance(robot: Robot, scene: Scene, stance: Stance, q: np.ndarray) -> 
     """Default priority: how far [m] the stance at q is from the goal.
 
     The horizontal COM distance to the goal point, plus, for each goal robot surface
-    not yet on a goal surface, its distance to the nearest goal surface centre, plus
-    the COM height still missing.
+    not yet on a goal surface, its distance to the nearest goal surface (to its polygon,
+    not its centre: a knee lifted off the floor it crawls on is a step away from the
+    goal, not the floor's half-length), plus the COM height still missing.
     """
     com = robot.com(q)
     data = robot.scratch_data
@@ -78,9 +85,7 @@ def goal_distance(robot: Robot, scene: Scene, stance: Stance, q: np.ndarray) -> 
     for name in goal.robot_surfaces:
         if name not in on_goal:
             position = robot.surface_placement(data, name).translation
-            distance += min(
-                float(np.linalg.norm(position - scene.surfaces[s].center)) for s in goal.surfaces
-            )
+            distance += min(scene.surfaces[s].distance(position) for s in goal.surfaces)
     if goal.exclusive:
         distance += 0.5 * len(set(stance.robot_surfaces) - set(goal.robot_surfaces))
     if goal.com_min_height is not None:
@@ -111,6 +116,21 @@ def _heading(q: np.ndarray) -> float:
     return float(np.arctan2(forward[1], forward[0]))
 
 
+def _pair(move: Move) -> tuple[str, str, str]:
+    """A move's kind and surfaces, without its target."""
+    if isinstance(move, AddContact):
+        return ("add", move.robot_surface, move.env_surface)
+    return ("remove", move.robot_surface, "")
+
+
+def _rate(record: dict[tuple[str, str, str], list[int]], move: Move) -> float:
+    """Laplace estimate, from ``record`` (pair -> [children no worse than their parent,
+    attempts]), of the chance that a move of this pair gives a child no worse than its
+    parent."""
+    no_worse, attempts = record.get(_pair(move), (0, 0))
+    return (no_worse + 1) / (attempts + 2)
+
+
 class StanceSearch:
     """Algorithm 1 on the IK-and-statics solver.
 
@@ -132,6 +152,15 @@ class StanceSearch:
             milestones (§3.1) are the guide of the α term, one by one.
         milestones: guide configurations, in order (default: the scene's; see
             :func:`~mc_gym.planning.plan_guide_path` for an RRT's).
+        partial_expansion: expand a stance move by move and stop at the first child
+            ``_PROGRESS`` (5 cm) better than it, the stance going back to the queue with
+            the moves left (partial-expansion best-first search): a long plan costs a
+            few IK-and-statics calls per transition instead of every move of every
+            stance. The moves are tried in order of how often their (robot surface,
+            environment surface) pair has given a child no worse than its parent so
+            far in this search; a stance whose moves left have (nearly) never done so
+            (a sole put on the floor while crawling) waits until the queue runs dry.
+            Plans come out longer (the first step that helps, not the best one).
 
     Attributes:
         stats: ``ik_calls``, ``expanded``, ``time`` [s], ``best_distance`` [m], readable
@@ -151,12 +180,14 @@ class StanceSearch:
         pose_grid: tuple[float, float] = (0.05, 0.3),
         milestone_radius: float = 0.2,
         milestones: Sequence[np.ndarray] | None = None,
+        partial_expansion: bool = False,
     ) -> None:
         self.robot, self.scene, self.config = robot, scene, config or IKStaticsConfig()
         self.heuristic = heuristic or (lambda stance, q: goal_distance(robot, scene, stance, q))
         self.move_prior = move_prior
         self.step_length, self.reach, self.pose_grid = step_length, reach, pose_grid
         self.placement = AddPlacement(reach, yaw_range)
+        self.partial_expansion = partial_expansion
         self.stats: dict[str, float] = {
             "ik_calls": 0,
             "expanded": 0,
@@ -265,36 +296,43 @@ class StanceSearch:
         started = time.perf_counter()
         counter = itertools.count()
         scene, robot = self.scene, self.robot
-        root = _Node(
-            self.heuristic(scene.start, scene.q_start), next(counter), scene.start, scene.q_start
-        )
+        h0 = self.heuristic(scene.start, scene.q_start)
+        root = _Node(h0, next(counter), scene.start, scene.q_start, distance=h0)
         queue = [root]
         visited = {stance_key(scene.start, self.pose_grid)}
         self.stats.update(ik_calls=0, expanded=0, best_distance=root.priority)
-        while queue and time.perf_counter() - started < time_limit:
+        record: dict[tuple[str, str, str], list[int]] = {}  # pair -> [no worse, tried]
+        set_aside: list[_Node] = []  # stances whose moves left are all rare
+        rare = _RARE if self.partial_expansion else 0.0
+        while (queue or set_aside) and time.perf_counter() - started < time_limit:
+            if not queue:
+                for waiting in set_aside:
+                    waiting.order = next(counter)
+                    heapq.heappush(queue, waiting)
+                set_aside.clear()
+                rare = 0.0  # nothing else left: every move is tried
             node = heapq.heappop(queue)
-            if scene.goal_reached(node.stance, node.q):
+            if node.untried is None:
+                if scene.goal_reached(node.stance, node.q):
+                    self.stats["time"] = time.perf_counter() - started
+                    return self._plan(node)
+                self.stats["expanded"] += 1
                 self.stats["time"] = time.perf_counter() - started
-                return self._plan(node)
-            self.stats["expanded"] += 1
-            self.stats["time"] = time.perf_counter() - started
-            if progress is not None:
-                progress(self.stats)
-            candidates = moves(node.stance, scene)
-            if self.move_prior is not None:
-                candidates = list(self.move_prior(node.stance, node.q, candidates))
-            expanded: list[Move] = []
-            for move in candidates:
-                if isinstance(move, AddContact) and move.target is None:
-                    expanded += [
-                        AddContact(move.robot_surface, move.env_surface, t)
-                        for t in self._targets(node.q, move, node.milestone)
-                    ]
-                else:
-                    expanded.append(move)
-            for move in expanded:
+                if progress is not None:
+                    progress(self.stats)
+                node.untried = self._expansion(node)
+                if self.partial_expansion:
+                    node.untried.sort(key=lambda m: -_rate(record, m))
+            while node.untried:
                 if time.perf_counter() - started >= time_limit:
                     break
+                if _rate(record, node.untried[0]) < rare:
+                    # What is left are moves whose pairs have (nearly) never given
+                    # progress (a sole put on the floor while crawling): they wait until
+                    # the queue runs dry.
+                    set_aside.append(node)
+                    break
+                move = node.untried.pop(0)
                 transition = apply_move(
                     robot,
                     scene,
@@ -305,15 +343,21 @@ class StanceSearch:
                     config=self.config,
                 )
                 self.stats["ik_calls"] += 1
+                tally = record.setdefault(_pair(move), [0, 0])
+                tally[1] += 1
                 if on_transition is not None:
                     on_transition(node.stance, node.q, transition)
                 if not transition.success:
+                    if isinstance(move, AddContact) and self._fell_short(move, transition.q):
+                        # Its other targets, nearer, are for a body that does get there.
+                        node.untried = [m for m in node.untried if _pair(m) != _pair(move)]
                     continue
                 key = stance_key(transition.stance, self.pose_grid)
                 if key in visited:
                     continue
                 visited.add(key)
                 distance = self.heuristic(transition.stance, transition.q)
+                tally[0] += int(distance < node.distance + _PLATEAU)
                 self.stats["best_distance"] = min(self.stats["best_distance"], distance)
                 milestone = self.guide_path.advance(node.milestone, robot.com(transition.q))
                 heapq.heappush(
@@ -327,10 +371,42 @@ class StanceSearch:
                         node.depth + 1,
                         milestone,
                         move,
+                        distance=distance,
                     ),
                 )
+                if self.partial_expansion and distance < node.distance - _PROGRESS and node.untried:
+                    # A step better (not a hand slid along its rail): the child goes
+                    # first, the stance waits with its other moves.
+                    node.order = next(counter)
+                    heapq.heappush(queue, node)
+                    break
         self.stats["time"] = time.perf_counter() - started
         return None
+
+    def _fell_short(self, move: AddContact, q: np.ndarray) -> bool:
+        """Whether a failed add left its body farther than ``_FAR`` from the surface: the
+        limb cannot get there from this stance (a knee onto a floor panel while standing),
+        whichever target on the surface it aims at."""
+        data = self.robot.scratch_data
+        pin.framesForwardKinematics(self.robot.model, data, q)
+        position = self.robot.surface_placement(data, move.robot_surface).translation
+        return self.scene.surfaces[move.env_surface].distance(position) > _FAR
+
+    def _expansion(self, node: _Node) -> list[Move]:
+        """The moves of a stance, each add once per target."""
+        candidates = moves(node.stance, self.scene)
+        if self.move_prior is not None:
+            candidates = list(self.move_prior(node.stance, node.q, candidates))
+        expanded: list[Move] = []
+        for move in candidates:
+            if isinstance(move, AddContact) and move.target is None:
+                expanded += [
+                    AddContact(move.robot_surface, move.env_surface, t)
+                    for t in self._targets(node.q, move, node.milestone)
+                ]
+            else:
+                expanded.append(move)
+        return expanded
 
     def _plan(self, node: _Node) -> Plan:
         chain = []

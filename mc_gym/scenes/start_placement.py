@@ -10,6 +10,7 @@ import pinocchio as pin
 from mc_gym.contact import StaticEquilibriumRegion
 from mc_gym.exceptions import SceneError
 from mc_gym.robots import Robot
+from mc_gym.scenes.base_heading import base_heading
 from mc_gym.scenes.env_surface import EnvSurface
 from mc_gym.scenes.scene import contact_patches
 from mc_gym.scenes.scene_file import SceneFileReader
@@ -30,8 +31,9 @@ def place_start(
     the posture (``posture_contacts`` of the robot file) on one surface, a mapping
     ``{env, position, heading}``. The first contact anchors the posture: its robot surface is put flat on its
     environment surface at world ``position`` (x, y [m], the height read off the
-    surface), the robot turned about the surface normal so that its base's forward
-    axis points at world ``heading`` [rad]. Every other listed contact must then lie on its surface (within
+    surface), the robot turned about the surface normal so that it faces world
+    ``heading`` [rad] (:func:`~mc_gym.scenes.base_heading.base_heading`: the base's
+    forward axis, unless the posture pitches it past vertical). Every other listed contact must then lie on its surface (within
     :data:`PLACEMENT_TOL` and :data:`TILT_TOL`, inside its polygon); its pose is read
     off the placed configuration.
     """
@@ -113,9 +115,8 @@ def _anchored(
     # Turn about the surface normal, through the contact point, to the wanted world heading.
     to_point = pin.SE3(np.eye(3), position)
     for _ in range(3):  # exact on a level surface; converges on a tilted one
-        forward = base.rotation[:, 0]
         turn = pin.SE3(
-            pin.AngleAxis(heading - np.arctan2(forward[1], forward[0]), n).matrix(), np.zeros(3)
+            pin.AngleAxis(heading - base_heading(base.rotation), n).matrix(), np.zeros(3)
         )
         base = to_point * turn * to_point.inverse() * base
     q[:7] = pin.SE3ToXYZQUAT(base)

@@ -34,20 +34,25 @@ def cargo_bay(
         frame_spacing: distance between structural frames [m].
     """
     height = uniform(rng, ceiling)
-    entry = 0.4
+    entry, start_x = 0.4, -0.3
     surfaces = [floor((-1.0, entry), (-0.8, 0.8))]
+    # Guide path (§3.1): crouched (the pelvis 0.32 m lower than standing) before the
+    # entry, then over each panel; offsets from the start base put the COM at x.
+    milestones = [{"posture": "crouch", "offset": [entry - 0.15 - start_x - 0.06, 0.0, -0.32]}]
     for k in range(int(panels)):
         x = entry + 0.2 + 0.4 * k
         rpy = [uniform(rng, (-tilt, tilt)), uniform(rng, (-tilt, tilt)), 0.0]
+        top = uniform(rng, (0.0, 0.06))
         surfaces.append(
             box_top(
                 f"panel_{k + 1}",
-                [x, 0.0, uniform(rng, (0.0, 0.06))],
+                [x, 0.0, top],
                 [0.38, 1.0, 0.1],
                 rpy=rpy,
                 tags=["walkable", "panel"],
             )
         )
+        milestones.append({"posture": "crouch", "offset": [x - start_x - 0.06, 0.0, top - 0.32]})
     end = entry + 0.4 * int(panels)
     obstacles = [
         {
@@ -78,7 +83,8 @@ def cargo_bay(
     return {
         "surfaces": surfaces,
         "obstacles": obstacles,
-        "start": standing_start("floor", -0.3),
+        "milestones": milestones,
+        "start": standing_start("floor", start_x),
         "goal": {
             "robot_surfaces": [],
             "surfaces": [f"panel_{int(panels)}"],
