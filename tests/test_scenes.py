@@ -240,3 +240,52 @@ def test_stairs_carry_a_guide_path() -> None:
     assert heights == sorted(heights) and heights[-1] > scene.q_start[2]
     robot = load_robot(scene.robot)
     assert all(np.allclose(q[7:], robot.postures["stand"][7:]) for q in scene.milestones)
+
+
+@pytest.mark.parametrize("robot_name", ["g1", "talos"])
+def test_the_crawl_starts_facing_the_table(robot_name: str) -> None:
+    """On all fours the base is pitched past vertical on G1: the start still faces +x,
+    the table's way, its hands or forearms ahead of its knees."""
+    scene = load_scene("crawl", seed=1, robot=robot_name)
+    robot = load_robot(robot_name)
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, scene.q_start)
+    x = {
+        c.robot_surface: robot.surface_placement(data, c.robot_surface).translation[0]
+        for c in scene.start
+    }
+    knees = max(x[n] for n in x if n.endswith("_knee"))
+    arms = min(x[n] for n in x if not n.endswith("_knee"))
+    assert arms > knees + 0.1
+
+
+def test_base_heading_of_pitched_and_turned_bases() -> None:
+    """Standing, the heading is the forward axis's yaw; pitched forward past vertical
+    (104°), it stays the way the body leans, not the reverse."""
+    from mc_gym.scenes.base_heading import base_heading
+
+    for yaw in (0.0, 1.0, -2.5):
+        turn = pin.rpy.rpyToMatrix(0.0, 0.0, yaw)
+        for pitch in (0.0, 0.5, 1.81, 2.2):
+            heading = base_heading(turn @ pin.rpy.rpyToMatrix(0.0, pitch, 0.0))
+            assert np.isclose(np.cos(heading - yaw), 1.0), (yaw, pitch, heading)
+
+
+def test_cargo_bay_carries_a_crouched_guide_path() -> None:
+    """Milestones (§3.1) crouched under the ceiling, before the entry and over each
+    panel, for G1 and Talos (each has a ``crouch`` posture)."""
+    for robot_name in ("g1", "talos"):
+        scene = load_scene("cargo_bay", seed=3, robot=robot_name)
+        robot = load_robot(robot_name)
+        panels = [n for n in scene.surfaces if n.startswith("panel_")]
+        assert len(scene.milestones) == len(panels) + 1
+        assert all(np.allclose(q[7:], robot.postures["crouch"][7:]) for q in scene.milestones)
+        xs = [q[0] for q in scene.milestones]
+        assert xs == sorted(xs)
+    ceiling = next(o for o in scene.obstacles if o.name == "ceiling")
+    g1 = load_robot("g1")
+    data = g1.model.createData()
+    for q in load_scene("cargo_bay", seed=3).milestones:
+        pin.framesForwardKinematics(g1.model, data, q)
+        top = max(data.oMf[i].translation[2] for i in range(g1.model.nframes))
+        assert top < ceiling.center[2] - ceiling.half_extents[2]

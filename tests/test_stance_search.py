@@ -131,6 +131,31 @@ def test_search_plans_a_short_walk(short_walk, tmp_path: Path) -> None:
     assert '"robot_surface": "left_foot"' in path.read_text()
 
 
+def test_partial_expansion_plans_a_short_walk(short_walk) -> None:
+    """Expanding a stance move by move, back to the queue after a child a step better,
+    still walks 1 m with a verified plan, in no more IK-and-statics calls than the
+    moves of all the stances it expands."""
+    robot, scene = short_walk
+    search = StanceSearch(robot, scene, partial_expansion=True)
+    plan = search.plan(time_limit=60.0)
+    assert plan is not None, search.stats
+    verify_plan(robot, scene, plan)
+    assert len(plan) <= plan.stats["ik_calls"] <= 20 * plan.stats["expanded"]
+
+
+def test_a_lifted_goal_surface_costs_its_distance_to_the_goal_surface() -> None:
+    """Crawling, a knee lifted off the floor (a goal surface) adds about its height to
+    the priority, not its distance to the floor's centre."""
+    from mc_gym.planning import goal_distance
+
+    scene = load_scene("crawl", seed=1)
+    robot = load_robot(scene.robot)
+    q = scene.q_start.copy()
+    on_all_fours = goal_distance(robot, scene, scene.start, q)
+    lifted = goal_distance(robot, scene, scene.start.removed("left_knee"), q)
+    assert 0.0 <= lifted - on_all_fours < 0.01
+
+
 def test_out_of_time_returns_none_with_stats(short_walk) -> None:
     """A search that runs out of time returns None; its statistics stay readable."""
     robot, scene = short_walk
