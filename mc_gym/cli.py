@@ -125,7 +125,9 @@ def _plan(args: argparse.Namespace) -> int:
             if args.guide == "rrt":
                 raise
             print(f"guide path: none ({error})")
-    search = StanceSearch(robot, scene, milestones=milestones)
+    search = StanceSearch(
+        robot, scene, milestones=milestones, partial_expansion=args.partial_expansion
+    )
 
     def progress(stats: dict[str, float]) -> None:
         print(
@@ -300,6 +302,11 @@ def build_parser() -> argparse.ArgumentParser:
         choices=["auto", "scene", "rrt", "none"],
         default="auto",
         help="milestones: the scene's, an RRT's, none; auto: the scene's, else an RRT's",
+    )
+    plan.add_argument(
+        "--partial-expansion",
+        action="store_true",
+        help="expand stances move by move (fewer IK calls on long plans, longer plans)",
     )
     plan.add_argument("-o", "--output", default="out/plan.json", help="plan file (and .png beside)")
     plan.set_defaults(func=_plan)
