@@ -10,7 +10,14 @@ Friction (unilateral contacts) has two equivalent forms:
 
 a bilateral grasp drops the cone (§4.2.3). The contact is fixed (eq. 28) through the
 6D acceleration of the robot surface frame, :math:`J_s \ddot q + \dot J_s \dot q = -k_v J_s \dot q`
-(a damping :math:`k_v` on any residual slip velocity). The same Jacobian, in the surface
+(a damping :math:`k_v` on any residual slip velocity), and a unilateral one is pressed
+into its surface: along the surface normal :math:`n`, with :math:`h` the surface frame's
+height over the surface plane, the acceleration also has
+:math:`-k_p (h + \delta)\, n`, :math:`k_p = k_v^2 / 4` (critical), :math:`\delta` the
+press depth. Eq. 28 alone holds a landed body where it is; a soft contact (MuJoCo's)
+carries load only a little inside the surface, and a sole held a tenth of a millimetre
+above it never took the forces the QP gave it (stairs: a final foot on the top landing
+with no force in MuJoCo, the other foot carrying the weight). The same Jacobian, in the surface
 frame :math:`(R_s, o_s)`, gives the generalized forces of the vertex forces: with
 :math:`p_i` the vertices in that frame,
 
@@ -106,8 +113,9 @@ class ControlContact:
     def vertex_count(self) -> int:
         return len(self.vertices)
 
-    def rows(self, state: ControlState, damping: float) -> ContactRows:
-        """The fixed-contact rows (eq. 28) and the generalized forces of z at the state."""
+    def rows(self, state: ControlState, damping: float, press: float = 0.0) -> ContactRows:
+        """The fixed-contact rows (eq. 28), pressed ``press`` [m] into the surface when
+        unilateral, and the generalized forces of z at the state."""
         data = state.data
         J_local = pin.getJointJacobian(
             state.robot.model, data, self.joint, pin.ReferenceFrame.LOCAL
@@ -117,7 +125,13 @@ class ControlContact:
         motion = data.a[self.joint].vector + damping * data.v[self.joint].vector
         rotation = data.oMi[self.joint].rotation @ self._surface_rotation  # R_s
         wrench_map = (self.levers @ (rotation.T @ self.vertex_map)).reshape(6, -1)  # (6, N k)
-        return ContactRows(J, -(self.to_surface @ motion), J.T @ wrench_map)
+        b = -(self.to_surface @ motion)
+        if press > 0 and not self.bilateral:
+            origin = data.oMi[self.joint].act(self.in_joint.translation)
+            normal = self.surface.normal
+            height = float((origin - self.surface.center) @ normal)
+            b[:3] -= 0.25 * damping**2 * (height + press) * (rotation.T @ normal)
+        return ContactRows(J, b, J.T @ wrench_map)
 
     def _vertex_map(self) -> np.ndarray:
         """(3, k): world force of one vertex from its variables (one block of T)."""

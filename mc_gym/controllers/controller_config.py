@@ -19,6 +19,9 @@ class ControllerConfig:
         friction_form: ``"H"`` (faces, eq. 31) or ``"V"`` (edges, eq. 30).
         friction_edges: sides of the linearized friction pyramid.
         contact_damping: damping of a contact's residual velocity [1/s] (eq. 28).
+        contact_press: how far [m] a held unilateral contact is pressed into its surface
+            (:mod:`~mc_gym.controllers.control_contact`: soft contacts bear load a little
+            inside).
         force_weight: weight of the force regularisation, forces in units of m g.
         regularization: Tikhonov weight on the joint accelerations.
         joint_security: joint-limit damper security distance [rad].
@@ -42,6 +45,7 @@ class ControllerConfig:
     friction_form: str = "H"
     friction_edges: int = 4
     contact_damping: float = 20.0
+    contact_press: float = 0.001
     force_weight: float = 1e-3
     regularization: float = 1e-6
     joint_security: float = 0.01

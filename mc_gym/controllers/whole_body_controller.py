@@ -196,7 +196,10 @@ class WholeBodyController:
         """
         state = state if state is not None else self.state(q, v)
         nv = state.nv
-        contact_rows = [c.rows(state, self.config.contact_damping) for c in self.contacts]
+        cfg = self.config
+        contact_rows = [
+            c.rows(state, cfg.contact_damping, cfg.contact_press) for c in self.contacts
+        ]
         # (nv, nz): generalized forces of z, J_f^T T
         JtT = np.hstack([np.zeros((nv, 0))] + [r.generalized_forces for r in contact_rows])
         families = self._inequalities(state, JtT)
