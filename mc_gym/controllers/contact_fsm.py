@@ -30,6 +30,7 @@ from mc_gym.controllers.control_state import ControlState
 from mc_gym.controllers.fsm_config import FSMConfig
 from mc_gym.controllers.min_jerk import min_jerk
 from mc_gym.controllers.mpc_com_reference import MpcComReference
+from mc_gym.controllers.swing_clearance import swing_clearance
 from mc_gym.controllers.tasks import AngularMomentumTask, BodyTask, ComTask, PostureTask, Task
 from mc_gym.controllers.whole_body_controller import WholeBodyController
 from mc_gym.exceptions import McGymError
@@ -296,11 +297,18 @@ class ContactFSM:
         assert self._target_pose is not None
         position, rotation = surface.to_world(self._target_pose)
         target = pin.SE3(rotation, position)
-        rise = max(0.0, float((target.translation - start.translation) @ surface.normal))
+        rise = float((target.translation - start.translation) @ surface.normal)
+        # Over the higher of start and target and of the surfaces on the way.
+        width = float(
+            np.max(np.linalg.norm(self.robot.surfaces[added.robot_surface].vertices, axis=1))
+        )
+        under = swing_clearance(
+            self.scene, start.translation, target.translation, surface.normal, width
+        )
+        height = max(0.0, rise, under) + self.config.step_height  # above the start
         waypoint = pin.SE3(
             start.rotation @ pin.exp3(0.5 * pin.log3(start.rotation.T @ target.rotation)),
-            0.5 * (start.translation + target.translation)
-            + (0.5 * rise + self.config.step_height) * surface.normal,
+            0.5 * (start.translation + target.translation) + (height - 0.5 * rise) * surface.normal,
         )
         depth = 0.0 if self._bilateral(added) else self.config.approach_depth
         self._landing = pin.SE3(target.rotation, target.translation - depth * surface.normal)
@@ -499,16 +507,34 @@ class ContactFSM:
         self._leg = (start, delta, turn, start.rotation @ turn)
 
     def _track_body(self, elapsed: float, duration: float) -> None:
+        """The swing's reference on its current leg: the rotation by minimum jerk over
+        the leg; the translation split along the landing normal :math:`n`, which leads
+        on the way up (over the leg's first 60 %, the rest from 20 %) and trails on the
+        way down (the rest over the first 80 %, along :math:`n` from 40 %): the body
+        rises before it moves across, and moves across before it comes down."""
         assert self.body_task is not None
         s, ds, dds = min_jerk(elapsed, duration)
         start, delta, turn, spin = self._leg
-        target = pin.SE3(start.rotation @ pin.exp3(s * turn), start.translation + s * delta)
-        velocity = np.concatenate([ds * delta, ds * spin])
+        normal = self._landing_normal
+        along = float(delta @ normal) * normal
+        across = delta - along
+        if self.state == "go_to_waypoint":
+            up, side = (
+                min_jerk(elapsed, 0.6 * duration),
+                min_jerk(elapsed - 0.2 * duration, 0.8 * duration),
+            )
+        else:
+            side, up = (
+                min_jerk(elapsed, 0.8 * duration),
+                min_jerk(elapsed - 0.4 * duration, 0.6 * duration),
+            )
+        position, speed, acceleration = (up[k] * along + side[k] * across for k in range(3))
+        target = pin.SE3(start.rotation @ pin.exp3(s * turn), start.translation + position)
+        velocity = np.concatenate([speed, ds * spin])
         if self.state == "go_to_contact" and elapsed > duration:
             # Not down yet: keep descending towards the surface until the touchdown.
-            normal = self._landing_normal
             target.translation = (
                 target.translation - self.config.descent_speed * (elapsed - duration) * normal
             )
             velocity[:3] = -self.config.descent_speed * normal
-        self.body_task.set_reference(target, velocity, np.concatenate([dds * delta, dds * spin]))
+        self.body_task.set_reference(target, velocity, np.concatenate([acceleration, dds * spin]))

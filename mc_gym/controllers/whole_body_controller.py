@@ -69,6 +69,7 @@ _TORQUE_TOLERANCE = 1e-6  # [N m] a torque limit met to DAQP's primal tolerance
 _HARD = ("friction",)  # the inequality families never relaxed (the others are soft)
 _SLACK_WEIGHT = 1e6  # w of a soft row's violation, the row at unit norm over (q̈, z)
 _SLACK_TOLERANCE = 1e-6  # a slack below this is no relaxation
+_FALLBACK_SOLVER = "proxqp"  # the relaxed QP's, when the configured solver fails it
 
 
 @dataclass(frozen=True)
@@ -278,6 +279,9 @@ class WholeBodyController:
             np.concatenate([upper, np.full(m, np.inf)]),
         )
         y = self._qp(relaxed)
+        if y is None and self.config.solver != _FALLBACK_SOLVER:
+            # DAQP, an active-set method, stalls on some of these larger, stiffer QPs
+            y = solve_dense_qp(relaxed, _FALLBACK_SOLVER)
         if y is None:
             return None, ()
         x, slack = y[:n], y[n:]
