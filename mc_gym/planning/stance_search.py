@@ -72,9 +72,10 @@ def goal_distance(robot: Robot, scene: Scene, stance: Stance, q: np.ndarray) -> 
     """Default priority: how far [m] the stance at q is from the goal.
 
     The horizontal COM distance to the goal point, plus, for each goal robot surface
-    not yet on a goal surface, its distance to the nearest goal surface (to its polygon,
-    not its centre: a knee lifted off the floor it crawls on is a step away from the
-    goal, not the floor's half-length), plus the COM height still missing.
+    not yet on a goal surface, its distance to the nearest goal surface centre — to its
+    polygon where the stance already touches that surface (a knee lifted off the floor
+    it crawls on, a foot off the floor it walks on, is a step away from the goal, not
+    the floor's half-length) — plus the COM height still missing.
     """
     com = robot.com(q)
     data = robot.scratch_data
@@ -82,10 +83,16 @@ def goal_distance(robot: Robot, scene: Scene, stance: Stance, q: np.ndarray) -> 
     goal = scene.goal
     distance = float(np.linalg.norm(com[:2] - goal_point(scene)))
     on_goal = {c.robot_surface for c in stance if c.env_surface in goal.surfaces}
+    touched = {c.env_surface for c in stance} & set(goal.surfaces)
     for name in goal.robot_surfaces:
         if name not in on_goal:
             position = robot.surface_placement(data, name).translation
-            distance += min(scene.surfaces[s].distance(position) for s in goal.surfaces)
+            distance += min(
+                scene.surfaces[s].distance(position)
+                if s in touched
+                else float(np.linalg.norm(position - scene.surfaces[s].center))
+                for s in goal.surfaces
+            )
     if goal.exclusive:
         distance += 0.5 * len(set(stance.robot_surfaces) - set(goal.robot_surfaces))
     if goal.com_min_height is not None:
