@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import mujoco
 import numpy as np
@@ -375,3 +376,17 @@ def test_held_links_keep_no_distance_to_the_scene() -> None:
         p for p in free.env_pairs if bodies[p[0]].joint != frame.parentJoint
     }
     assert held.self_pairs == free.self_pairs
+
+
+def test_a_failure_names_its_step_its_move_and_what_went_wrong(walk, walk_plan: Plan) -> None:
+    """On ice (MuJoCo friction 0.02 against the plan's 0.8) the execution stops with a
+    reason that a user can act on: the step, its move, and the body or constraint."""
+    robot, scene = walk
+    sim = MujocoSim(robot, scene)
+    sim.model.geom_friction[:, 0] = 0.02
+    result = execute_plan(sim, walk_plan)
+    assert not result.success
+    assert re.match(
+        r"step \d+ \((add \w+ on \w+|remove \w+)\): .*(slipped|fell|hit|no touchdown|stayed)",
+        result.reason,
+    ), result.reason
