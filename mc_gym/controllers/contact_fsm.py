@@ -306,8 +306,10 @@ class ContactFSM:
             self.scene, start.translation, target.translation, surface.normal, width
         )
         height = max(0.0, rise, under) + self.config.step_height  # above the start
+        # Turned to the landing's orientation by the waypoint: a sole still turning as
+        # it comes down touches down on its edge (a free foot may hang 50° off flat).
         waypoint = pin.SE3(
-            start.rotation @ pin.exp3(0.5 * pin.log3(start.rotation.T @ target.rotation)),
+            target.rotation,
             0.5 * (start.translation + target.translation) + (height - 0.5 * rise) * surface.normal,
         )
         depth = 0.0 if self._bilateral(added) else self.config.approach_depth
