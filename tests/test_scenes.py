@@ -11,8 +11,8 @@ import yaml
 
 from mc_gym.contact import ContactPatch, in_static_equilibrium
 from mc_gym.exceptions import SceneError
-from mc_gym.robots import load_robot
-from mc_gym.scenes import list_scenes, load_scene
+from mc_gym.robots import Robot, load_robot
+from mc_gym.scenes import Scene, list_scenes, load_scene
 
 SCENES = [
     "car_ingress",
@@ -32,6 +32,24 @@ def test_the_nine_scenarios_are_listed() -> None:
     assert list_scenes() == SCENES
 
 
+def _start_patches(robot: Robot, scene: Scene, inside: bool = True) -> list[ContactPatch]:
+    """The start contacts' world polygons from pinocchio, each checked on its surface's
+    plane (mm) and, with ``inside``, within its polygon."""
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, scene.q_start)
+    patches = []
+    for contact in scene.start:
+        surface = scene.surfaces[contact.env_surface]
+        vertices = robot.surface_vertices(data, contact.robot_surface)
+        offsets = (vertices - surface.center) @ surface.normal
+        assert np.abs(offsets).max() < 5e-3
+        assert surface.contains(vertices) or not inside
+        bilateral = robot.surfaces[contact.robot_surface].bilateral and surface.graspable
+        on_plane = vertices - np.outer(offsets, surface.normal)
+        patches.append(ContactPatch(on_plane, surface.normal, surface.mu, bilateral))
+    return patches
+
+
 @pytest.mark.parametrize("seed", [0, 1, 7])
 @pytest.mark.parametrize("name", SCENES)
 def test_start_makes_its_contacts_in_static_equilibrium(name: str, seed: int) -> None:
@@ -42,19 +60,9 @@ def test_start_makes_its_contacts_in_static_equilibrium(name: str, seed: int) ->
     """
     scene = load_scene(name, seed=seed)
     robot = load_robot(scene.robot)
-    data = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, data, scene.q_start)
-    patches = []
+    assert in_static_equilibrium(_start_patches(robot, scene), robot.com(scene.q_start))
     for contact in scene.start:
-        surface = scene.surfaces[contact.env_surface]
-        vertices = robot.surface_vertices(data, contact.robot_surface)
-        assert np.abs((vertices - surface.center) @ surface.normal).max() < 5e-3
-        assert surface.contains(vertices)
-        bilateral = robot.surfaces[contact.robot_surface].bilateral and surface.graspable
-        on_plane = vertices - np.outer((vertices - surface.center) @ surface.normal, surface.normal)
-        patches.append(ContactPatch(on_plane, surface.normal, surface.mu, bilateral))
         assert (contact.robot_surface, contact.env_surface) in scene.allowed_pairs
-    assert in_static_equilibrium(patches, robot.com(scene.q_start))
     assert not scene.goal_reached(scene.start, scene.q_start)
     lo, hi = robot.model.lowerPositionLimit[7:], robot.model.upperPositionLimit[7:]
     assert np.all((scene.q_start[7:] >= lo - 1e-9) & (scene.q_start[7:] <= hi + 1e-9))
@@ -77,17 +85,7 @@ def test_every_scenario_loads_for_talos_or_refuses_it(name: str) -> None:
         scene = load_scene(name, seed=seed, robot="talos")
         robot = load_robot("talos")
         assert scene.robot == "talos" and scene.q_start.shape == (robot.model.nq,)
-        data = robot.model.createData()
-        pin.framesForwardKinematics(robot.model, data, scene.q_start)
-        patches = []
-        for contact in scene.start:
-            surface = scene.surfaces[contact.env_surface]
-            vertices = robot.surface_vertices(data, contact.robot_surface)
-            assert np.abs((vertices - surface.center) @ surface.normal).max() < 5e-3
-            bilateral = robot.surfaces[contact.robot_surface].bilateral and surface.graspable
-            offsets = (vertices - surface.center) @ surface.normal
-            on_plane = vertices - np.outer(offsets, surface.normal)
-            patches.append(ContactPatch(on_plane, surface.normal, surface.mu, bilateral))
+        patches = _start_patches(robot, scene, inside=False)
         assert in_static_equilibrium(patches, robot.com(scene.q_start))
 
 
