@@ -6,11 +6,17 @@ transition configuration :math:`q_i`. Its meta-state follows the step's nature:
 * **move the COM** (a contact is removed): the COM task tracks :math:`c(q_i)` along a
   minimum-jerk profile while the removed contact's normal-force bound ramps down to
   zero; the contact is released once the COM is there and the force is gone;
-* **move the contact body** (a contact is added): "go to waypoint" — a 6D task takes
-  the body to a waypoint lifted ``step_height`` over the higher of its start and
-  target, collision dampers on — then "go to contact", the damper between the body
-  and its target surface off, until the simulator's contact force reports the
-  touchdown; the contact is then held where it landed.
+* **move the contact body** (a contact is added): first the COM moves over the held
+  contacts to a configuration balanced with the limb still back (:meth:`_pre_swing`);
+  then "go to waypoint" — a 6D task takes the body, turned to its landing orientation,
+  to a waypoint lifted ``step_height`` over the highest of its start, its target and
+  the surfaces under its path, collision dampers on — then "go to contact", the damper
+  between the body and its target surface off, until the simulator's contact force
+  reports the touchdown; the contact is then held where it landed. The COM moves on to
+  :math:`c(q_i)` through the swing.
+
+The configuration task's reference moves by minimum jerk from where the body is to
+each state's target configuration.
 
 A gripper on a graspable surface adds "close gripper" after its touchdown and
 "open gripper" before its release (the rubber hands of G1 have no fingers: these are
