@@ -44,8 +44,10 @@ test: lint
 	$(RUN) $(PY) -m pytest -q
 
 # One BLAS thread: the goals are per core, and BLAS threads fight over two cores.
+# The whole output (tables and progress) also goes to out/bench.log.
 bench: $(STAMP)
-	$(RUN) OPENBLAS_NUM_THREADS=1 $(PY) -m benchmarks
+	mkdir -p out
+	set -o pipefail; $(RUN) OPENBLAS_NUM_THREADS=1 $(PY) -m benchmarks 2>&1 | tee out/bench.log
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache
