@@ -22,14 +22,15 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --no-deps pypoman==2.0.0
 	touch $(STAMP)
 
-# Mesa's EGL for headless MuJoCo rendering.
+# Mesa's EGL for headless MuJoCo rendering; Chromium for the viewer's browser test.
 system-deps:
-	@if ldconfig -p | grep -q 'libEGL.so.1' && ls /usr/lib/*/dri/swrast_dri.so >/dev/null 2>&1; then \
-		echo "system packages: libegl1 and libgl1-mesa-dri present"; \
+	@if ldconfig -p | grep -q 'libEGL.so.1' && ls /usr/lib/*/dri/swrast_dri.so >/dev/null 2>&1 \
+		&& command -v chromium >/dev/null; then \
+		echo "system packages: libegl1, libgl1-mesa-dri and chromium present"; \
 	elif [ "$$(id -u)" = 0 ]; then \
-		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libegl1 libgl1-mesa-dri; \
+		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libegl1 libgl1-mesa-dri chromium; \
 	else \
-		echo "Headless rendering needs Mesa's EGL; run: sudo apt-get install -y libegl1 libgl1-mesa-dri"; \
+		echo "Headless rendering and the viewer's test need: sudo apt-get install -y libegl1 libgl1-mesa-dri chromium"; \
 	fi
 
 demo: $(STAMP)
