@@ -1,4 +1,8 @@
-"""Run every benchmark and print the README's table: ``python -m benchmarks``."""
+"""Run every benchmark and print the README's table: ``python -m benchmarks``.
+
+``python -m benchmarks soak [STATICS [WBC]]`` runs only the soak (by default 10 000
+decisions per task with ``low_level="statics"`` and 500 with ``"wbc"``).
+"""
 
 from __future__ import annotations
 
@@ -15,14 +19,19 @@ from benchmarks.mpc_benchmarks import mpc_rows
 from benchmarks.mpc_execution_benchmarks import mpc_execution_rows
 from benchmarks.search_benchmarks import search_rows
 from benchmarks.sim_benchmarks import step_overhead_rows, steps_per_second_rows
+from benchmarks.soak_benchmarks import STATICS_DECISIONS, WBC_DECISIONS, soak_rows
 from benchmarks.timing import print_table
 
 
-def main() -> int:
-    """Print machine information and the benchmark table."""
+def main(argv: list[str]) -> int:
+    """Print machine information and the benchmark table (only the soak's with ``soak``)."""
     print(
         f"python {sys.version.split()[0]} on {platform.machine()}, {platform.processor() or platform.platform()}"
     )
+    if argv[:1] == ["soak"]:
+        counts = [int(n) for n in argv[1:3]]
+        print_table(soak_rows(*counts))
+        return 0
     rows = [
         *polygon_rows(),
         *query_rows(),
@@ -42,10 +51,11 @@ def main() -> int:
         *inference_rows(),
         *throughput_rows(),
         *heldout_rows(),
+        *soak_rows(STATICS_DECISIONS, WBC_DECISIONS),
     ]
     print_table(rows)
     return 0
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(main(sys.argv[1:]))
