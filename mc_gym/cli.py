@@ -21,8 +21,12 @@ def _demo(args: argparse.Namespace) -> int:
         f"({summary['plan_stats']['ik_calls']:.0f} IK calls)"
     )
     _report(summary["success"], summary["reason"], summary["steps"], summary)
-    for key in ("plan_figure", "video", "execution_plot", "contact_regions"):
-        print(f"wrote {summary[key]}")
+    for key in ("plan_figure", "video", "recording", "execution_plot", "contact_regions"):
+        note = f" ({summary['video_speed']:g}x time-lapse)" if key == "video" else ""
+        print(f"wrote {summary[key]}{note}")
+    print(
+        f"look at it in the browser: mc-gym view {summary['plan']} --execution {summary['recording']}"
+    )
     return 0  # the job ran and wrote its artefacts; the outcome is reported above
 
 
@@ -40,8 +44,8 @@ def _execute(args: argparse.Namespace) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")
     from pathlib import Path
 
-    from mc_gym.demo import execute_with_video
     from mc_gym.planning import Plan
+    from mc_gym.recorded_execution import execute_recorded
     from mc_gym.robots import load_robot
     from mc_gym.scenes import load_scene
     from mc_gym.sim import MujocoSim
@@ -50,15 +54,21 @@ def _execute(args: argparse.Namespace) -> int:
     plan = Plan.load(args.plan)
     scene = load_scene(plan.scene, seed=plan.seed, robot=plan.robot, **plan.parameters)
     sim = MujocoSim(load_robot(plan.robot), scene)
-    result = execute_with_video(sim, plan, args.video)
+    result, recording = execute_recorded(sim, plan, args.video, args.speed)
     sim.close()
     summary = {"sim_time": result.sim_time, "wall_time": result.wall_time}
     _report(result.success, result.reason, result.steps, summary)
-    plot = Path(args.video).with_suffix(".png") if args.video else Path("out/execution.png")
-    print(
-        f"wrote {execution_plot(result.log, plot, scene.name)}"
-        + (f" and {args.video}" if args.video else "")
-    )
+    # Beside the plan unless told: nothing lands in the working directory.
+    stem = Path(args.plan).with_suffix("")
+    plot = Path(args.plot or f"{stem}_execution.png")
+    log = Path(args.log or f"{stem}_execution.npz")
+    print(f"wrote {execution_plot(result.log, plot, scene.name)} and {recording.save(log)}")
+    if args.video:
+        print(
+            f"wrote {args.video} ({args.speed:g}x time-lapse)"
+            if args.speed != 1
+            else f"wrote {args.video}"
+        )
     return 0 if result.success else 1
 
 
@@ -109,6 +119,7 @@ def _plan(args: argparse.Namespace) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")
     from pathlib import Path
 
+    from mc_gym.job_progress import SearchProgress
     from mc_gym.planning import GuidePathError, StanceSearch, plan_guide_path
     from mc_gym.robots import load_robot
     from mc_gym.scenes import load_scene
@@ -129,16 +140,9 @@ def _plan(args: argparse.Namespace) -> int:
         robot, scene, milestones=milestones, partial_expansion=args.partial_expansion
     )
 
-    def progress(stats: dict[str, float]) -> None:
-        print(
-            f"\r{stats['time']:6.1f} s  expanded {stats['expanded']:5.0f}  IK calls "
-            f"{stats['ik_calls']:6.0f}  best distance {stats['best_distance']:6.3f} m",
-            end="",
-            flush=True,
-        )
-
-    plan = search.plan(time_limit=args.time_limit, progress=progress)
-    print()
+    bar = SearchProgress(args.time_limit, f"plan {scene.name}")
+    plan = search.plan(time_limit=args.time_limit, progress=bar)
+    bar.close()
     if plan is None:
         print(f"no plan for {scene.name} in {args.time_limit:g} s", file=sys.stderr)
         return 1
@@ -281,6 +285,15 @@ def build_parser() -> argparse.ArgumentParser:
     execute = commands.add_parser("execute", help="execute a plan in MuJoCo (FSM + whole-body QP)")
     execute.add_argument("plan", help="plan file (mc-gym plan -o)")
     execute.add_argument("--video", default=None, help="MP4 file to record")
+    execute.add_argument(
+        "--speed", type=float, default=1.0, help="simulated seconds per video second"
+    )
+    execute.add_argument(
+        "--log", default=None, help="recording for mc-gym view (default: PLAN_execution.npz)"
+    )
+    execute.add_argument(
+        "--plot", default=None, help="COM and forces plot (default: PLAN_execution.png)"
+    )
     execute.set_defaults(func=_execute)
     scenes = commands.add_parser("scenes", help="list the scenarios, one line each")
     scenes.set_defaults(func=_scenes)

@@ -21,9 +21,14 @@ from mc_gym.contact import (
     zmp_support_area,
 )
 
-__all__ = ["demo_stance", "execute_with_video", "run_contact_demo", "run_demo"]
+__all__ = ["demo_stance", "run_contact_demo", "run_demo"]
 
 DEMO_REACH = 0.45  # [m] StanceSearch.reach of the demo
+# The video: a time-lapse at VIDEO_SPEED x real time, drawn by a second process while the
+# first simulates (both fit in the demo's three minutes on two cores; see run_demo).
+VIDEO_SPEED = 2.0
+VIDEO_FPS = 25.0
+VIDEO_SIZE = (640, 480)
 COM_HEIGHT = 0.75  # [m] above the left foot, for the ZMP support areas
 
 
@@ -99,31 +104,6 @@ def run_contact_demo(out_dir: str | Path = "out") -> dict[str, object]:
     }
 
 
-def execute_with_video(
-    sim: Any,
-    plan: Any,
-    video: str | Path | None,
-    fps: float = 30.0,
-    size: tuple[int, int] = (640, 480),
-) -> Any:
-    """Execute a plan in ``sim`` (a :class:`~mc_gym.sim.MujocoSim`), recording an MP4
-    from the tracking camera when ``video`` is a path; returns the ExecutionResult."""
-    from mc_gym.controllers import execute_plan
-    from mc_gym.sim import VideoWriter
-
-    if video is None:
-        return execute_plan(sim, plan)
-    frames = {"next": 0.0}
-    with VideoWriter(video, fps=fps) as writer:
-
-        def record(sim: Any, t: float) -> None:
-            if t >= frames["next"]:
-                writer.append(sim.render(*size, camera="track", shadows=False))
-                frames["next"] += 1.0 / fps
-
-        return execute_plan(sim, plan, on_tick=record)
-
-
 def run_demo(
     out_dir: str | Path = "out",
     scene_name: str = "stairs",
@@ -132,15 +112,18 @@ def run_demo(
 ) -> dict[str, Any]:
     """Plan ``scene_name`` and execute the plan in MuJoCo; write the artefacts.
 
-    Writes ``plan.json``, ``plan.png`` (snapshots and stances), ``demo.mp4``,
-    ``execution.png`` (COM and contact forces) and ``contact_regions.png`` in
-    ``out_dir``.
+    Writes ``plan.json``, ``plan.png`` (snapshots and stances), ``demo.mp4`` (a
+    :data:`VIDEO_SPEED` x time-lapse), ``execution.npz`` (the recording
+    ``mc-gym view`` replays), ``execution.png`` (COM and contact forces) and
+    ``contact_regions.png`` in ``out_dir``, with progress bars on stderr.
 
     Returns:
         A summary: plan length and search statistics, execution success, reason,
         simulated and wall time, and the paths written.
     """
+    from mc_gym.job_progress import SearchProgress
     from mc_gym.planning import GuidePathError, SearchError, StanceSearch, plan_guide_path
+    from mc_gym.recorded_execution import execute_recorded
     from mc_gym.robots import load_robot
     from mc_gym.scenes import load_scene
     from mc_gym.sim import MujocoSim
@@ -161,14 +144,19 @@ def run_demo(
     # Contacts within half a metre of where their body is: one stair tread per step,
     # which the quasi-static execution keeps its balance on (two treads it does not).
     search = StanceSearch(robot, scene, reach=DEMO_REACH, milestones=milestones)
-    plan = search.plan(time_limit=time_limit)
+    bar = SearchProgress(time_limit, f"plan {scene.name}")
+    plan = search.plan(time_limit=time_limit, progress=bar)
+    bar.close()
     if plan is None:
         raise SearchError(f"no plan for {scene.name} in {time_limit:g} s: {search.stats}")
     plan.save(out / "plan.json")
+    summary["plan"] = out / "plan.json"
     summary.update(plan_length=len(plan), plan_stats=dict(plan.stats))
     summary["plan_figure"] = plan_figure(robot, scene, plan, out / "plan.png")
     sim = MujocoSim(robot, scene)
-    result = execute_with_video(sim, plan, out / "demo.mp4")
+    result, recording = execute_recorded(
+        sim, plan, out / "demo.mp4", VIDEO_SPEED, VIDEO_FPS, VIDEO_SIZE
+    )
     sim.close()
     summary.update(
         success=result.success,
@@ -177,6 +165,8 @@ def run_demo(
         sim_time=result.sim_time,
         wall_time=result.wall_time,
         video=out / "demo.mp4",
+        video_speed=VIDEO_SPEED,
+        recording=recording.save(out / "execution.npz"),
         execution_plot=execution_plot(
             result.log, out / "execution.png", f"{scene.name}: {len(plan)} transitions"
         ),

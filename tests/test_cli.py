@@ -7,14 +7,19 @@ from pathlib import Path
 import pytest
 
 from mc_gym.cli import main
+from mc_gym.sim.execution_recording import ExecutionRecording
 from tests.test_scenes import SCENES
 
 
 def test_demo_plans_executes_and_records(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """`mc-gym demo` (here on a 0.5 m walk) plans, executes in MuJoCo and writes the
-    plan, its picture, a video, the execution plot and the contact regions."""
+    plan, its picture, a video, the recording, the execution plot and the contact
+    regions; `mc-gym execute` writes beside the plan, nothing in the working folder."""
+    workdir = tmp_path / "workdir"
+    workdir.mkdir()
+    monkeypatch.chdir(workdir)
     scene_file = tmp_path / "short_walk.yaml"
     scene_file.write_text(
         "name: short_walk\ndescription: a short walk\nrobot: g1\ngenerator: walk\n"
@@ -25,11 +30,16 @@ def test_demo_plans_executes_and_records(
     for name in ("plan.png", "execution.png", "contact_regions.png"):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert (out / "demo.mp4").stat().st_size > 10_000
-    output = capsys.readouterr().out
-    assert "executed (" in output and "real-time factor" in output
+    recording = ExecutionRecording.load(out / "execution.npz")
+    assert len(recording.t) > 10 and recording.q.shape[1] == 36
+    captured = capsys.readouterr()
+    assert "executed (" in captured.out and "real-time factor" in captured.out
+    assert "plan short_walk" in captured.err and "IK calls" in captured.err  # the bars
     # The plan names its scene file: `mc-gym execute` runs it again from the file alone.
     assert main(["execute", str(out / "plan.json")]) == 0
     assert "executed (" in capsys.readouterr().out
+    assert (out / "plan_execution.png").is_file() and (out / "plan_execution.npz").is_file()
+    assert list(workdir.iterdir()) == []
 
 
 def test_unknown_command_exits_with_usage(capsys: pytest.CaptureFixture[str]) -> None:

@@ -95,6 +95,7 @@ def execute_plan(
     fsm_config: FSMConfig | None = None,
     on_tick: Callable[[MujocoSim, float], None] | None = None,
     reset: bool = True,
+    on_step: Callable[[int, str], None] | None = None,
     mpc: str = "centroidal",
     replan_period: float = 0.1,
     mpc_config: MpcConfig | None = None,
@@ -109,6 +110,8 @@ def execute_plan(
         on_tick: called after each control tick (e.g. to record video frames).
         reset: start from the plan's first configuration at rest; False goes on from
             the simulation's state (a Gymnasium task executes one step at a time).
+        on_step: called with the plan step and its move in words
+            (``ContactFSM.describe``) when a step starts (e.g. for a progress bar).
         mpc: the centroidal MPC that plans each step's COM motion, replanned every
             ``replan_period`` [s]: ``"linear"`` (§5.3), ``"centroidal"`` (§5.5, the
             default: as many plans executed as without an MPC — walk 3/3, stairs 2/2;
@@ -150,7 +153,7 @@ def execute_plan(
         )
     }
     anchors: dict[str, np.ndarray] = {}
-    reason, t, ticks = "", 0.0, 0
+    reason, t, ticks, step = "", 0.0, 0, -1
     timing = dict.fromkeys(("fsm", "controller", "physics"), 0.0)
     started = time.perf_counter()
     surface_joint = sim.surface_joints
@@ -166,6 +169,9 @@ def execute_plan(
         forces = sim.surface_forces()
         fsm.update(t, state, forces)
         timing["fsm"] += time.perf_counter() - tick
+        if on_step is not None and fsm.step != step:
+            step = fsm.step
+            on_step(step, fsm.describe())
         if fsm.failure:
             reason = fsm.failure
             break

@@ -27,6 +27,7 @@ __all__ = ["MujocoSim"]
 _SURFACE_RGBA = [0.62, 0.66, 0.72, 1.0]
 _GRASP_RGBA = [0.85, 0.55, 0.2, 1.0]
 _OBSTACLE_RGBA = [0.55, 0.45, 0.38, 1.0]
+_COLLISION_GROUP = 3  # MuJoCo draws geom groups 0-2 by default
 
 
 def _robot_spec(robot: Robot) -> mujoco.MjSpec:
@@ -40,6 +41,11 @@ def _robot_spec(robot: Robot) -> mujoco.MjSpec:
     )
     text = re.sub(r"(<robot[^>]*>)", r"\1" + compiler, text, count=1)
     spec = mujoco.MjSpec.from_string(text)
+    for geom in spec.geoms:
+        if geom.type == mujoco.mjtGeom.mjGEOM_MESH and geom.contype:
+            # Collision meshes in group 3, hidden by default: a picture draws the visual
+            # meshes only (both drawn cost a software renderer 40 % more per frame).
+            geom.group = _COLLISION_GROUP
     root = spec.worldbody.first_body()
     root.add_freejoint(name="root")
     return spec
