@@ -94,6 +94,21 @@ class ModelPolicy:
         self._where = None if where is None else where[0].numpy().clip(-1, 1)
         return logits[0].numpy()
 
+    def value(self, observation: dict[str, np.ndarray]) -> float:
+        """The critic's value of an observation (an SB3 actor-critic's)."""
+        import torch
+
+        if not hasattr(self.model, "policy") or not hasattr(self.model.policy, "predict_values"):
+            raise TypeError("this model has no value function")
+        with torch.no_grad():
+            obs = {k: torch.as_tensor(v)[None] for k, v in observation.items()}
+            return float(self.model.policy.predict_values(obs)[0, 0])
+
+    @property
+    def where(self) -> np.ndarray | None:
+        """The ``where`` of the last :meth:`scores` (None for a discrete action)."""
+        return self._where
+
     def mask(self) -> np.ndarray:
         wrapper = self.discrete if self.discrete is not None else self.env
         return np.asarray(wrapper.get_wrapper_attr("action_masks")(), bool)
@@ -153,12 +168,21 @@ class ModelPolicy:
         self.visited.add(reached)
 
 
-def run_episode(model: Any, card: ModelCard, seed: int, **env_kwargs: Any) -> EpisodeResult:
-    """One greedy episode of a model on scene seed ``seed``."""
+def run_episode(
+    model: Any,
+    card: ModelCard,
+    seed: int,
+    on_step: Callable[[Any], None] | None = None,
+    **env_kwargs: Any,
+) -> EpisodeResult:
+    """One greedy episode of a model on scene seed ``seed`` (``on_step``: called with
+    the task after the reset and after each move that did not fail)."""
     env = card.make_env(**env_kwargs)
     policy = ModelPolicy(model, env)
     started = time.perf_counter()
     observation, info = env.reset(seed=seed, options={"scene_seed": seed})
+    if on_step is not None:
+        on_step(env.unwrapped)
     total, moves, failed, decisions, done = 0.0, 0, 0, 0, False
     while not done:
         action = policy(observation)
@@ -170,6 +194,8 @@ def run_episode(model: Any, card: ModelCard, seed: int, **env_kwargs: Any) -> Ep
         failed += bool(info["failure"])
         moves += not info["failure"]
         policy.observe(bool(info["failure"]))
+        if on_step is not None and not info["failure"]:
+            on_step(env.unwrapped)
         done = terminated or truncated
     result = EpisodeResult(
         seed,

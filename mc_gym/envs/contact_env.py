@@ -288,13 +288,23 @@ class ContactEnv(gym.Env[dict[str, np.ndarray], dict[str, Any]]):
             "surfaces": list(self._slots),
         }
 
-    def decode_action(self, action: Mapping[str, Any]) -> Move:
-        """The move an action makes now (an add with its target pose).
+    def decode_action(
+        self, action: Mapping[str, Any], stance: Stance | None = None, q: np.ndarray | None = None
+    ) -> Move:
+        """The move an action makes now (an add with its target pose), or at another
+        ``stance`` and ``q`` (a search node; the slots and the body's reach there).
 
         Raises:
-            InvalidActionError: an action outside the action space.
+            InvalidActionError: an action outside the action space, or only one of
+                ``stance`` and ``q``.
         """
-        return self._move(*self._check(action))
+        index, where = self._check(action)
+        if stance is None and q is None:
+            return self._move(index, where)
+        if stance is None or q is None:
+            raise InvalidActionError("give both the stance and q of the node, or neither")
+        slots = self.observe(stance, q).surfaces
+        return self.moves.move(self.robot, self.scene, self._node_data, slots, index, where)
 
     def _move(self, index: int, where: np.ndarray) -> Move:
         return self.moves.move(self.robot, self.scene, self._data, self._slots, index, where)

@@ -168,6 +168,13 @@ class StanceSearch:
             far in this search; a stance whose moves left have (nearly) never done so
             (a sole put on the floor while crawling) waits until the queue runs dry.
             Plans come out longer (the first step that helps, not the best one).
+        progress_margin: with partial expansion, a child this much [m] better than
+            its stance ends the expansion (default ``_PROGRESS``, 5 cm); a negative
+            margin lets a child up to that much worse end it too, the stance then
+            waiting behind the child (a learned guide's first choice is followed).
+        rank_by_pair: with partial expansion, try the moves in order of their pair's
+            record (above); False keeps the ``move_prior``'s order (a learned guide's
+            ranking) and sets no stance aside.
 
     Attributes:
         stats: ``ik_calls``, ``expanded``, ``time`` [s], ``best_distance`` [m], readable
@@ -188,6 +195,8 @@ class StanceSearch:
         milestone_radius: float = 0.2,
         milestones: Sequence[np.ndarray] | None = None,
         partial_expansion: bool = False,
+        progress_margin: float = _PROGRESS,
+        rank_by_pair: bool = True,
     ) -> None:
         self.robot, self.scene, self.config = robot, scene, config or IKStaticsConfig()
         self.heuristic = heuristic or (lambda stance, q: goal_distance(robot, scene, stance, q))
@@ -195,6 +204,7 @@ class StanceSearch:
         self.step_length, self.reach, self.pose_grid = step_length, reach, pose_grid
         self.placement = AddPlacement(reach, yaw_range)
         self.partial_expansion = partial_expansion
+        self.progress_margin, self.rank_by_pair = progress_margin, rank_by_pair
         self.stats: dict[str, float] = {
             "ik_calls": 0,
             "expanded": 0,
@@ -310,7 +320,8 @@ class StanceSearch:
         self.stats.update(ik_calls=0, expanded=0, best_distance=root.priority)
         record: dict[tuple[str, str, str], list[int]] = {}  # pair -> [no worse, tried]
         set_aside: list[_Node] = []  # stances whose moves left are all rare
-        rare = _RARE if self.partial_expansion else 0.0
+        rank = self.partial_expansion and self.rank_by_pair
+        rare = _RARE if rank else 0.0
         while (queue or set_aside) and time.perf_counter() - started < time_limit:
             if not queue:
                 for waiting in set_aside:
@@ -328,7 +339,7 @@ class StanceSearch:
                 if progress is not None:
                     progress(self.stats)
                 node.untried = self._expansion(node)
-                if self.partial_expansion:
+                if rank:
                     node.untried.sort(key=lambda m: -_rate(record, m))
             while node.untried:
                 if time.perf_counter() - started >= time_limit:
@@ -367,23 +378,23 @@ class StanceSearch:
                 tally[0] += int(distance < node.distance + _PLATEAU)
                 self.stats["best_distance"] = min(self.stats["best_distance"], distance)
                 milestone = self.guide_path.advance(node.milestone, robot.com(transition.q))
-                heapq.heappush(
-                    queue,
-                    _Node(
-                        distance,
-                        next(counter),
-                        transition.stance,
-                        transition.q,
-                        node,
-                        node.depth + 1,
-                        milestone,
-                        move,
-                        distance=distance,
-                    ),
+                child = _Node(
+                    distance,
+                    next(counter),
+                    transition.stance,
+                    transition.q,
+                    node,
+                    node.depth + 1,
+                    milestone,
+                    move,
+                    distance=distance,
                 )
-                if self.partial_expansion and distance < node.distance - _PROGRESS and node.untried:
+                heapq.heappush(queue, child)
+                ahead = distance < node.distance - self.progress_margin
+                if self.partial_expansion and ahead and node.untried:
                     # A step better (not a hand slid along its rail): the child goes
-                    # first, the stance waits with its other moves.
+                    # first, the stance waits behind it with its other moves.
+                    node.priority = max(node.priority, child.priority)
                     node.order = next(counter)
                     heapq.heappush(queue, node)
                     break
