@@ -72,6 +72,19 @@ def _execute(args: argparse.Namespace) -> int:
     return 0 if result.success else 1
 
 
+def _view(args: argparse.Namespace) -> int:
+    from mc_gym.planning import Plan
+    from mc_gym.sim.execution_recording import ExecutionRecording
+    from mc_gym.viewer import PlanViewer
+
+    plan = Plan.load(args.plan)
+    recording = ExecutionRecording.load(args.execution) if args.execution else None
+    viewer = PlanViewer(plan, recording, args.host, args.port)
+    print(f"mc-gym view: {viewer.url} (Ctrl-C stops)", flush=True)
+    viewer.serve_forever()
+    return 0
+
+
 def _scenes(args: argparse.Namespace) -> int:
     from mc_gym.scenes import list_scenes
     from mc_gym.scenes.loader import scene_description
@@ -139,6 +152,13 @@ def _plan(args: argparse.Namespace) -> int:
     search = StanceSearch(
         robot, scene, milestones=milestones, partial_expansion=args.partial_expansion
     )
+    if args.guide_model:  # the model's task: its scene, milestones and masks
+        from mc_gym.agents.guide import guided_task
+        from mc_gym.envs.task_search import task_search
+
+        env, guide = guided_task(args.guide_model, args.seed, scene.name, args.robot)
+        scene, robot = env.unwrapped.scene, env.unwrapped.robot  # type: ignore[attr-defined]
+        search = task_search(env.unwrapped, **guide.search_options())  # type: ignore[arg-type]
 
     bar = SearchProgress(args.time_limit, f"plan {scene.name}")
     plan = search.plan(time_limit=args.time_limit, progress=bar)
@@ -268,6 +288,32 @@ def _eval(args: argparse.Namespace) -> int:
     return 0
 
 
+def _compare(args: argparse.Namespace) -> int:
+    from mc_gym.agents.comparison import CompareConfig, compare, read_rows
+    from mc_gym.agents.comparison_report import write_report
+    from mc_gym.agents.progress import progress_bar
+
+    planners = [p for p in args.planners.split(",") if p]
+    wanted = {(p, t, s) for p in planners for t in args.tasks for s in args.seeds}
+    done = sum((r["planner"], r["task"], int(r["seed"])) in wanted for r in read_rows(args.out))
+    config = CompareConfig(args.model_dir, args.time_limit, args.execute)
+    with progress_bar(len(wanted), "compare") as bar:
+        bar.update(done)
+
+        def report(row: dict) -> None:
+            outcome = "error" if row["error"] else ("plan" if row["success"] else "none")
+            bar.set_postfix_str(f"{row['planner']} {row['task']} {row['seed']}: {outcome}")
+            bar.update()
+
+        rows = compare(
+            args.tasks, args.seeds, planners, args.out, config, args.workers, args.ray, report
+        )
+    paths = write_report(rows, args.out)
+    print(paths[0].read_text())
+    print(f"wrote {args.out}/results.csv, {', '.join(str(p) for p in paths)}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``mc-gym``."""
     parser = argparse.ArgumentParser(
@@ -295,6 +341,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--plot", default=None, help="COM and forces plot (default: PLAN_execution.png)"
     )
     execute.set_defaults(func=_execute)
+    view = commands.add_parser("view", help="a plan and its execution in a 3-D browser viewer")
+    view.add_argument("plan", help="plan file (mc-gym plan -o, mc-gym demo)")
+    view.add_argument("--execution", default=None, help="recording (mc-gym execute --log)")
+    view.add_argument("--host", default="127.0.0.1", help="address to serve on")
+    view.add_argument("--port", type=int, default=8080, help="port (0: a free one)")
+    view.set_defaults(func=_view)
     scenes = commands.add_parser("scenes", help="list the scenarios, one line each")
     scenes.set_defaults(func=_scenes)
     show = commands.add_parser("show", help="render a scene with the robot at its start")
@@ -320,6 +372,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--partial-expansion",
         action="store_true",
         help="expand stances move by move (fewer IK calls on long plans, longer plans)",
+    )
+    plan.add_argument(
+        "--guide-model",
+        default=None,
+        help="a task's policy (.zip, with its .feasibility.pt) or feasibility model (.pt) "
+        "guiding the search",
     )
     plan.add_argument("-o", "--output", default="out/plan.json", help="plan file (and .png beside)")
     plan.set_defaults(func=_plan)
@@ -365,6 +423,22 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--low-level", choices=["wbc", "statics"], default="statics")
     evaluate.add_argument("--csv", default=None, help="CSV file, one row per episode")
     evaluate.set_defaults(func=_eval)
+    comparison = commands.add_parser(
+        "compare", help="planners on held-out scene seeds: CSV, plans, summary, plots"
+    )
+    comparison.add_argument("--tasks", nargs="+", required=True, help="task ids")
+    comparison.add_argument("--seeds", type=seed_range, required=True, help="scene seeds A:B")
+    comparison.add_argument(
+        "--planners", default="search,guided,policy,random", help="comma-separated planners"
+    )
+    comparison.add_argument("--model-dir", default="models", help="<Task>-v0.zip policies")
+    comparison.add_argument("--time-limit", type=float, default=60.0, help="search budget [s]")
+    comparison.add_argument("--execute", action="store_true", help="execute plans in MuJoCo")
+    backend = comparison.add_mutually_exclusive_group()
+    backend.add_argument("--workers", type=int, default=2, help="worker processes")
+    backend.add_argument("--ray", default=None, help="Ray cluster address, or auto (a local one)")
+    comparison.add_argument("--out", default="results/compare", help="output folder")
+    comparison.set_defaults(func=_compare)
     return parser
 
 

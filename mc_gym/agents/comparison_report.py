@@ -152,7 +152,8 @@ def _plots(rows: list[dict[str, str]], entries: list[dict[str, Any]], out: Path)
             if calls:
                 data.append(calls)
                 names.append(planner)
-        axis.boxplot(data, tick_labels=names)
+        if data:
+            axis.boxplot(data, tick_labels=names)
         axis.set_yscale("log")
         axis.set_title(task.split("/")[-1], fontsize=9)
         axis.tick_params(axis="x", labelsize=7)

@@ -30,7 +30,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from mc_gym.agents.algorithms import check_spaces, load_model, wrap
+from mc_gym.agents.algorithms import ModelCard, check_spaces, load_model, wrap
+from mc_gym.agents.demonstrations import make_task
 from mc_gym.agents.evaluation import ModelPolicy
 from mc_gym.agents.feasibility import FeasibilityModel
 from mc_gym.envs.contact_env import ContactEnv
@@ -39,7 +40,7 @@ from mc_gym.exceptions import AgentError
 from mc_gym.planning.stance_search import goal_distance
 from mc_gym.stance import AddContact, Move, Stance
 
-__all__ = ["SearchGuide", "feasibility_path"]
+__all__ = ["SearchGuide", "feasibility_path", "guided_task"]
 
 
 def feasibility_path(model_dir: str | Path, task: str) -> Path:
@@ -193,3 +194,34 @@ def _check_feasibility(model: FeasibilityModel, env: ContactEnv) -> None:
     moves = env.moves.size
     if model.moves != moves:
         raise AgentError(f"a feasibility model of {model.moves} moves, the task has {moves}")
+
+
+def guided_task(
+    model: str | Path, seed: int | None, scene: str | None = None, robot: str | None = None
+) -> tuple[gym.Env, SearchGuide]:
+    """The task of a model file on scene seed ``seed`` and its guide: a policy
+    (``.zip``, with the feasibility model beside it when there is one) or a feasibility
+    model (``.pt``) alone.
+
+    Raises:
+        AgentError: the model's task plays another scene than ``scene``, or another
+            robot than ``robot``.
+    """
+    path = Path(model)
+    if path.suffix == ".pt":
+        task = FeasibilityModel.load(path).task
+        env, policy, feasibility = make_task(task), None, path
+    else:
+        card = ModelCard.load(path)
+        beside = path.with_suffix(".feasibility.pt")
+        env, policy, feasibility = card.make_env(), path, beside if beside.exists() else None
+    env.reset(seed=seed, options={"scene_seed": seed})
+    base: ContactEnv = env.unwrapped  # type: ignore[assignment]
+    task = _task_id(base)
+    if scene is not None and scene != base.scene.name:
+        raise AgentError(
+            f"{model}: a model of {task}, whose scene is {base.scene.name}, not {scene}"
+        )
+    if robot is not None and robot != base.robot.name:
+        raise AgentError(f"{model}: a model of {task} on robot {base.robot.name!r}, not {robot!r}")
+    return env, SearchGuide.load(env, policy, feasibility)
