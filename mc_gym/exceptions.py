@@ -15,6 +15,7 @@ __all__ = [
     "InvalidPatchError",
     "InvalidStanceError",
     "McGymError",
+    "PlanError",
     "PolyhedronError",
     "RobotError",
     "SceneError",
@@ -73,7 +74,13 @@ class InvalidConfigurationError(McGymError, ValueError):
 
 
 class TaskConfigError(McGymError, ValueError):
-    """A Gymnasium task setting with a malformed value."""
+    """A setting with a malformed value: a Gymnasium task keyword or a field of a config
+    dataclass; the message names the field and the value."""
+
+
+class PlanError(InvalidStanceError):
+    """A plan (or plan file) with a missing or malformed field, or whose configurations
+    do not make its stances; the message names file, field and value."""
 
 
 class InvalidHorizonError(McGymError, ValueError):

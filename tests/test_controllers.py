@@ -312,7 +312,9 @@ def test_bad_plans_are_refused_before_anything_moves(walk, walk_plan: Plan) -> N
     other_scene = dataclasses.replace(walk_plan, scene="stairs")
     with pytest.raises(InvalidStanceError, match="the plan is for scene 'stairs'"):
         execute_plan(sim, other_scene)
-    with pytest.raises(InvalidStanceError, match="plan stances 0 and 1 differ by 2 contacts"):
+    with pytest.raises(
+        InvalidStanceError, match=r"stances\[1\]: differs from stances\[0\] by 2 contacts"
+    ):
         dataclasses.replace(
             walk_plan,
             stances=[walk_plan.stances[0], walk_plan.stances[2], *walk_plan.stances[2:]],

@@ -123,9 +123,9 @@ def test_invalid_actions_raise_naming_the_field() -> None:
 
 def test_bad_settings_raise() -> None:
     """Malformed task settings raise TaskConfigError with the field and value."""
-    with pytest.raises(TaskConfigError, match="low_level must be one of wbc, statics, got 'x'"):
+    with pytest.raises(TaskConfigError, match=r"^low_level: must be one of wbc, statics, got 'x'$"):
         gym.make("mc_gym/Walk-v0", low_level="x")
-    with pytest.raises(TaskConfigError, match="surface_slots must be a positive integer, got 0"):
+    with pytest.raises(TaskConfigError, match=r"^surface_slots: must be > 0, got 0$"):
         gym.make("mc_gym/Walk-v0", surface_slots=0)
     with pytest.raises(TaskConfigError, match="render_mode must be one of rgb_array, human"):
         WalkEnv(render_mode="video")

@@ -119,7 +119,8 @@ def test_parameters_override_and_unknown_ones_are_refused() -> None:
     """Scenario parameters are keyword arguments; a misspelt one is a SceneError."""
     assert len([n for n in load_scene("ladder", rungs=4).surfaces if n.startswith("rung_")]) == 4
     with pytest.raises(
-        SceneError, match=r"parameters: unknown parameter 'rungz' \(accepted: distance"
+        SceneError,
+        match=r"parameters.rungz: unknown field; did you mean 'rungs'\? \(accepted: distance",
     ):
         load_scene("ladder", rungz=4)
 
@@ -187,11 +188,13 @@ def test_a_user_scene_file_loads(tmp_path: Path) -> None:
         ),
         (
             lambda s: s["allowed_pairs"][0].update(robot=["left_foot", "tail"]),
-            "allowed_pairs[0].robot: unknown robot surface 'tail'",
+            "allowed_pairs[0].robot[1]: unknown robot surface 'tail' (accepted: left_foot, "
+            "left_foot_arch, left_forearm, left_hand, left_knee, right_foot, right_foot_arch, "
+            "right_forearm, right_hand, right_knee, seat)",
         ),
         (
             lambda s: s["start"]["contacts"][1].update(env="lava"),
-            "start.contacts[1].env: unknown surface 'lava'",
+            "start.contacts[1].env: unknown surface 'lava' (accepted: block, floor)",
         ),
         (
             lambda s: s["surfaces"][1]["box"].pop("size"),
@@ -212,7 +215,7 @@ def test_bad_scene_files(tmp_path: Path, edit, message: str) -> None:
 def test_unknown_scene_name() -> None:
     """An unknown scenario name lists the available ones."""
     with pytest.raises(
-        SceneError, match=r"^unknown scene 'moon'; available: car_ingress, cargo_bay"
+        SceneError, match=r"^unknown scene 'moon' \(accepted: car_ingress, cargo_bay"
     ):
         load_scene("moon")
 

@@ -101,5 +101,7 @@ def test_reset_takes_the_scene_seed() -> None:
         ranged.reset(seed=seed)
         drawn.add(ranged.unwrapped.scene.seed)
     assert drawn <= {10, 11, 12}
-    with pytest.raises(TaskConfigError, match="scene_seeds must be two integers"):
+    with pytest.raises(
+        TaskConfigError, match=r"^scene_seeds: must be \(low, high\) with low < high, got \(5, 2\)$"
+    ):
         gym.make("mc_gym/Stairs-v0", low_level="statics", scene_seeds=(5, 2))

@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Annotated
 
-from mc_gym.exceptions import McGymError
+from mc_gym.exceptions import TaskConfigError
+from mc_gym.planning.ik_statics_config import FrictionEdges, qp_solvers
+from mc_gym.schema import Bounds, NonNegativeFloat, OneOf, PositiveFloat, PositiveInt, check_fields
 
 __all__ = ["ControllerConfig"]
 
@@ -40,37 +43,34 @@ class ControllerConfig:
         min_normal_force: smallest summed normal force per fixed unilateral contact [N].
     """
 
-    period: float = 0.002
-    solver: str = "daqp"
-    friction_form: str = "H"
-    friction_edges: int = 4
-    contact_damping: float = 20.0
-    contact_press: float = 0.001
-    force_weight: float = 1e-3
-    regularization: float = 1e-6
-    joint_security: float = 0.01
-    joint_deceleration: float = 20.0
+    period: PositiveFloat = 0.002
+    solver: Annotated[str, OneOf(qp_solvers)] = "daqp"
+    friction_form: Annotated[str, OneOf(("H", "V"))] = "H"
+    friction_edges: FrictionEdges = 4
+    contact_damping: NonNegativeFloat = 20.0
+    contact_press: NonNegativeFloat = 0.001
+    force_weight: NonNegativeFloat = 1e-3
+    regularization: NonNegativeFloat = 1e-6
+    joint_security: NonNegativeFloat = 0.01
+    joint_deceleration: PositiveFloat = 20.0
     collisions: bool = True
-    collision_influence: float = 0.05
-    self_collision_influence: float = 0.02
-    collision_security: float = 0.005
-    collision_damping: float = 0.5
-    collision_deceleration: float = 10.0
-    collision_refresh: int = 4
-    support_scale: float = 0.8
-    min_normal_force: float = 0.0
+    collision_influence: PositiveFloat = 0.05
+    self_collision_influence: PositiveFloat = 0.02
+    collision_security: NonNegativeFloat = 0.005
+    collision_damping: PositiveFloat = 0.5
+    collision_deceleration: PositiveFloat = 10.0
+    collision_refresh: PositiveInt = 4
+    support_scale: Annotated[float, Bounds(0.0, 1.0, strict=True)] = 0.8
+    min_normal_force: NonNegativeFloat = 0.0
 
     def __post_init__(self) -> None:
-        if self.friction_form not in ("H", "V"):
-            raise McGymError(f"friction_form must be 'H' or 'V', got {self.friction_form!r}")
-        if not self.period > 0:
-            raise McGymError(f"period must be positive, got {self.period}")
+        check_fields(self, TaskConfigError)
         if (
             not min(self.collision_influence, self.self_collision_influence)
             > (self.collision_security)
             >= 0
         ):
-            raise McGymError(
-                "collision dampers need influence > security >= 0, got "
+            raise TaskConfigError(
+                "collision_security: collision dampers need influence > security >= 0, got "
                 f"{self.collision_influence} and {self.collision_security}"
             )

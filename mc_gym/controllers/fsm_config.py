@@ -4,6 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from mc_gym.exceptions import TaskConfigError
+from mc_gym.schema import NonNegativeFloat, PositiveFloat, check_fields
+
 __all__ = ["FSMConfig"]
 
 
@@ -35,17 +38,20 @@ class FSMConfig:
             (plus one second).
     """
 
-    com_duration: float = 1.2
-    com_acceleration: float = 0.3
-    swing_duration: float = 1.4
-    step_height: float = 0.06
-    approach_depth: float = 0.01
-    release_force: float = 0.02
-    release_lift: float = 0.005
-    descent_speed: float = 0.05
-    touchdown_force: float = 0.05
-    com_tolerance: float = 0.02
-    settle_duration: float = 0.3
-    grasp_tolerance: float = 0.015
-    grip_duration: float = 0.2
-    timeout_factor: float = 2.0
+    com_duration: PositiveFloat = 1.2
+    com_acceleration: PositiveFloat = 0.3
+    swing_duration: PositiveFloat = 1.4
+    step_height: NonNegativeFloat = 0.06
+    approach_depth: NonNegativeFloat = 0.01
+    release_force: PositiveFloat = 0.02
+    release_lift: NonNegativeFloat = 0.005
+    descent_speed: PositiveFloat = 0.05
+    touchdown_force: PositiveFloat = 0.05
+    com_tolerance: PositiveFloat = 0.02
+    settle_duration: NonNegativeFloat = 0.3
+    grasp_tolerance: PositiveFloat = 0.015
+    grip_duration: PositiveFloat = 0.2
+    timeout_factor: PositiveFloat = 2.0
+
+    def __post_init__(self) -> None:
+        check_fields(self, TaskConfigError)

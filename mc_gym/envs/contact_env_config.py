@@ -4,18 +4,36 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
-from typing import Any
+from typing import Annotated, Any
 
 from mc_gym.controllers.controller_config import ControllerConfig
 from mc_gym.controllers.fsm_config import FSMConfig
 from mc_gym.controllers.mpc_com_reference import MPCS
 from mc_gym.exceptions import TaskConfigError
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
+from mc_gym.schema import (
+    INCREASING,
+    NON_NEGATIVE,
+    FieldReader,
+    NonNegativeInt,
+    OneOf,
+    PositiveFloat,
+    PositiveInt,
+    check_fields,
+    keyword_hints,
+    suggest,
+)
 
 __all__ = ["LOW_LEVELS", "ContactEnvConfig", "RewardWeights"]
 
 LOW_LEVELS = ("wbc", "statics")
 MPC_NAMES = ("none", *MPCS)
+
+
+def _robot_names() -> list[str]:
+    from mc_gym.robots import list_robots
+
+    return list_robots()
 
 
 @dataclass(frozen=True)
@@ -37,10 +55,7 @@ class RewardWeights:
     step_cost: float = 0.01
 
     def __post_init__(self) -> None:
-        for item in fields(self):
-            value = getattr(self, item.name)
-            if not math.isfinite(value):
-                raise TaskConfigError(f"reward weight {item.name} must be finite, got {value}")
+        check_fields(self, TaskConfigError)
 
 
 @dataclass(frozen=True)
@@ -74,49 +89,49 @@ class ContactEnvConfig:
     """
 
     scene: str = "stairs"
-    robot: str | None = None
-    low_level: str = "wbc"
-    mpc: str = "centroidal"
+    robot: Annotated[str, OneOf(_robot_names)] | None = None
+    low_level: Annotated[str, OneOf(LOW_LEVELS)] = "wbc"
+    mpc: Annotated[str, OneOf(MPC_NAMES)] = "centroidal"
     scene_parameters: dict[str, Any] = field(default_factory=dict)
-    scene_seed: int | None = None
-    scene_seeds: tuple[int, int] | None = None
-    surface_slots: int = 8
-    reach: float = 0.8
-    yaw_range: float = math.pi / 4
-    mask_distance: float = 1.0
-    milestone_radius: float = 0.2
+    scene_seed: NonNegativeInt | None = None
+    scene_seeds: Annotated[tuple[int, int], INCREASING, NON_NEGATIVE] | None = None
+    surface_slots: PositiveInt = 8
+    reach: PositiveFloat = 0.8
+    yaw_range: PositiveFloat = math.pi / 4
+    mask_distance: PositiveFloat = 1.0
+    milestone_radius: PositiveFloat = 0.2
     rewards: RewardWeights = field(default_factory=RewardWeights)
     ik: IKStaticsConfig = field(default_factory=IKStaticsConfig)
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     fsm: FSMConfig = field(default_factory=FSMConfig)
 
     def __post_init__(self) -> None:
-        if self.low_level not in LOW_LEVELS:
-            raise TaskConfigError(
-                f"low_level must be one of {', '.join(LOW_LEVELS)}, got {self.low_level!r}"
-            )
-        if self.mpc not in MPC_NAMES:
-            raise TaskConfigError(f"mpc must be one of {', '.join(MPC_NAMES)}, got {self.mpc!r}")
-        if not (isinstance(self.surface_slots, int) and self.surface_slots >= 1):
-            raise TaskConfigError(
-                f"surface_slots must be a positive integer, got {self.surface_slots!r}"
-            )
-        for name in ("reach", "yaw_range", "mask_distance", "milestone_radius"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise TaskConfigError(f"{name} must be positive, got {value}")
-        if self.scene_seeds is not None:
-            seeds = self.scene_seeds
-            if (
-                not isinstance(seeds, tuple | list)
-                or len(seeds) != 2
-                or not all(isinstance(s, int) and not isinstance(s, bool) for s in seeds)
-                or not 0 <= seeds[0] < seeds[1]
-            ):
-                raise TaskConfigError(f"scene_seeds must be two integers 0 <= A < B, got {seeds!r}")
-            object.__setattr__(self, "scene_seeds", tuple(seeds))
-        if isinstance(self.rewards, dict):
-            object.__setattr__(self, "rewards", RewardWeights(**self.rewards))
+        check_fields(self, TaskConfigError)
+        self._check_scene_parameters()
+
+    def _check_scene_parameters(self) -> None:
+        """The scenario parameters against the scene's generator (a misspelt one is
+        neither a setting nor a parameter: both are suggested)."""
+        from mc_gym.exceptions import SceneError
+        from mc_gym.scenes.loader import scene_generator
+
+        reader = FieldReader(TaskConfigError)
+        try:
+            generator = scene_generator(self.scene)
+        except SceneError as error:
+            raise reader.error("scene", str(error)) from None
+        accepted = set() if generator is None else set(keyword_hints(generator))
+        for key in self.scene_parameters:
+            if key not in accepted:
+                settings = [item.name for item in fields(self)]
+                raise reader.error(
+                    key,
+                    f"neither a setting of the task nor a parameter of {self.scene!r}"
+                    + suggest(key, [*settings, *accepted]),
+                )
+        if generator is not None:
+            checked = reader.keywords(self.scene_parameters, generator, "")
+            object.__setattr__(self, "scene_parameters", checked)
 
     @classmethod
     def from_kwargs(cls, **kwargs: Any) -> ContactEnvConfig:

@@ -3,8 +3,29 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Annotated
+
+from mc_gym.exceptions import TaskConfigError
+from mc_gym.schema import (
+    Bounds,
+    NonNegativeFloat,
+    OneOf,
+    PositiveFloat,
+    PositiveInt,
+    check_fields,
+)
 
 __all__ = ["IKStaticsConfig"]
+
+SHRINK = Bounds(0.0, 1.0, strict=True)  # a scale in (0, 1]
+FrictionEdges = Annotated[int, Bounds(3)]
+
+
+def qp_solvers() -> list[str]:
+    """The QP solvers qpsolvers finds installed."""
+    import qpsolvers
+
+    return list(qpsolvers.available_solvers)
 
 
 @dataclass(frozen=True)
@@ -60,31 +81,34 @@ class IKStaticsConfig:
             condition: :mod:`mc_gym.planning.reach_bound`).
     """
 
-    alpha: float = 1.0
-    beta: float = 10.0
-    gamma: float = 1e-2
-    base_weight: float = 0.1
-    damping: float = 1e-4
-    max_iterations: int = 150
-    stall_iterations: int = 6
-    stall_ratio: float = 0.9
-    trust_radius: float = 0.3
-    geometry_tol: float = 1e-4
-    area_tol: float = 1e-4
-    balance_tol: float = 1e-5
-    torque_tol: float = 1e-3
-    friction_tol: float = 1e-6
-    joint_limit_tol: float = 1e-8
-    joint_margin: float = 0.0
-    step_tol: float = 1e-6
-    cost_tol: float = 1e-6
-    support_scale: float = 0.6
-    torque_margin: float = 0.25
-    friction_edges: int = 4
+    alpha: NonNegativeFloat = 1.0
+    beta: NonNegativeFloat = 10.0
+    gamma: NonNegativeFloat = 1e-2
+    base_weight: NonNegativeFloat = 0.1
+    damping: NonNegativeFloat = 1e-4
+    max_iterations: PositiveInt = 150
+    stall_iterations: PositiveInt = 6
+    stall_ratio: Annotated[float, SHRINK] = 0.9
+    trust_radius: PositiveFloat = 0.3
+    geometry_tol: PositiveFloat = 1e-4
+    area_tol: NonNegativeFloat = 1e-4
+    balance_tol: PositiveFloat = 1e-5
+    torque_tol: NonNegativeFloat = 1e-3
+    friction_tol: NonNegativeFloat = 1e-6
+    joint_limit_tol: NonNegativeFloat = 1e-8
+    joint_margin: NonNegativeFloat = 0.0
+    step_tol: NonNegativeFloat = 1e-6
+    cost_tol: NonNegativeFloat = 1e-6
+    support_scale: Annotated[float, SHRINK] = 0.6
+    torque_margin: Annotated[float, Bounds(0.0, 1.0)] = 0.25
+    friction_edges: FrictionEdges = 4
     inner_friction: bool = True
-    solver: str = "daqp"
+    solver: Annotated[str, OneOf(qp_solvers)] = "daqp"
     statics: bool = True
     collisions: bool = True
-    collision_margin: float = 0.0
-    contact_sink: float | None = 0.005
+    collision_margin: NonNegativeFloat = 0.0
+    contact_sink: NonNegativeFloat | None = 0.005
     reach_check: bool = True
+
+    def __post_init__(self) -> None:
+        check_fields(self, TaskConfigError)

@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from mc_gym.exceptions import InvalidStanceError, McGymError
-from mc_gym.stance import AddContact, Contact, Move, RemoveContact, Stance
+from mc_gym.exceptions import InvalidStanceError, PlanError
+from mc_gym.stance import AddContact, Move, RemoveContact, Stance
 
 __all__ = ["Plan", "stance_change"]
 
@@ -27,30 +27,11 @@ def _stance_to_json(stance: Stance) -> list[dict[str, Any]]:
     ]
 
 
-def _stance_from_json(items: list[dict[str, Any]]) -> Stance:
-    return Stance(
-        Contact(
-            i["robot_surface"],
-            i["env_surface"],
-            None if i["pose"] is None else tuple(i["pose"]),
-            i["kind"],
-        )
-        for i in items
-    )
-
-
 def _move_to_json(move: Move) -> dict[str, Any]:
     if isinstance(move, RemoveContact):
         return {"remove": move.robot_surface}
     target = None if move.target is None else list(move.target)
     return {"add": move.robot_surface, "on": move.env_surface, "target": target}
-
-
-def _move_from_json(item: dict[str, Any]) -> Move:
-    if "remove" in item:
-        return RemoveContact(item["remove"])
-    target = item.get("target")
-    return AddContact(item["add"], item["on"], None if target is None else tuple(target))
 
 
 def stance_change(before: Stance, after: Stance) -> Move:
@@ -108,28 +89,29 @@ class Plan:
     moves: list[Move] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        if len(self.stances) != len(self.configurations) or not self.stances:
-            raise McGymError(
-                f"a plan needs one configuration per stance, got {len(self.stances)} stances "
-                f"and {len(self.configurations)} configurations"
+        if not self.stances:
+            raise PlanError("stances: a plan needs at least one stance")
+        if len(self.stances) != len(self.configurations):
+            raise PlanError(
+                f"configurations: one per stance, got {len(self.configurations)} "
+                f"for {len(self.stances)} stances"
             )
         pairs = list(zip(self.stances[:-1], self.stances[1:], strict=True))
         for i, (before, after) in enumerate(pairs):
             count = len(before.contacts ^ after.contacts)
             if count != 1:
-                raise InvalidStanceError(
-                    f"plan stances {i} and {i + 1} differ by {count} contacts, expected 1"
+                raise PlanError(
+                    f"stances[{i + 1}]: differs from stances[{i}] by {count} contacts, expected 1"
                 )
         if not self.moves:
             object.__setattr__(self, "moves", [stance_change(a, b) for a, b in pairs])
         if len(self.moves) != len(pairs):
-            raise McGymError(
-                f"a plan needs one move per transition, got {len(self.moves)} moves "
-                f"for {len(pairs)} transitions"
+            raise PlanError(
+                f"moves: one per transition, got {len(self.moves)} for {len(pairs)} transitions"
             )
         for i, (move, (before, after)) in enumerate(zip(self.moves, pairs, strict=True)):
             if not _made_by(move, before, after):
-                raise McGymError(f"moves[{i}]: {move} does not turn {before} into {after}")
+                raise PlanError(f"moves[{i}]: {move} does not turn {before} into {after}")
 
     def __len__(self) -> int:
         return len(self.stances) - 1
@@ -153,23 +135,23 @@ class Plan:
         Path(path).write_text(json.dumps(self.to_json(), indent=1))
 
     @classmethod
-    def from_json(cls, payload: dict[str, Any]) -> Plan:
-        """The plan of :meth:`to_json`'s data."""
-        return cls(
-            payload["scene"],
-            payload["seed"],
-            payload["robot"],
-            [_stance_from_json(s) for s in payload["stances"]],
-            [np.asarray(q, dtype=float) for q in payload["configurations"]],
-            payload.get("stats", {}),
-            payload.get("parameters", {}),
-            [_move_from_json(m) for m in payload.get("moves", [])],
-        )
+    def from_json(cls, payload: Any, source: str = "") -> Plan:
+        """The plan of :meth:`to_json`'s data, every field checked against the robot
+        and the scene it names (:func:`~mc_gym.planning.plan_file.read_plan`).
+
+        Raises:
+            PlanError: a missing or malformed field, or configurations that do not make
+                their stances, naming ``source``, the field and the value.
+        """
+        from mc_gym.planning.plan_file import read_plan
+
+        return read_plan(payload, source)
 
     @classmethod
     def load(cls, path: str | Path) -> Plan:
-        """Read a plan written by :meth:`save`."""
+        """Read a plan written by :meth:`save` (checked as by :meth:`from_json`)."""
         try:
-            return cls.from_json(json.loads(Path(path).read_text()))
-        except (OSError, ValueError, KeyError, TypeError) as error:
-            raise McGymError(f"{path}: not a plan file: {error}") from None
+            payload = json.loads(Path(path).read_text())
+        except (OSError, ValueError) as error:
+            raise PlanError(f"{path}: file: not a plan file: {error}") from None
+        return cls.from_json(payload, str(path))

@@ -9,7 +9,7 @@ given a seeded random generator and the parameters, returns any of those fields.
 
 from __future__ import annotations
 
-import inspect
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -19,12 +19,13 @@ import yaml
 from scipy.spatial.transform import Rotation
 
 from mc_gym.exceptions import McGymError, SceneError
-from mc_gym.robots import Robot, load_robot
+from mc_gym.robots import Robot, list_robots, load_robot
+from mc_gym.robots.robot_surface import newell_normal
 from mc_gym.scenes import generators
 from mc_gym.scenes.env_surface import Box, EnvSurface
 from mc_gym.scenes.scene import Goal, Scene
-from mc_gym.scenes.scene_file import SceneFileReader
 from mc_gym.scenes.start_placement import check_static_equilibrium, place_start
+from mc_gym.schema import POSITIVE, FieldReader, join, suggest
 
 __all__ = ["SCENES_DIR", "list_scenes", "load_scene"]
 
@@ -44,42 +45,67 @@ def list_scenes() -> list[str]:
     return sorted(path.stem for path in SCENES_DIR.glob("*.yaml"))
 
 
-def _rotation(reader: SceneFileReader, spec: dict, where: str) -> np.ndarray:
-    rpy = reader.vector(spec.get("rpy", [0.0, 0.0, 0.0]), 3, f"{where}.rpy")
+SCENE_FIELDS = (
+    "name",
+    "description",
+    "robot",
+    "generator",
+    "parameters",
+    "unsupported_robots",
+    "surfaces",
+    "obstacles",
+    "start",
+    "goal",
+    "allowed_pairs",
+    "milestones",
+)
+SURFACE_FIELDS = ("name", "polygon", "box", "normal", "mu", "graspable", "tags", "thickness")
+BOX_FIELDS = ("center", "size", "rpy")
+OBSTACLE_FIELDS = ("name", "center", "size", "rpy")
+GOAL_FIELDS = ("robot_surfaces", "surfaces", "exclusive", "com")
+GOAL_COM_FIELDS = ("center", "radius", "min_height")
+RULE_FIELDS = ("robot", "surfaces", "tags")
+MILESTONE_FIELDS = ("posture", "offset", "heading")
+
+
+def _rotation(reader: FieldReader, spec: dict, where: str) -> np.ndarray:
+    rpy = reader.vector(spec.get("rpy", [0.0, 0.0, 0.0]), 3, join(where, "rpy"))
     return Rotation.from_euler("xyz", rpy).as_matrix()
 
 
-def _surface(reader: SceneFileReader, spec: Any, index: int) -> EnvSurface:
+def _tags(reader: FieldReader, spec: dict, where: str) -> tuple[str, ...]:
+    items = reader.items(spec.get("tags", []), join(where, "tags"))
+    return tuple(reader.text(tag, join(where, f"tags[{i}]")) for i, tag in enumerate(items))
+
+
+def _surface(reader: FieldReader, spec: Any, index: int) -> EnvSurface:
     where = f"surfaces[{index}]"
-    name = reader.get(spec, "name", where)
+    spec = reader.mapping(spec, where, SURFACE_FIELDS)
+    name = reader.text(reader.get(spec, "name", where), join(where, "name"))
     where = f"surfaces[{index}] ({name})"
-    mu = float(spec.get("mu", 0.7))
-    graspable = bool(spec.get("graspable", False))
-    tags = tuple(str(tag) for tag in spec.get("tags", ()))
+    mu = reader.number(spec.get("mu", 0.7), join(where, "mu"), POSITIVE)
+    graspable = reader.flag(spec.get("graspable", False), join(where, "graspable"))
+    tags = _tags(reader, spec, where)
     try:
         if "box" in spec:
-            box_spec = spec["box"]
-            R = _rotation(reader, box_spec, f"{where}.box")
-            top = reader.vector(
-                reader.get(box_spec, "center", f"{where}.box"), 3, f"{where}.box.center"
-            )
+            box = reader.mapping(spec["box"], join(where, "box"), BOX_FIELDS)
+            R = _rotation(reader, box, f"{where}.box")
+            top = reader.vector(reader.get(box, "center", f"{where}.box"), 3, f"{where}.box.center")
             size = reader.vector(
-                reader.get(box_spec, "size", f"{where}.box"), 3, f"{where}.box.size"
+                reader.get(box, "size", f"{where}.box"), 3, f"{where}.box.size", POSITIVE
             )
-            if np.any(size <= 0):
-                raise reader.error(f"{where}.box.size", f"must be positive, got {size.tolist()}")
             half = size / 2
             corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * half[:2]
             vertices = top + corners @ R[:, :2].T
             # The box itself is the slab under its top face.
             return EnvSurface(name, vertices, R[:, 2], mu, graspable, tags, float(size[2]))
-        polygon = np.asarray(reader.get(spec, "polygon", where), dtype=float)
+        polygon = reader.points(reader.get(spec, "polygon", where), join(where, "polygon"))
         normal = spec.get("normal")
         if normal is None:
-            from mc_gym.robots.robot_surface import newell_normal
-
             normal = newell_normal(polygon)
-        thickness = float(spec.get("thickness", 0.05))
+        else:
+            normal = reader.vector(normal, 3, join(where, "normal"))
+        thickness = reader.number(spec.get("thickness", 0.05), join(where, "thickness"), POSITIVE)
         return EnvSurface(name, polygon, normal, mu, graspable, tags, thickness)
     except McGymError as error:
         if isinstance(error, SceneError):
@@ -87,31 +113,31 @@ def _surface(reader: SceneFileReader, spec: Any, index: int) -> EnvSurface:
         raise reader.error(where, str(error)) from None
 
 
-def _obstacle(reader: SceneFileReader, spec: Any, index: int) -> Box:
+def _obstacle(reader: FieldReader, spec: Any, index: int) -> Box:
     where = f"obstacles[{index}]"
-    name = reader.get(spec, "name", where)
+    spec = reader.mapping(spec, where, OBSTACLE_FIELDS)
+    name = reader.text(reader.get(spec, "name", where), join(where, "name"))
     center = reader.vector(reader.get(spec, "center", where), 3, f"{where}.center")
-    size = reader.vector(reader.get(spec, "size", where), 3, f"{where}.size")
-    if np.any(size <= 0):
-        raise reader.error(f"{where}.size", f"must be positive, got {size.tolist()}")
+    size = reader.vector(reader.get(spec, "size", where), 3, f"{where}.size", POSITIVE)
     return Box(name, center, size / 2, _rotation(reader, spec, where))
 
 
 def _allowed_pairs(
-    reader: SceneFileReader, rules: Any, robot: Robot, surfaces: dict[str, EnvSurface]
+    reader: FieldReader, rules: Any, robot: Robot, surfaces: dict[str, EnvSurface]
 ) -> tuple[tuple[str, str], ...]:
     pairs: list[tuple[str, str]] = []
-    for index, rule in enumerate(rules or ()):
+    for index, rule in enumerate(reader.items(rules, "allowed_pairs", non_empty=True)):
         where = f"allowed_pairs[{index}]"
-        robot_surfaces = reader.get(rule, "robot", where)
-        for name in robot_surfaces:
-            if name not in robot.surfaces:
-                raise reader.error(f"{where}.robot", f"unknown robot surface {name!r}")
-        names = list(rule.get("surfaces", ()))
-        for name in names:
-            if name not in surfaces:
-                raise reader.error(f"{where}.surfaces", f"unknown surface {name!r}")
-        tags = set(rule.get("tags", ()))
+        rule = reader.mapping(rule, where, RULE_FIELDS)
+        robot_surfaces = reader.names(
+            reader.get(rule, "robot", where), robot.surfaces, join(where, "robot"), "robot surface"
+        )
+        names = list(
+            reader.names(
+                rule.get("surfaces", []), surfaces, join(where, "surfaces"), "surface", False
+            )
+        )
+        tags = set(_tags(reader, rule, where))
         names += [n for n, s in surfaces.items() if tags & set(s.tags) and n not in names]
         if not names:
             raise reader.error(where, "selects no surface (give surfaces or tags)")
@@ -119,30 +145,36 @@ def _allowed_pairs(
     return tuple(pairs)
 
 
+def _goal(reader: FieldReader, spec: Any, robot: Robot, surfaces: dict[str, EnvSurface]) -> Goal:
+    """The goal: robot surfaces on goal surfaces, and optional COM conditions; it may
+    name no robot surface only when it has a COM condition."""
+    spec = reader.mapping(spec, "goal", GOAL_FIELDS)
+    com = reader.mapping(spec.get("com") or {}, "goal.com", GOAL_COM_FIELDS)
+    center, min_height = com.get("center"), com.get("min_height")
+    robot_surfaces = reader.names(
+        reader.get(spec, "robot_surfaces", "goal"),
+        robot.surfaces,
+        "goal.robot_surfaces",
+        "robot surface",
+        non_empty=center is None and min_height is None,
+    )
+    names = reader.names(reader.get(spec, "surfaces", "goal"), surfaces, "goal.surfaces", "surface")
+    return Goal(
+        robot_surfaces,
+        names,
+        reader.flag(spec.get("exclusive", False), "goal.exclusive"),
+        None if center is None else _pair(reader.vector(center, 2, "goal.com.center")),
+        reader.number(com.get("radius", 0.3), "goal.com.radius", POSITIVE),
+        None if min_height is None else reader.number(min_height, "goal.com.min_height"),
+    )
+
+
 def _pair(values: np.ndarray) -> tuple[float, float]:
     return float(values[0]), float(values[1])
 
 
-def _goal(reader: SceneFileReader, spec: Any, surfaces: dict[str, EnvSurface]) -> Goal:
-    robot_surfaces = tuple(reader.get(spec, "robot_surfaces", "goal"))
-    names = tuple(reader.get(spec, "surfaces", "goal"))
-    for name in names:
-        if name not in surfaces:
-            raise reader.error("goal.surfaces", f"unknown surface {name!r}")
-    com = spec.get("com", {}) or {}
-    center = com.get("center")
-    return Goal(
-        robot_surfaces,
-        names,
-        bool(spec.get("exclusive", False)),
-        None if center is None else _pair(reader.vector(center, 2, "goal.com.center")),
-        float(com.get("radius", 0.3)),
-        None if com.get("min_height") is None else float(com["min_height"]),
-    )
-
-
 def _milestones(
-    reader: SceneFileReader, items: Any, robot: Robot, q_start: np.ndarray
+    reader: FieldReader, items: Any, robot: Robot, q_start: np.ndarray
 ) -> tuple[np.ndarray, ...]:
     """Guide configurations: a posture with the start base moved by ``offset`` [m] and
     turned to ``heading`` [rad] (world yaw)."""
@@ -150,13 +182,15 @@ def _milestones(
     start = pin.XYZQUATToSE3(q_start[:7])
     forward = start.rotation[:, 0]
     start_heading = float(np.arctan2(forward[1], forward[0]))
-    for index, item in enumerate(items):
+    for index, item in enumerate(reader.items(items, "milestones")):
         where = f"milestones[{index}]"
-        posture = reader.get(item, "posture", where)
-        if posture not in robot.postures:
-            raise reader.error(f"{where}.posture", f"unknown posture {posture!r} of {robot.name}")
+        item = reader.mapping(item, where, MILESTONE_FIELDS)
+        posture = reader.name(
+            reader.get(item, "posture", where), robot.postures, f"{where}.posture", "posture"
+        )
         offset = reader.vector(item.get("offset", [0.0, 0.0, 0.0]), 3, f"{where}.offset")
-        turn = float(item.get("heading", start_heading)) - start_heading
+        heading = reader.number(item.get("heading", start_heading), f"{where}.heading")
+        turn = heading - start_heading
         rotation = pin.AngleAxis(turn, np.array([0.0, 0.0, 1.0])).matrix()
         base = pin.SE3(rotation @ start.rotation, start.translation + offset)
         q = robot.postures[posture].copy()
@@ -166,23 +200,55 @@ def _milestones(
 
 
 def _generated(
-    reader: SceneFileReader, config: dict, seed: int | None, params: dict
+    reader: FieldReader, config: dict, seed: int | None, params: dict
 ) -> tuple[dict, dict]:
-    name = config["generator"]
-    function = getattr(generators, name, None)
-    if function is None:
-        raise reader.error("generator", f"unknown generator {name!r}")
-    defaults = dict(config.get("parameters", {}) or {})
-    accepted = set(inspect.signature(function).parameters) - {"rng"}
-    for key in params:
-        if key not in accepted:
-            raise SceneError(
-                f"{reader.source}: parameters: unknown parameter {key!r} "
-                f"(accepted: {', '.join(sorted(accepted))})"
-            )
-    used = {**defaults, **params}
+    """The file's fields with those its generator returns, and the parameters used
+    (the file's defaults and ``params``, checked against the generator's signature)."""
+    function = _generator(reader, config)
+    defaults = reader.mapping(config.get("parameters") or {}, "parameters")
+    used = reader.keywords({**defaults, **params}, function, "parameters")
     rng = np.random.default_rng(0 if seed is None else seed)
     return {**config, **function(rng, **used)}, used
+
+
+def _scene_path(name_or_path: str | Path) -> Path:
+    """The file of a built-in scenario's name, or the path given."""
+    path = Path(name_or_path)
+    if path.suffix:
+        return path
+    path = SCENES_DIR / f"{name_or_path}.yaml"
+    if not path.is_file():
+        raise SceneError(
+            f"unknown scene {str(name_or_path)!r}" + suggest(str(name_or_path), list_scenes())
+        )
+    return path
+
+
+def _read(reader: FieldReader, path: Path) -> dict:
+    """The scene file's mapping, its top-level fields known."""
+    try:
+        with path.open() as stream:
+            config = yaml.safe_load(stream)
+    except (OSError, yaml.YAMLError) as error:
+        raise SceneError(f"{path}: file: cannot read: {error}") from None
+    return reader.mapping(config, "", SCENE_FIELDS)
+
+
+def scene_generator(name_or_path: str | Path) -> Callable[..., dict[str, Any]] | None:
+    """The generator a scene file names (None for a file that lists every field).
+
+    Raises:
+        SceneError: an unknown scene, an unreadable file or an unknown generator.
+    """
+    path = _scene_path(name_or_path)
+    reader = FieldReader(SceneError, str(path))
+    config = _read(reader, path)
+    return _generator(reader, config) if "generator" in config else None
+
+
+def _generator(reader: FieldReader, config: dict) -> Callable[..., dict[str, Any]]:
+    name = reader.name(config["generator"], generators.__all__, "generator", "generator")
+    return getattr(generators, name)
 
 
 def scene_description(name: str) -> str:
@@ -209,30 +275,18 @@ def load_scene(
     Raises:
         SceneError: a missing or malformed field, naming file, field and value.
     """
-    path = Path(name_or_path)
-    if not path.suffix:
-        path = SCENES_DIR / f"{name_or_path}.yaml"
-        if not path.is_file():
-            raise SceneError(
-                f"unknown scene {str(name_or_path)!r}; available: {', '.join(list_scenes())}"
-            )
-    reader = SceneFileReader(str(path))
-    try:
-        with path.open() as stream:
-            config = yaml.safe_load(stream)
-    except (OSError, yaml.YAMLError) as error:
-        raise SceneError(f"{path}: cannot read: {error}") from None
-    if not isinstance(config, dict):
-        raise reader.error("", "a scene file is a mapping")
-    robot_name = robot or config.get("robot", "g1")
-    refused = config.get("unsupported_robots", {}) or {}
+    path = _scene_path(name_or_path)
+    reader = FieldReader(SceneError, str(path))
+    config = _read(reader, path)
+    robot_name = reader.name(robot or config.get("robot", "g1"), list_robots(), "robot", "robot")
+    refused = reader.mapping(config.get("unsupported_robots") or {}, "unsupported_robots")
     if robot_name in refused:
         raise reader.error(
             f"unsupported_robots.{robot_name}",
             f"{config.get('name', path.stem)} is not available for {robot_name}: "
             f"{refused[robot_name]}",
         )
-    used = dict(config.get("parameters", {}) or {})
+    used = reader.mapping(config.get("parameters") or {}, "parameters")
     if "generator" in config:
         config, used = _generated(reader, config, seed, params)
     elif params:
@@ -240,28 +294,30 @@ def load_scene(
     robot_model = load_robot(robot_name)
 
     surfaces: dict[str, EnvSurface] = {}
-    for index, spec in enumerate(reader.get(config, "surfaces", "")):
+    for index, spec in enumerate(
+        reader.items(reader.get(config, "surfaces", ""), "surfaces", True)
+    ):
         surface = _surface(reader, spec, index)
         if surface.name in surfaces:
             raise reader.error(f"surfaces[{index}].name", f"duplicate surface {surface.name!r}")
         surfaces[surface.name] = surface
-    obstacles = [_obstacle(reader, s, i) for i, s in enumerate(config.get("obstacles", ()) or ())]
+    obstacles = reader.items(config.get("obstacles") or [], "obstacles")
     start, q_start = place_start(reader, robot_model, surfaces, reader.get(config, "start", ""))
     check_static_equilibrium(reader, robot_model, surfaces, start, q_start)
     return Scene(
-        name=str(reader.get(config, "name", "")),
+        name=reader.text(reader.get(config, "name", ""), "name"),
         description=str(config.get("description", "")),
         robot=robot_name,
         surfaces=surfaces,
-        obstacles=tuple(obstacles),
+        obstacles=tuple(_obstacle(reader, s, i) for i, s in enumerate(obstacles)),
         start=start,
         q_start=q_start,
-        goal=_goal(reader, reader.get(config, "goal", ""), surfaces),
+        goal=_goal(reader, reader.get(config, "goal", ""), robot_model, surfaces),
         allowed_pairs=_allowed_pairs(
             reader, reader.get(config, "allowed_pairs", ""), robot_model, surfaces
         ),
         seed=seed,
         parameters=used,
         source=str(path),
-        milestones=_milestones(reader, config.get("milestones", ()) or (), robot_model, q_start),
+        milestones=_milestones(reader, config.get("milestones") or [], robot_model, q_start),
     )

@@ -8,12 +8,11 @@ import numpy as np
 import pinocchio as pin
 
 from mc_gym.contact import StaticEquilibriumRegion
-from mc_gym.exceptions import SceneError
 from mc_gym.robots import Robot
 from mc_gym.scenes.base_heading import base_heading
 from mc_gym.scenes.env_surface import EnvSurface
 from mc_gym.scenes.scene import contact_patches
-from mc_gym.scenes.scene_file import SceneFileReader
+from mc_gym.schema import FieldReader
 from mc_gym.stance import Contact, Stance
 
 __all__ = ["PLACEMENT_TOL", "TILT_TOL", "check_static_equilibrium", "place_start"]
@@ -23,7 +22,7 @@ TILT_TOL = np.deg2rad(3.0)  # [rad] angle between a start contact's normal and i
 
 
 def place_start(
-    reader: SceneFileReader, robot: Robot, surfaces: dict[str, EnvSurface], spec: Any
+    reader: FieldReader, robot: Robot, surfaces: dict[str, EnvSurface], spec: Any
 ) -> tuple[Stance, np.ndarray]:
     """Place a named posture rigidly on the start contacts.
 
@@ -37,11 +36,13 @@ def place_start(
     :data:`PLACEMENT_TOL` and :data:`TILT_TOL`, inside its polygon); its pose is read
     off the placed configuration.
     """
-    posture = reader.get(spec, "posture", "start")
-    if posture not in robot.postures:
-        raise reader.error("start.posture", f"unknown posture {posture!r} of {robot.name}")
+    spec = reader.mapping(spec, "start", ("posture", "contacts"))
+    posture = reader.name(
+        reader.get(spec, "posture", "start"), robot.postures, "start.posture", "posture"
+    )
     items = reader.get(spec, "contacts", "start")
     if isinstance(items, dict):  # every contact of the posture, on one surface
+        items = reader.mapping(items, "start.contacts", ("env", "position", "heading"))
         env = reader.get(items, "env", "start.contacts")
         names = robot.posture_contacts.get(posture)
         if not names:
@@ -51,30 +52,35 @@ def place_start(
         items = [{**items, "robot": names[0], "env": env}] + [
             {"robot": n, "env": env} for n in names[1:]
         ]
-    if not items:
-        raise reader.error("start.contacts", "must list at least one contact")
-    parsed = []
-    for index, item in enumerate(items):
+    parsed: list[tuple[str, str]] = []
+    for index, item in enumerate(reader.items(items, "start.contacts", non_empty=True)):
         where = f"start.contacts[{index}]"
-        robot_surface = reader.get(item, "robot", where)
-        env_surface = reader.get(item, "env", where)
-        if robot_surface not in robot.surfaces:
-            raise reader.error(f"{where}.robot", f"unknown robot surface {robot_surface!r}")
-        if env_surface not in surfaces:
-            raise reader.error(f"{where}.env", f"unknown surface {env_surface!r}")
-        parsed.append((robot_surface, env_surface, None))
-    anchor_robot, anchor_env, _ = parsed[0]
+        item = reader.mapping(item, where, ("robot", "env", "position", "heading"))
+        robot_surface = reader.name(
+            reader.get(item, "robot", where), robot.surfaces, f"{where}.robot", "robot surface"
+        )
+        env_surface = reader.name(
+            reader.get(item, "env", where), surfaces, f"{where}.env", "surface"
+        )
+        if robot_surface in (r for r, _ in parsed):
+            raise reader.error(f"{where}.robot", f"{robot_surface} makes two start contacts")
+        parsed.append((robot_surface, env_surface))
+    anchor_robot, anchor_env = parsed[0]
     anchor = items[0]
     xy = reader.vector(
         reader.get(anchor, "position", "start.contacts[0]"), 2, "start.contacts[0].position"
     )
-    heading = float(anchor.get("heading", 0.0))
+    heading = reader.number(anchor.get("heading", 0.0), "start.contacts[0].heading")
+    if abs(surfaces[anchor_env].normal[2]) < 0.2:
+        raise reader.error(
+            "start.contacts[0].env", f"cannot anchor a start posture on the steep {anchor_env!r}"
+        )
     q = _anchored(robot, robot.postures[posture], surfaces[anchor_env], anchor_robot, xy, heading)
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, q)
 
     contacts = []
-    for index, (robot_surface, env_surface, _) in enumerate(parsed):
+    for index, (robot_surface, env_surface) in enumerate(parsed):
         surface = surfaces[env_surface]
         placement = robot.surface_placement(data, robot_surface)
         local_pose, distance, tilt = surface.from_world(placement.translation, placement.rotation)
@@ -101,8 +107,6 @@ def _anchored(
 ) -> np.ndarray:
     """The posture moved rigidly so that ``robot_surface`` lies on ``surface`` (see place_start)."""
     n = surface.normal
-    if abs(n[2]) < 0.2:
-        raise SceneError(f"cannot anchor a start posture on the steep surface {surface.name!r}")
     c = surface.center
     point = np.array([xy[0], xy[1], c[2] - (n[0] * (xy[0] - c[0]) + n[1] * (xy[1] - c[1])) / n[2]])
     local = surface.rotation.T @ (point - c)
@@ -124,7 +128,7 @@ def _anchored(
 
 
 def check_static_equilibrium(
-    reader: SceneFileReader,
+    reader: FieldReader,
     robot: Robot,
     surfaces: dict[str, EnvSurface],
     stance: Stance,

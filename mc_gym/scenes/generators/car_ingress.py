@@ -7,12 +7,13 @@ from typing import Any
 import numpy as np
 
 from mc_gym.scenes.generators.common import FEET, HANDS, box_top, floor, standing_start, uniform
+from mc_gym.schema import PositiveRange
 
 
 def car_ingress(
     rng: np.random.Generator,
-    seat_height: tuple[float, float] = (0.40, 0.50),
-    sill_height: tuple[float, float] = (0.22, 0.30),
+    seat_height: PositiveRange = (0.40, 0.50),
+    sill_height: PositiveRange = (0.22, 0.30),
 ) -> dict[str, Any]:
     """Generate a car body on the robot's left (+y): sill, car floor, seat, door frame, wheel.
 

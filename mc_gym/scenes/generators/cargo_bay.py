@@ -15,14 +15,15 @@ from mc_gym.scenes.generators.common import (
     standing_start,
     uniform,
 )
+from mc_gym.schema import NonNegativeFloat, PositiveFloat, PositiveInt, PositiveRange
 
 
 def cargo_bay(
     rng: np.random.Generator,
-    ceiling: tuple[float, float] = (0.95, 1.1),
-    panels: int = 5,
-    tilt: float = 0.12,
-    frame_spacing: float = 0.5,
+    ceiling: PositiveRange = (0.95, 1.1),
+    panels: PositiveInt = 5,
+    tilt: NonNegativeFloat = 0.12,
+    frame_spacing: PositiveFloat = 0.5,
 ) -> dict[str, Any]:
     """Generate a bay entered along +x: floor panels, frames with hand supports, a low ceiling.
 

@@ -15,14 +15,15 @@ from mc_gym.scenes.generators.common import (
     standing_start,
     uniform,
 )
+from mc_gym.schema import PositiveFloat, PositiveInt, PositiveRange
 
 
 def ladder(
     rng: np.random.Generator,
-    rungs: int = 6,
-    spacing: tuple[float, float] = (0.24, 0.30),
-    distance: float = 0.35,
-    width: float = 0.5,
+    rungs: PositiveInt = 6,
+    spacing: PositiveRange = (0.24, 0.30),
+    distance: PositiveFloat = 0.35,
+    width: PositiveFloat = 0.5,
 ) -> dict[str, Any]:
     """Generate a ladder in front of the robot (+x) leading to a platform.
 

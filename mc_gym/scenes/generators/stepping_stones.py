@@ -7,16 +7,17 @@ from typing import Any
 import numpy as np
 
 from mc_gym.scenes.generators.common import FEET, box_top, floor, standing_start, uniform
+from mc_gym.schema import CountRange, NonNegativeFloat, PositiveRange, Range
 
 
 def stepping_stones(
     rng: np.random.Generator,
-    stones: tuple[int, int] = (5, 8),
-    size: tuple[float, float] = (0.22, 0.35),
-    gap: tuple[float, float] = (0.05, 0.15),
-    height: tuple[float, float] = (0.0, 0.12),
-    tilt: float = 0.17,
-    lateral: float = 0.12,
+    stones: CountRange = (5, 8),
+    size: PositiveRange = (0.22, 0.35),
+    gap: Range = (0.05, 0.15),
+    height: Range = (0.0, 0.12),
+    tilt: NonNegativeFloat = 0.17,
+    lateral: NonNegativeFloat = 0.12,
 ) -> dict[str, Any]:
     """Generate stones along +x, two abreast-ish, between a start and a goal platform.
 

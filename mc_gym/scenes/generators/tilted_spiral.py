@@ -7,15 +7,16 @@ from typing import Any
 import numpy as np
 
 from mc_gym.scenes.generators.common import FEET, box_top, floor, standing_start, uniform
+from mc_gym.schema import NonNegativeFloat, PositiveFloat, PositiveInt, PositiveRange
 
 
 def tilted_spiral(
     rng: np.random.Generator,
-    steps: int = 7,
-    radius: float = 1.0,
-    angle_step: float = 0.38,
-    rise: tuple[float, float] = (0.06, 0.10),
-    tilt: float = 0.26,
+    steps: PositiveInt = 7,
+    radius: PositiveFloat = 1.0,
+    angle_step: PositiveFloat = 0.38,
+    rise: PositiveRange = (0.06, 0.10),
+    tilt: NonNegativeFloat = 0.26,
 ) -> dict[str, Any]:
     """Generate steps along a circle of centre (0, radius), turning left.
 

@@ -7,9 +7,12 @@ from typing import Any
 import numpy as np
 
 from mc_gym.scenes.generators.common import FEET, floor, standing_start
+from mc_gym.schema import NonNegativeInt, PositiveFloat
 
 
-def walk(rng: np.random.Generator, distance: float = 3.0, obstacles: int = 0) -> dict[str, Any]:
+def walk(
+    rng: np.random.Generator, distance: PositiveFloat = 3.0, obstacles: NonNegativeInt = 0
+) -> dict[str, Any]:
     """Generate the walk scene.
 
     Args:

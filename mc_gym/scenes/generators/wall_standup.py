@@ -7,10 +7,11 @@ from typing import Any
 import numpy as np
 
 from mc_gym.scenes.generators.common import FEET, HANDS, KNEES, floor, uniform
+from mc_gym.schema import PositiveRange
 
 
 def wall_standup(
-    rng: np.random.Generator, wall_offset: tuple[float, float] = (0.40, 0.55)
+    rng: np.random.Generator, wall_offset: PositiveRange = (0.40, 0.55)
 ) -> dict[str, Any]:
     """Generate the floor and a wall on the robot's left.
 
