@@ -80,6 +80,13 @@ def soak(task: str, low_level: str, decisions: int, seed: int = 0) -> SoakResult
                 non_finite += not _finite(observation, 0.0, info)
             if done == checkpoint:
                 rss_checkpoint = resident_mib()
+            if done % checkpoint == 0:  # a long soak's log shows how far it got
+                print(
+                    f"{task} {low_level}: {done} decisions in {time.perf_counter() - started:.0f} s, "
+                    f"{non_finite} non-finite, RSS {resident_mib():.0f} MiB",
+                    file=sys.stderr,
+                    flush=True,
+                )
     except Exception as exception:  # the soak reports what a training run would meet
         error = f"decision {done}: {type(exception).__name__}: {exception}"
     seconds = time.perf_counter() - started
