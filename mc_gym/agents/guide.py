@@ -11,7 +11,9 @@ At a search node (stance, q) the guide sees the task's observation of the node
 — :math:`\pi` the policy's softmax over the allowed moves' scores, :math:`p_\phi` the
 predicted feasibility (:mod:`mc_gym.agents.feasibility`), :math:`w_m` the policy's
 ``where`` for an add — keeps the ``top_k`` best, and proposes the policy's ``where`` as
-the first target of each add (the search's own targets follow). The priority is the
+the first target of each add: the moves are tried as the policy would take them, in
+its order (its next-best action after a failure), then the adds at the search's own
+targets. The priority is the
 search's goal distance, optionally minus :math:`\lambda_V V(s)`, the policy's value.
 
 The guide only reorders, prunes and proposes targets: every transition still comes from
@@ -127,8 +129,9 @@ class SearchGuide:
         }
 
     def move_prior(self, stance: Stance, q: np.ndarray, candidates: list[Move]) -> Sequence[Move]:
-        """The candidates ranked by :math:`r(m)`, the ``top_k`` best, each add led by
-        the policy's target."""
+        """The candidates ranked by :math:`r(m)`, the ``top_k`` best: first each as
+        the policy would take it (an add aimed at the policy's ``where``), then the adds
+        again without a target (the search's own targets), in the same order."""
         if not candidates:
             return []
         env = self.env
@@ -156,15 +159,18 @@ class SearchGuide:
             self.stats["pruned"] += max(0, len(order) - self.top_k)
             order = order[: self.top_k]
         self.stats["nodes"] += 1
-        ranked: list[Move] = []
+        first: list[Move] = []  # each move once, as the policy would take it
+        then: list[Move] = []  # the adds again, at the search's own targets
         for j in order:
             move, index = kept[j]
             if isinstance(move, AddContact) and self.policy is not None and move.target is None:
                 action = {"move": np.int64(index), "where": where[j]}
-                ranked.append(env.decode_action(action, stance, q))
+                first.append(env.decode_action(action, stance, q))
+                then.append(move)
                 self.stats["proposed"] += 1
-            ranked.append(move)
-        return ranked
+            else:
+                first.append(move)
+        return first + then
 
     def heuristic(self, stance: Stance, q: np.ndarray) -> float:
         """The search's goal distance [m], minus :math:`\\lambda_V V(s)` when weighted."""
