@@ -31,7 +31,7 @@ class SearchProgress:
             time_limit,
             description,
             unit="s",
-            bar_format="{desc}: {n:.0f}/{total:.0f} s of the budget |{bar}| {postfix}",
+            bar_format="{desc}: {n:.0f}/{total:.0f} s of the budget |{bar}|{postfix}",
         )
 
     def __call__(self, stats: dict[str, float]) -> None:
