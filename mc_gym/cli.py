@@ -85,19 +85,6 @@ def _view(args: argparse.Namespace) -> int:
     return 0
 
 
-def _view(args: argparse.Namespace) -> int:
-    from mc_gym.planning import Plan
-    from mc_gym.sim.execution_recording import ExecutionRecording
-    from mc_gym.viewer import PlanViewer
-
-    plan = Plan.load(args.plan)
-    recording = ExecutionRecording.load(args.execution) if args.execution else None
-    viewer = PlanViewer(plan, recording, args.host, args.port)
-    print(f"mc-gym view: {viewer.url} (Ctrl-C stops)", flush=True)
-    viewer.serve_forever()
-    return 0
-
-
 def _scenes(args: argparse.Namespace) -> int:
     from mc_gym.scenes import list_scenes
     from mc_gym.scenes.loader import scene_description
@@ -354,12 +341,6 @@ def build_parser() -> argparse.ArgumentParser:
         "--plot", default=None, help="COM and forces plot (default: PLAN_execution.png)"
     )
     execute.set_defaults(func=_execute)
-    view = commands.add_parser("view", help="a plan and its execution in a 3-D browser viewer")
-    view.add_argument("plan", help="plan file (mc-gym plan -o, mc-gym demo)")
-    view.add_argument("--execution", default=None, help="recording (mc-gym execute --log)")
-    view.add_argument("--host", default="127.0.0.1", help="address to serve on")
-    view.add_argument("--port", type=int, default=8080, help="port (0: a free one)")
-    view.set_defaults(func=_view)
     view = commands.add_parser("view", help="a plan and its execution in a 3-D browser viewer")
     view.add_argument("plan", help="plan file (mc-gym plan -o, mc-gym demo)")
     view.add_argument("--execution", default=None, help="recording (mc-gym execute --log)")
