@@ -79,7 +79,7 @@ def _view(args: argparse.Namespace) -> int:
 
     plan = Plan.load(args.plan)
     recording = ExecutionRecording.load(args.execution) if args.execution else None
-    viewer = PlanViewer(plan, recording, args.host, args.port)
+    viewer = PlanViewer(plan, recording, args.host, args.port, args.stance)
     print(f"mc-gym view: {viewer.url} (Ctrl-C stops)", flush=True)
     viewer.serve_forever()
     return 0
@@ -346,6 +346,7 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("--execution", default=None, help="recording (mc-gym execute --log)")
     view.add_argument("--host", default="127.0.0.1", help="address to serve on")
     view.add_argument("--port", type=int, default=8080, help="port (0: a free one)")
+    view.add_argument("--stance", type=int, default=0, help="the stance shown first")
     view.set_defaults(func=_view)
     scenes = commands.add_parser("scenes", help="list the scenarios, one line each")
     scenes.set_defaults(func=_scenes)

@@ -470,6 +470,17 @@ class MujocoSim:
         camera.azimuth, camera.elevation = azimuth, elevation
         return camera
 
+    def robot_camera(
+        self, distance: float = 2.4, azimuth: float = 135.0, elevation: float = -20.0
+    ) -> mujoco.MjvCamera:
+        """A free camera looking at the robot's centre of mass from ``distance`` [m]."""
+        camera = mujoco.MjvCamera()
+        camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+        camera.lookat[:] = self.data.subtree_com[self._root_body]
+        camera.distance = distance
+        camera.azimuth, camera.elevation = azimuth, elevation
+        return camera
+
     def render(
         self,
         width: int = 640,

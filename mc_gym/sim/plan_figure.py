@@ -18,7 +18,8 @@ __all__ = ["plan_figure"]
 def plan_figure(
     robot: Robot, scene: Scene, plan: Plan, path: str | Path, snapshots: int = 6
 ) -> Path:
-    """Write a PNG: ``snapshots`` configurations along the plan, and every stance from above.
+    """Write a PNG: ``snapshots`` configurations along the plan (framed on the robot), and
+    every stance from above.
 
     Args:
         robot: the robot.
@@ -41,7 +42,7 @@ def plan_figure(
     pictures = []
     for index in picks:
         sim.set_configuration(plan.configurations[index])
-        pictures.append((index, sim.render(320, 240, camera=sim.overview_camera())))
+        pictures.append((index, sim.render(320, 240, camera=sim.robot_camera())))
     sim.close()
 
     fig = plt.figure(figsize=(3.2 * len(pictures), 6.4))

@@ -56,6 +56,7 @@ class PlanViewer:
         recording: an execution of the plan to replay, or None.
         host: the address to serve on.
         port: the port (0: a free one).
+        stance: the stance shown first (the camera looks at its COM).
     """
 
     def __init__(
@@ -64,6 +65,7 @@ class PlanViewer:
         recording: ExecutionRecording | None = None,
         host: str = "127.0.0.1",
         port: int = 8080,
+        stance: int = 0,
     ) -> None:
         import viser
 
@@ -79,6 +81,8 @@ class PlanViewer:
                 f"the recording has configurations of size {recording.q.shape[1]}, "
                 f"{plan.robot} has nq = {self.robot.model.nq}"
             )
+        if not 0 <= stance < len(plan.stances):
+            raise McGymError(f"stance {stance}: the plan has stances 0 to {len(plan.stances) - 1}")
         self._meshes = robot_meshes(self.robot)
         self._statics: dict[int, StanceStatics] = {}
         self._overlays: list[Any] = []
@@ -87,7 +91,7 @@ class PlanViewer:
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.server.scene.set_up_direction("+z")
         self._draw_scene()
-        poses = mesh_poses(self.robot, self._meshes, plan.configurations[0])
+        poses = mesh_poses(self.robot, self._meshes, plan.configurations[stance])
         self._robot = [
             self.server.scene.add_mesh_simple(
                 f"/robot/{i}",
@@ -100,11 +104,11 @@ class PlanViewer:
             )
             for i, (mesh, (position, wxyz)) in enumerate(zip(self._meshes, poses, strict=True))
         ]
-        self._build_gui()
-        com = self.robot.com(plan.configurations[0])
+        self._build_gui(stance)
+        com = self.robot.com(plan.configurations[stance])
         self.server.initial_camera.look_at = com
         self.server.initial_camera.position = com + _CAMERA_OFFSET
-        self.show_stance(0)
+        self.show_stance(stance)
 
     @property
     def url(self) -> str:
@@ -143,13 +147,15 @@ class PlanViewer:
 
     # --- the GUI -------------------------------------------------------------------------
 
-    def _build_gui(self) -> None:
+    def _build_gui(self, stance: int) -> None:
         gui = self.server.gui
         last = len(self.plan.stances) - 1
         gui.add_markdown(
             f"**{self.scene.name}** (seed {self.plan.seed}, {self.plan.robot}): {last} transitions"
         )
-        self.stance_slider = gui.add_slider("stance", 0, max(last, 1), 1, 0, disabled=last == 0)
+        self.stance_slider = gui.add_slider(
+            "stance", 0, max(last, 1), 1, stance, disabled=last == 0
+        )
         self.move_text = gui.add_text("move", "start", disabled=True)
         self.stance_slider.on_update(lambda _: self.show_stance(int(self.stance_slider.value)))
         if self.recording is None:
