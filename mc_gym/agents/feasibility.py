@@ -215,6 +215,9 @@ def train_feasibility(
     observations = attempts["observations"].astype(np.float32)
     mean = observations[train].mean(axis=0)
     std = observations[train].std(axis=0) + 1e-6
+    # Batches of 256 small rows: more intra-op threads only add their overhead (and
+    # spin against other processes on a shared machine).
+    torch.set_num_threads(1)
     torch.manual_seed(seed)
     network = _network(observations.shape[1] + moves + 3, hidden)
     model = FeasibilityModel(task, robot, moves, mean, std, tuple(hidden), network, {})

@@ -1,0 +1,142 @@
+"""The feasibility model and the learned guide of the stance search."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mc_gym.agents.demonstrations import make_task
+from mc_gym.agents.feasibility import FeasibilityModel, roc_auc, train_feasibility
+from mc_gym.agents.guide import SearchGuide, guided_task
+from mc_gym.envs.task_search import action_index, task_search
+from mc_gym.exceptions import AgentError
+from mc_gym.planning import StanceSearch
+from mc_gym.stance import AddContact
+from tests.test_stance_search import verify_plan
+
+MODELS = Path(__file__).resolve().parents[1] / "models"
+WALK = "mc_gym/Walk-v0"
+
+
+def test_roc_auc_counts_ordered_pairs() -> None:
+    """The AUC is the share of (success, failure) pairs ranked right, ties half: with
+    scores 0.9, 0.4 for successes and 0.4, 0.1 for failures, 3.5 of 4 pairs."""
+    labels = np.array([True, True, False, False])
+    assert roc_auc(labels, np.array([0.9, 0.4, 0.4, 0.1])) == pytest.approx(3.5 / 4)
+    assert roc_auc(labels, np.array([0.1, 0.2, 0.3, 0.4])) == 0.0
+
+
+def test_the_feasibility_model_learns_a_rule_on_unseen_seeds(tmp_path: Path) -> None:
+    """Attempts that succeed when feature 0 plus where's first axis is positive: the
+    model, trained on seeds 0-7, ranks seeds 8-9's attempts almost perfectly, and its
+    file reloads to the same predictions; a model of another task is refused."""
+    rng = np.random.default_rng(0)
+    n = 2000
+    attempts = {
+        "observations": rng.normal(size=(n, 5)).astype(np.float32),
+        "moves": rng.integers(0, 4, n),
+        "where": rng.uniform(-1, 1, (n, 3)).astype(np.float32),
+        "seeds": np.repeat(np.arange(10), n // 10),
+    }
+    attempts["success"] = attempts["observations"][:, 0] + attempts["where"][:, 0] > 0
+    model = train_feasibility(attempts, WALK, "g1", 4, [8, 9], hidden=(32,), epochs=30)
+    assert model.metrics["roc_auc"] > 0.97
+    assert model.metrics["precision"] > 0.9 and model.metrics["recall"] > 0.9
+    assert model.metrics["heldout_seeds"] == [8, 9]
+    path = model.save(tmp_path / "Walk-v0.feasibility.pt")
+    again = FeasibilityModel.load(path, WALK)
+    x = attempts["observations"][:5], attempts["moves"][:5], attempts["where"][:5]
+    np.testing.assert_allclose(again.predict(*x), model.predict(*x), atol=1e-6)
+    with pytest.raises(
+        AgentError, match=r"a feasibility model of mc_gym/Walk-v0, not of mc_gym/Stairs-v0$"
+    ):
+        FeasibilityModel.load(path, "mc_gym/Stairs-v0")
+
+
+@pytest.fixture(scope="module")
+def short_walk_task():
+    env = make_task(WALK, distance=1.0)
+    env.reset(seed=7, options={"scene_seed": 7})
+    return env
+
+
+def test_the_guide_ranks_by_the_policy_and_proposes_its_where(short_walk_task) -> None:
+    """At the start, the guide's first move is the policy's best allowed move; after a
+    foot is lifted, the add comes aimed at the policy's ``where`` before the moves
+    without a target (the search's targets follow); top_k = 1 keeps one move."""
+    guide = SearchGuide.load(short_walk_task, MODELS / "Walk-v0.zip")
+    base = short_walk_task.unwrapped
+    search = task_search(base)
+    stance, q = base.scene.start, base.scene.q_start
+    view = base.observe(stance, q)
+    candidates = list(search.move_prior(stance, q, [*_moves(base, stance)]))
+    scores = guide.policy.scores(view.observation)
+    best = max(candidates, key=lambda m: scores[action_index(base, m, view.surfaces)])
+    assert guide.move_prior(stance, q, candidates)[0] == best
+    removed = base.scene.start.removed("left_foot")
+    lifted = search.move_prior(removed, q, [*_moves(base, removed)])
+    ranked = guide.move_prior(removed, q, list(lifted))
+    add = next(m for m in lifted if isinstance(m, AddContact))
+    index = action_index(base, add, base.observe(removed, q).surfaces)
+    guide.policy.scores(base.observe(removed, q).observation)
+    aimed = base.decode_action({"move": np.int64(index), "where": guide.policy.where}, removed, q)
+    assert aimed.target is not None and ranked.index(aimed) < ranked.index(add)
+    top = SearchGuide.load(short_walk_task, MODELS / "Walk-v0.zip", top_k=1)
+    assert len(top.move_prior(stance, q, candidates)) == 1
+
+
+def _moves(base, stance):
+    from mc_gym.planning import moves
+
+    return moves(stance, base.scene)
+
+
+def test_a_guided_plan_passes_the_independent_checks(short_walk_task) -> None:
+    """The search guided by the Walk policy and its feasibility model plans the 1 m
+    walk; the plan passes the verifier of unguided plans (one contact change per step,
+    both stances made by each transition configuration, balance on the shared
+    contacts, start and goal), with fewer IK calls than the unguided search."""
+    base = short_walk_task.unwrapped
+    guide = SearchGuide.load(
+        short_walk_task, MODELS / "Walk-v0.zip", MODELS / "Walk-v0.feasibility.pt"
+    )
+    search = task_search(base, **guide.search_options())
+    plan = search.plan(time_limit=120.0)
+    assert plan is not None, search.stats
+    verify_plan(base.robot, base.scene, plan)
+    unguided = task_search(base)
+    assert unguided.plan(time_limit=120.0) is not None
+    assert search.stats["ik_calls"] < unguided.stats["ik_calls"]
+
+
+def test_a_prior_that_prunes_everything_gives_no_plan_and_stats(short_walk_task) -> None:
+    """A move prior that keeps no move: no plan, no IK call, one stance expanded."""
+    base = short_walk_task.unwrapped
+    search = StanceSearch(base.robot, base.scene, move_prior=lambda stance, q, moves: [])
+    assert search.plan(time_limit=10.0) is None
+    assert search.stats["ik_calls"] == 0 and search.stats["expanded"] == 1
+
+
+def test_models_of_another_task_or_robot_are_refused(short_walk_task) -> None:
+    """A policy or a feasibility model of another task, another robot, or another scene
+    for mc-gym plan: refused, the mismatch named."""
+    stairs = make_task("mc_gym/Stairs-v0")
+    with pytest.raises(AgentError, match=r"a model of mc_gym/Walk-v0, not of mc_gym/Stairs-v0$"):
+        SearchGuide.load(stairs, MODELS / "Walk-v0.zip")
+    with pytest.raises(
+        AgentError, match=r"a feasibility model of mc_gym/Walk-v0, not of mc_gym/Stairs-v0$"
+    ):
+        SearchGuide.load(stairs, None, MODELS / "Walk-v0.feasibility.pt")
+    stairs.close()
+    learned = FeasibilityModel.load(MODELS / "Walk-v0.feasibility.pt")
+    learned.robot = "talos"
+    with pytest.raises(
+        AgentError, match=r"^a feasibility model of robot 'talos', the task has 'g1'$"
+    ):
+        SearchGuide(short_walk_task.unwrapped, feasibility=learned)
+    with pytest.raises(AgentError, match=r"whose scene is walk, not stairs$"):
+        guided_task(MODELS / "Walk-v0.zip", 3, scene="stairs")
+    with pytest.raises(AgentError, match=r"^a guide needs a policy, a feasibility model or both$"):
+        SearchGuide(short_walk_task.unwrapped)
