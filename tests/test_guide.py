@@ -140,3 +140,18 @@ def test_models_of_another_task_or_robot_are_refused(short_walk_task) -> None:
         guided_task(MODELS / "Walk-v0.zip", 3, scene="stairs")
     with pytest.raises(AgentError, match=r"^a guide needs a policy, a feasibility model or both$"):
         SearchGuide(short_walk_task.unwrapped)
+
+
+def test_mc_gym_plan_with_a_guide_model(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """``mc-gym plan walk --guide-model`` plans the task's walk, guided, into a plan file
+    of the task's scene; a model of another scene is refused with the mismatch."""
+    from mc_gym.cli import main
+    from mc_gym.planning import Plan
+
+    output = tmp_path / "plan.json"
+    model = str(MODELS / "Walk-v0.zip")
+    assert main(["plan", "walk", "--seed", "3", "--guide-model", model, "-o", str(output)]) == 0
+    plan = Plan.load(output)
+    assert plan.scene == "walk" and plan.seed == 3 and len(plan) > 0
+    assert main(["plan", "stairs", "--seed", "3", "--guide-model", model]) == 1
+    assert "whose scene is walk, not stairs" in capsys.readouterr().err

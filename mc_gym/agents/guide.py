@@ -214,6 +214,8 @@ def guided_task(
             robot than ``robot``.
     """
     path = Path(model)
+    policy: Path | None
+    feasibility: Path | None
     if path.suffix == ".pt":
         task = FeasibilityModel.load(path).task
         env, policy, feasibility = make_task(task), None, path
