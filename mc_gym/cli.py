@@ -6,6 +6,8 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+from mc_gym.schema import NonNegativeInt, PositiveFloat, PositiveInt, argument_type
+
 __all__ = ["main"]
 
 
@@ -314,6 +316,13 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+# Command-line numbers, read with the schema's bounds (argparse names a bad one).
+SEED = argument_type(NonNegativeInt)
+COUNT = argument_type(PositiveInt)
+PORT = argument_type(NonNegativeInt)
+DURATION = argument_type(PositiveFloat)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``mc-gym``."""
     parser = argparse.ArgumentParser(
@@ -325,8 +334,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--out", default="out", help="folder for the artefacts (default: out)")
     demo.add_argument("--scene", default="stairs", help="scenario (default: stairs)")
-    demo.add_argument("--seed", type=int, default=None, help="seed of the procedural parameters")
-    demo.add_argument("--time-limit", type=float, default=120.0, help="search budget [s]")
+    demo.add_argument("--seed", type=SEED, default=None, help="seed of the procedural parameters")
+    demo.add_argument("--time-limit", type=DURATION, default=120.0, help="search budget [s]")
     demo.set_defaults(func=_demo)
     execute = commands.add_parser("execute", help="execute a plan in MuJoCo (FSM + whole-body QP)")
     execute.add_argument("plan", help="plan file (mc-gym plan -o)")
@@ -345,7 +354,7 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("plan", help="plan file (mc-gym plan -o, mc-gym demo)")
     view.add_argument("--execution", default=None, help="recording (mc-gym execute --log)")
     view.add_argument("--host", default="127.0.0.1", help="address to serve on")
-    view.add_argument("--port", type=int, default=8080, help="port (0: a free one)")
+    view.add_argument("--port", type=PORT, default=8080, help="port (0: a free one)")
     view.add_argument("--stance", type=int, default=0, help="the stance shown first")
     view.set_defaults(func=_view)
     scenes = commands.add_parser("scenes", help="list the scenarios, one line each")

@@ -13,6 +13,7 @@ its signature. Ranges ride on the hints as :class:`Bounds` (``Annotated``), e.g.
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import difflib
 import functools
@@ -42,6 +43,7 @@ __all__ = [
     "PositiveInt",
     "PositiveRange",
     "Range",
+    "argument_type",
     "check_fields",
     "closest",
     "join",
@@ -295,7 +297,12 @@ class FieldReader:
         raise TypeError(f"FieldReader.typed cannot check the hint {hint!r} of {where}")
 
     def _union(self, value: Any, options: tuple[Any, ...], where: str) -> Any:
-        for option in options:
+        given = [o for o in options if o is not type(None)]
+        if value is None and len(given) < len(options):
+            return None
+        if len(given) == 1:  # X | None, not None: X's own error
+            return self.typed(value, given[0], where)
+        for option in given:
             try:
                 return self.typed(value, option, where)
             except McGymError:
@@ -368,6 +375,26 @@ def _describe_tuple(args: tuple[Any, ...]) -> str:
     if len(args) == 2 and args[1] is Ellipsis:
         return f"a list of {_describe(args[0])}"
     return f"{len(args)} values ({', '.join(_describe(a) for a in args)})"
+
+
+def argument_type(hint: Any) -> Callable[[str], Any]:
+    """An argparse ``type=`` reading a command-line value as ``hint`` (``int`` or
+    ``float`` with its bounds, e.g. :data:`PositiveFloat`); argparse reports a bad one
+    as ``argument --NAME: value: must be > 0, got -1.0``."""
+    base = typing.get_args(hint)[0] if typing.get_origin(hint) is Annotated else hint
+
+    def convert(text: str) -> Any:
+        try:
+            value = base(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be {_describe(base)}, got {text!r}") from None
+        try:
+            return FieldReader(McGymError).typed(value, hint, "value")
+        except McGymError as error:
+            raise argparse.ArgumentTypeError(str(error)) from None
+
+    convert.__name__ = base.__name__
+    return convert
 
 
 def check_fields(instance: Any, error: type[McGymError]) -> None:

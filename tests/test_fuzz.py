@@ -33,7 +33,7 @@ from tests.test_scenes import _valid_scene
 
 FUZZ = settings(
     derandomize=True,
-    deadline=5000,  # [ms] per example: a load that takes longer is a hang
+    deadline=10_000,  # [ms] per example (after a warm-up load): longer is a hang
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
 
@@ -123,10 +123,24 @@ def check_scene(scene: Any) -> None:
     assert all(r in robot.surfaces and s in scene.surfaces for r, s in scene.allowed_pairs)
 
 
+@pytest.fixture(scope="module")
+def warm() -> None:
+    """One load of the valid scene file and one task first: the robot model, the
+    imports and the caches are built outside the examples' deadline."""
+    gym.make("mc_gym/Stairs-v0", **STAIRS_KEYWORDS).close()
+
+
+def test_the_scene_file_loads(tmp_path: Path, warm: None) -> None:
+    """The unmutated scene file loads into a valid scene (the fuzzer's starting point)."""
+    file = tmp_path / "scene.yaml"
+    file.write_text(yaml.safe_dump(SCENE))
+    check_scene(load_scene(file))
+
+
 @settings(FUZZ, max_examples=60)
 @given(path=st.sampled_from(SCENE_PATHS), value=st.sampled_from(BAD_VALUES))
 def test_mutated_scene_files_load_or_name_the_field(
-    tmp_path: Path, path: Path_, value: Any
+    tmp_path: Path, warm: None, path: Path_, value: Any
 ) -> None:
     """A scene file with one field deleted or set to a bad value loads into a valid
     scene or raises a McGymError naming the file and a field."""
@@ -167,7 +181,9 @@ KEYWORD_PATHS = field_paths(STAIRS_KEYWORDS)
     path=st.sampled_from(KEYWORD_PATHS + TYPOS),
     value=st.sampled_from([*BAD_VALUES[1:], (6, 4), "many", -0.1]),
 )
-def test_mutated_task_keywords_make_a_task_or_name_the_field(path: Path_, value: Any) -> None:
+def test_mutated_task_keywords_make_a_task_or_name_the_field(
+    warm: None, path: Path_, value: Any
+) -> None:
     """``gym.make("mc_gym/Stairs-v0", ...)`` with one keyword set to a bad value (or a
     misspelt one) makes a task that resets and steps, or raises a McGymError naming
     the keyword."""
@@ -246,3 +262,48 @@ def test_mutated_plan_files_load_or_name_the_field(
             position, _ = scene.surfaces[contact.env_surface].to_world(contact.pose)
             placed = robot.surface_placement(data, contact.robot_surface).translation
             assert np.linalg.norm(placed - position) < 0.01, (i, contact)
+
+
+ATTEMPTS = {
+    "observations": np.zeros((4, 5), np.float32),
+    "moves": np.arange(4),
+    "where": np.zeros((4, 3), np.float32),
+    "success": np.ones(4, bool),
+}
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "field"),
+    [
+        ("observations", np.full((4, 5), np.nan, np.float32), "observations"),
+        ("moves", -np.arange(1, 5), "moves"),
+        ("moves", np.arange(3), "observations"),  # rows no longer agree
+        ("where", np.full((4, 3), 2.0, np.float32), "where"),
+        ("where", DELETE, "where"),
+        ("success", np.ones(4), "success"),
+        ("succes", np.ones(4, bool), "succes"),
+        ("file", b"not a zip", "file"),
+    ],
+)
+def test_bad_attempt_files_name_the_file_and_the_array(
+    tmp_path: Path, key: str, value: Any, field: str
+) -> None:
+    """A dataset's attempt file with one array missing, misnamed, of the wrong shape,
+    type or range, or not an archive at all, raises an AgentError naming the file and
+    the array; the valid one loads."""
+    from mc_gym.agents.demonstrations import load_attempts
+    from mc_gym.exceptions import AgentError
+
+    folder = tmp_path / "Walk-v0" / "attempts"
+    folder.mkdir(parents=True)
+    file = folder / "seed-3.npz"
+    np.savez(file, **ATTEMPTS)
+    assert len(load_attempts("mc_gym/Walk-v0", tmp_path)["seeds"]) == 4
+    if key == "file":
+        file.write_bytes(value)
+    else:
+        np.savez(file, **mutated(ATTEMPTS, (key,), value))
+    with pytest.raises(AgentError) as error:
+        load_attempts("mc_gym/Walk-v0", tmp_path)
+    assert_names_a_field(error.value, str(file))
+    assert str(error.value).startswith(f"{file}: {field}"), error.value

@@ -23,6 +23,7 @@ import json
 import os
 import shutil
 import warnings
+import zipfile
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
@@ -37,6 +38,7 @@ from mc_gym.envs.task_search import task_search
 from mc_gym.exceptions import AgentError
 from mc_gym.planning.plan import Plan
 from mc_gym.planning.transition import Transition
+from mc_gym.schema import FieldReader
 from mc_gym.stance import Stance
 
 __all__ = [
@@ -133,7 +135,7 @@ def pending_seeds(task: str, seeds: Iterable[int], root: str | Path) -> list[int
 def _done(folder: Path) -> set[int]:
     done: set[int] = set()
     for path in (folder / "plans").glob("seed-*.json"):
-        done.add(int(path.name.split(".")[0].removeprefix("seed-")))
+        done.add(_file_seed(path))
     return done
 
 
@@ -144,7 +146,7 @@ def plan_files(folder: Path, seeds: Iterable[int] | None = None) -> list[tuple[i
     for path in (folder / "plans").glob("seed-*.json"):
         if path.name.endswith(".none.json"):
             continue
-        seed = int(path.stem.removeprefix("seed-"))
+        seed = _file_seed(path)
         if wanted is None or seed in wanted:
             found.append((seed, path))
     return sorted(found)
@@ -300,18 +302,64 @@ def load_demonstrations(task: str, root: str | Path, robot: str = "g1") -> Any:
             raise AgentError(f"{folder}: no dataset of {task} ({error})") from None
 
 
+ATTEMPT_FIELDS = ("observations", "moves", "where", "success")
+
+
 def load_attempts(task: str, root: str | Path) -> dict[str, np.ndarray]:
     """Every recorded IK-and-statics attempt of a task's collection, seeds concatenated
-    (plus ``seeds``, the scene seed of each)."""
+    (plus ``seeds``, the scene seed of each).
+
+    Raises:
+        AgentError: no attempt file, or one with a missing or malformed array (naming
+            the file, the array and what is wrong).
+    """
     files = sorted((task_folder(root, task) / "attempts").glob("seed-*.npz"))
     if not files:
         raise AgentError(f"{task_folder(root, task)}: no recorded attempts")
-    parts = [dict(np.load(f)) for f in files]
-    merged = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+    parts = [_read_attempts(f) for f in files]
+    widths = {p["observations"].shape[1] for p in parts}
+    if len(widths) > 1:
+        raise AgentError(f"{files[0].parent}: observations: files of widths {sorted(widths)}")
+    merged = {key: np.concatenate([p[key] for p in parts]) for key in ATTEMPT_FIELDS}
     merged["seeds"] = np.concatenate(
-        [
-            np.full(len(p["moves"]), int(f.stem.removeprefix("seed-")))
-            for f, p in zip(files, parts, strict=True)
-        ]
+        [np.full(len(p["moves"]), _file_seed(f)) for f, p in zip(files, parts, strict=True)]
     )
     return merged
+
+
+def _file_seed(path: Path) -> int:
+    """N of a collection's ``seed-N.*`` file."""
+    seed = path.name.removeprefix("seed-").split(".")[0]
+    if not seed.isdigit():
+        raise AgentError(f"{path}: file: the name is not seed-N, got {path.name!r}")
+    return int(seed)
+
+
+def _read_attempts(path: Path) -> dict[str, np.ndarray]:
+    """One seed's attempt arrays, checked: the four of one length, finite observations
+    (N, W), move indices >= 0, ``where`` (N, 3) in [-1, 1], boolean successes."""
+    reader = FieldReader(AgentError, str(path))
+    try:
+        with np.load(path) as stored:
+            arrays = {key: stored[key] for key in stored.files}
+    except (OSError, ValueError, zipfile.BadZipFile) as error:
+        raise reader.error("file", f"cannot read: {error}") from None
+    reader.mapping(arrays, "", ATTEMPT_FIELDS)
+    length = len(reader.get(arrays, "moves", ""))
+    shapes = {"observations": 2, "moves": 1, "where": 2, "success": 1}
+    for key, dims in shapes.items():
+        array = reader.get(arrays, key, "")
+        if array.ndim != dims or len(array) != length:
+            raise reader.error(
+                key, f"must have {dims} dimensions and {length} rows, got {array.shape}"
+            )
+    observations, moves, where = arrays["observations"], arrays["moves"], arrays["where"]
+    if not np.issubdtype(observations.dtype, np.floating) or not np.all(np.isfinite(observations)):
+        raise reader.error("observations", "must be finite numbers")
+    if not np.issubdtype(moves.dtype, np.integer) or np.any(moves < 0):
+        raise reader.error("moves", f"must be move indices >= 0, got {moves[:5].tolist()}...")
+    if where.shape[1:] != (3,) or not np.all(np.abs(where) <= 1.0):
+        raise reader.error("where", f"must be (N, 3) in [-1, 1], got shape {where.shape}")
+    if arrays["success"].dtype != bool:
+        raise reader.error("success", f"must be booleans, got {arrays['success'].dtype}")
+    return arrays

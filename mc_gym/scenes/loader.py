@@ -25,7 +25,7 @@ from mc_gym.scenes import generators
 from mc_gym.scenes.env_surface import Box, EnvSurface
 from mc_gym.scenes.scene import Goal, Scene
 from mc_gym.scenes.start_placement import check_static_equilibrium, place_start
-from mc_gym.schema import POSITIVE, FieldReader, join, suggest
+from mc_gym.schema import POSITIVE, FieldReader, NonNegativeInt, join, suggest
 
 __all__ = ["SCENES_DIR", "list_scenes", "load_scene"]
 
@@ -278,6 +278,7 @@ def load_scene(
     path = _scene_path(name_or_path)
     reader = FieldReader(SceneError, str(path))
     config = _read(reader, path)
+    seed = reader.typed(seed, NonNegativeInt | None, "seed")
     robot_name = reader.name(robot or config.get("robot", "g1"), list_robots(), "robot", "robot")
     refused = reader.mapping(config.get("unsupported_robots") or {}, "unsupported_robots")
     if robot_name in refused:
