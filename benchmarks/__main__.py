@@ -1,7 +1,7 @@
 """Run every benchmark and print the README's table: ``python -m benchmarks``.
 
-``python -m benchmarks soak [STATICS [WBC]]`` runs only the soak (by default 10 000
-decisions per task with ``low_level="statics"`` and 500 with ``"wbc"``).
+``python -m benchmarks soak [STATICS [WBC [TASK ...]]]`` runs only the soak (by default
+10 000 decisions per task with ``low_level="statics"`` and 500 with ``"wbc"``, every task).
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from benchmarks.search_benchmarks import search_rows
 from benchmarks.sim_benchmarks import step_overhead_rows, steps_per_second_rows
 from benchmarks.soak_benchmarks import STATICS_DECISIONS, WBC_DECISIONS, soak_rows
 from benchmarks.timing import print_table
+from mc_gym.envs import TASK_IDS
 
 
 def main(argv: list[str]) -> int:
@@ -30,7 +31,7 @@ def main(argv: list[str]) -> int:
     )
     if argv[:1] == ["soak"]:
         counts = [int(n) for n in argv[1:3]]
-        print_table(soak_rows(*counts))
+        print_table(soak_rows(*counts, tasks=tuple(argv[3:]) or TASK_IDS))
         return 0
     rows = [
         *polygon_rows(),
