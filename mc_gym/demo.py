@@ -25,8 +25,10 @@ __all__ = ["demo_stance", "run_contact_demo", "run_demo"]
 
 DEMO_REACH = 0.45  # [m] StanceSearch.reach of the demo
 # The video: a time-lapse at VIDEO_SPEED x real time, drawn by a second process while the
-# first simulates (both fit in the demo's three minutes on two cores; see run_demo).
-VIDEO_SPEED = 2.0
+# first simulates. A 640 x 480 frame of G1's meshes costs Mesa's software renderer about
+# 0.19 CPU-s, the execution about 55 CPU-s for the stairs' 109 s: at 3x, 25 fps, its 900
+# frames and the rest fit in the demo's three minutes on two cores (2x would not).
+VIDEO_SPEED = 3.0
 VIDEO_FPS = 25.0
 VIDEO_SIZE = (640, 480)
 COM_HEIGHT = 0.75  # [m] above the left foot, for the ZMP support areas

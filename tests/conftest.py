@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
+from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering, before mujoco is imported
 
@@ -12,6 +14,21 @@ from scipy.optimize import linprog
 from scipy.spatial.transform import Rotation
 
 from mc_gym.contact import ContactPatch
+
+CHECKOUT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session", autouse=True)
+def no_artefacts_in_the_checkout() -> Iterator[None]:
+    """Tests write their artefacts under ``tmp_path``: a checkout without ``out/`` has
+    none after the session (where ``out/`` exists already, e.g. after ``make demo``,
+    nothing is checked)."""
+    out = CHECKOUT / "out"
+    absent = not out.exists()
+    yield
+    if absent and out.exists():
+        written = sorted(str(p.relative_to(CHECKOUT)) for p in out.rglob("*"))
+        raise AssertionError(f"the tests wrote into the checkout: {', '.join(written)}")
 
 
 def skew(v: np.ndarray) -> np.ndarray:

@@ -17,7 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from mc_gym.exceptions import McGymError
-from mc_gym.planning import Plan
+from mc_gym.planning import AddContact, Plan, RemoveContact
 from mc_gym.sim.execution_recording import ExecutionRecording
 from mc_gym.viewer.robot_meshes import mesh_poses, robot_meshes
 from mc_gym.viewer.stance_statics import StanceStatics, stance_statics
@@ -41,6 +41,15 @@ def _fan(vertices: np.ndarray) -> np.ndarray:
     """Triangles of a convex polygon's fan, (N - 2, 3)."""
     n = len(vertices)
     return np.array([[0, i, i + 1] for i in range(1, n - 1)], dtype=np.uint32)
+
+
+def _describe(move: AddContact | RemoveContact | None) -> str:
+    """A plan's move in words."""
+    if move is None:
+        return "start"
+    if isinstance(move, AddContact):
+        return f"add {move.robot_surface} on {move.env_surface}"
+    return f"remove {move.robot_surface}"
 
 
 def _wxyz(rotation: np.ndarray) -> np.ndarray:
@@ -251,7 +260,7 @@ class PlanViewer:
                     )
                 )
             move = self.plan.moves[index - 1] if 0 < index <= len(self.plan.moves) else None
-            self.move_text.value = "start" if move is None else str(move)  # type: ignore[misc]  # viser's setter
+            self.move_text.value = _describe(move)  # type: ignore[misc]  # viser's setter
 
     def show_frame(self, index: int) -> None:
         """Show frame ``index`` of the recording: the robot, measured forces and COM."""
