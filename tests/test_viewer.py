@@ -25,20 +25,26 @@ def walk():  # type: ignore[no-untyped-def]
     return load_robot(scene.robot), scene
 
 
-def test_robot_meshes_follow_their_links(walk) -> None:  # type: ignore[no-untyped-def]
-    """Every visual mesh of G1's URDF is loaded, and each mesh's world pose is its link
-    frame's placement times its URDF origin."""
+def test_robot_meshes_sit_where_mujoco_has_their_links(walk) -> None:  # type: ignore[no-untyped-def]
+    """Every visual mesh of G1's URDF is loaded (its origins are identities), and each
+    mesh's world pose is its link's body pose in MuJoCo, built from the same URDF."""
+    from mc_gym.sim import MujocoSim
+
     robot, scene = walk
     meshes = robot_meshes(robot)
     assert len(meshes) == 35 and all(len(m.faces) > 10 for m in meshes)
-    poses = mesh_poses(robot, meshes, scene.q_start)
-    data = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, data, scene.q_start)
-    for mesh, (position, wxyz) in zip(meshes, poses, strict=True):
-        placement = data.oMf[mesh.frame] * mesh.origin
-        np.testing.assert_allclose(position, placement.translation, atol=1e-12)
+    q = scene.q_start.copy()
+    q[7:] += 0.3 * np.sin(np.arange(len(q) - 7))  # a posture off the start's
+    q[7:] = np.clip(q[7:], robot.model.lowerPositionLimit[7:], robot.model.upperPositionLimit[7:])
+    sim = MujocoSim(robot, scene)
+    sim.set_configuration(q)
+    for mesh, (position, wxyz) in zip(meshes, mesh_poses(robot, meshes, q), strict=True):
+        assert mesh.origin.isIdentity()
+        body = sim.model.body(robot.model.frames[mesh.frame].name).id
+        np.testing.assert_allclose(position, sim.data.xpos[body], atol=1e-9)
         rotation = pin.Quaternion(wxyz[0], *wxyz[1:]).toRotationMatrix()
-        np.testing.assert_allclose(rotation, placement.rotation, atol=1e-9)
+        np.testing.assert_allclose(rotation, sim.data.xmat[body].reshape(3, 3), atol=1e-9)
+    sim.close()
 
 
 def test_stance_statics_hold_the_weight(walk) -> None:  # type: ignore[no-untyped-def]
