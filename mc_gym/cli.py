@@ -215,6 +215,7 @@ def _rollout(args: argparse.Namespace) -> int:
         found = "no plan" if policy.plan is None else f"a plan of {len(policy.plan) - 1} moves"
         print(f"search: {found} in {policy.stats['time']:.1f} s")
     writer = VideoWriter(args.video, fps=2) if args.video else None
+    stances, configurations = [base.stance], [base.q.copy()]  # type: ignore[attr-defined]
     total, steps, terminated, truncated = 0.0, 0, False, False
     while not (terminated or truncated) and steps < args.steps:
         if writer is not None:
@@ -226,11 +227,24 @@ def _rollout(args: argparse.Namespace) -> int:
         _, reward, terminated, truncated, info = env.step(action)
         steps, total = steps + 1, total + float(reward)
         outcome = f"failed ({info['failure']}: {info['reason']})" if info["failure"] else "ok"
-        print(f"{steps:3d} {info['move']:38} {outcome}, reward {reward:+.3f}")
+        print(f"{steps:3d} {info['move']:38} {outcome}, reward {reward:+.3f}", flush=True)
+        if base.stance != stances[-1]:  # type: ignore[attr-defined]
+            stances.append(base.stance)  # type: ignore[attr-defined]
+            configurations.append(base.q.copy())  # type: ignore[attr-defined]
     if writer is not None:
         writer.append(env.render())  # type: ignore[arg-type]
         writer.close()
         print(f"wrote {args.video}")
+    if args.plan_out:  # the episode's stances as a plan: mc-gym view, mc-gym execute
+        from mc_gym.planning import Plan
+        from mc_gym.scenes.loader import scene_reference
+
+        scene = base.scene  # type: ignore[attr-defined]
+        Plan(
+            scene_reference(scene), scene.seed, base.robot.name, stances, configurations,  # type: ignore[attr-defined]
+            {"decisions": steps}, dict(scene.parameters),
+        ).save(args.plan_out)  # fmt: skip
+        print(f"wrote {args.plan_out} ({len(stances) - 1} transitions)")
     success = bool(info["is_success"])
     print(f"{'success' if success else 'no success'} after {steps} steps, return {total:+.3f}")
     env.close()
@@ -401,6 +415,9 @@ def build_parser() -> argparse.ArgumentParser:
     rollout.add_argument("--steps", type=int, default=100, help="most decisions")
     rollout.add_argument("--time-limit", type=float, default=60.0, help="search budget [s]")
     rollout.add_argument("--video", default=None, help="MP4 file, one frame per decision")
+    rollout.add_argument(
+        "--plan-out", default=None, help="plan file of the episode's stances (for mc-gym view)"
+    )
     rollout.set_defaults(func=_rollout)
     from mc_gym.agents.progress import seed_range
 

@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from mc_gym.cli import main
+from mc_gym.planning import Plan
 from mc_gym.sim.execution_recording import ExecutionRecording
 from tests.test_scenes import SCENES
 
@@ -118,14 +119,18 @@ def test_rollout_prints_each_move_and_writes_a_video(
 ) -> None:
     """`mc-gym rollout --policy search` replays the search's plan move by move on the
     statics task until the goal (the 3 m walk), and records a video; a random policy runs
-    its steps and reports each outcome."""
-    video = tmp_path / "walk.mp4"
+    its steps and reports each outcome; the episode's stances are a plan file."""
+    video, episode = tmp_path / "walk.mp4", tmp_path / "episode.json"
     task = ["mc_gym/Walk-v0", "--seed", "1"]
-    assert main(["rollout", *task, "--policy", "search", "--video", str(video)]) in (0, 1)
+    command = ["rollout", *task, "--policy", "search", "--video", str(video)]
+    assert main([*command, "--plan-out", str(episode)]) in (0, 1)
     output = capsys.readouterr().out
     assert output.startswith("search: a plan of")
     assert "  1 remove" in output and "success after" in output
     assert video.stat().st_size > 5_000
+    plan = Plan.load(episode)
+    assert len(plan) == int(output.split("success after ")[1].split()[0])  # transitions: all ok
+    assert plan.robot == "g1" and plan.scene == "walk"
     assert main(["rollout", *task, "--steps", "3"]) == 1
     lines = capsys.readouterr().out.strip().splitlines()
     assert len(lines) == 4 and lines[-1].startswith("no success after 3 steps")
