@@ -33,8 +33,9 @@ system-deps:
 		echo "Headless rendering and the viewer's test need: sudo apt-get install -y libegl1 libgl1-mesa-dri chromium"; \
 	fi
 
+# One BLAS thread: the demo's second core draws the video.
 demo: $(STAMP)
-	$(RUN) $(VENV)/bin/mc-gym demo
+	$(RUN) OPENBLAS_NUM_THREADS=1 $(VENV)/bin/mc-gym demo
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
