@@ -41,6 +41,8 @@ def progress_bar(total: float | None, description: str, unit: str = "it", **kwar
     from tqdm import tqdm
 
     terminal = sys.stderr.isatty()
+    # Updates without a count (a new figure, the same step) print too: by time only.
+    kwargs.setdefault("miniters", 0)
     return tqdm(
         total=total,
         desc=description,
