@@ -22,7 +22,7 @@ import types
 import typing
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Union
 
 import numpy as np
 
@@ -247,7 +247,7 @@ class FieldReader:
     def typed(self, value: Any, hint: Any, where: str) -> Any:
         """``value`` checked against a type hint (and converted: lists to tuples, a
         mapping to a dataclass); the hints of config fields and generator arguments:
-        ``float``, ``int``, ``bool``, ``str``, ``None``, unions, ``Literal``,
+        ``float``, ``int``, ``bool``, ``str`` (:class:`OneOf` names), ``None``, unions,
         ``tuple[...]``, ``dict[str, ...]``, dataclasses and ``Annotated`` bounds."""
         metadata: tuple[Any, ...] = ()
         if typing.get_origin(hint) is Annotated:
@@ -263,8 +263,6 @@ class FieldReader:
             return None
         if origin in (Union, types.UnionType):
             return self._union(value, args, where)
-        if origin is Literal:
-            return self.name(value, [str(a) for a in args], where, "value")
         if hint is bool:
             return self.flag(value, where)
         if hint is int:
