@@ -2,8 +2,8 @@
 keywords and of a plan file either load into a valid object or raise a McGymError that
 names the field; never another exception, never a hang.
 
-Hypothesis runs derandomized (the same examples on every run, so CI is deterministic)
-with a per-example deadline that catches a hang.
+Hypothesis runs derandomized and without its example database (the same examples on
+every run, so CI is deterministic), with a per-example deadline that catches a hang.
 """
 
 from __future__ import annotations
@@ -33,6 +33,7 @@ from tests.test_scenes import _valid_scene
 
 FUZZ = settings(
     derandomize=True,
+    database=None,  # nothing replayed from earlier runs: CI sees the same examples
     deadline=10_000,  # [ms] per example (after a warm-up load): longer is a hang
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
