@@ -25,10 +25,11 @@ __all__ = ["demo_stance", "run_contact_demo", "run_demo"]
 
 DEMO_REACH = 0.45  # [m] StanceSearch.reach of the demo
 # The video: a time-lapse at VIDEO_SPEED x real time, drawn by a second process while the
-# first simulates. A 640 x 480 frame of G1's meshes costs Mesa's software renderer about
-# 0.19 CPU-s, the execution about 55 CPU-s for the stairs' 109 s: at 3x, 25 fps, its 900
-# frames and the rest fit in the demo's three minutes on two cores (2x would not).
-VIDEO_SPEED = 3.0
+# first simulates. Measured on the 2-core machine under load: a 640 x 480 frame of G1
+# on the stairs costs Mesa's software renderer 90 CPU-ms without multisampling, the
+# execution 124 CPU-s for the stairs' 103 s simulated; at 2x, 25 fps, the 1 300 frames
+# (115 CPU-s) are drawn on the second core while the first simulates.
+VIDEO_SPEED = 2.0
 VIDEO_FPS = 25.0
 VIDEO_SIZE = (640, 480)
 COM_HEIGHT = 0.75  # [m] above the left foot, for the ZMP support areas

@@ -43,6 +43,9 @@ def _render(
     try:
         scene = load_scene(**scene_args)
         sim = MujocoSim(load_robot(scene.robot), scene)
+        # No 4x multisampling: in Mesa's software renderer it triples a frame's cost
+        # (265 against 90 CPU-ms at 640 x 480, G1 on the stairs).
+        sim.model.vis.quality.offsamples = 0
         with VideoWriter(path, fps=fps) as writer:
             while (q := frames.get()) is not None:
                 sim.set_configuration(q)
