@@ -324,7 +324,8 @@ def _compare(args: argparse.Namespace) -> int:
         rows = compare(
             args.tasks, args.seeds, planners, args.out, config, args.workers, args.ray, report
         )
-    paths = write_report(rows, args.out)
+    asked = [r for r in rows if (r["planner"], r["task"], int(r["seed"])) in wanted]
+    paths = write_report(asked, args.out)  # the instances asked for, not every row
     print(paths[0].read_text())
     print(f"wrote {args.out}/results.csv, {', '.join(str(p) for p in paths)}")
     return 0

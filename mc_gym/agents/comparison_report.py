@@ -27,6 +27,11 @@ def _median(rows: list[dict[str, str]], column: str) -> float:
     return float(np.median(values)) if values else float("nan")
 
 
+def _number(value: float) -> str:
+    """A median as the table shows it: rounded, or — when there is none."""
+    return "—" if np.isnan(value) else f"{value:.0f}"
+
+
 def summarise(rows: list[dict[str, str]]) -> list[dict[str, Any]]:
     """One entry per (task, planner): ``instances``, ``solved``, ``executed`` (None when
     not asked), ``errors``, median ``ik_calls``, ``wall_time`` [s] (over every instance)
@@ -102,7 +107,7 @@ def write_report(rows: list[dict[str, str]], out: str | Path) -> list[Path]:
         solved, n = int(e["solved"]), int(e["instances"])
         line = (
             f"| `{e['task']}` | {e['planner']} | {solved}/{n} ({100 * solved / n:.0f} %) | "
-            f"{e['ik_calls']:.0f} | {e['wall_time']:.2f} | {e['plan_length']:.0f} |"
+            f"{e['ik_calls']:.0f} | {e['wall_time']:.2f} | {_number(e['plan_length'])} |"
         )
         if executed:
             line += f" {e['executed'] if e['executed'] is not None else '—'}/{solved} |"
