@@ -139,8 +139,8 @@ def _plots(rows: list[dict[str, str]], entries: list[dict[str, Any]], out: Path)
         axis.bar(np.arange(len(tasks)) + j * width, rates, width, label=planner)
     axis.set_xticks(np.arange(len(tasks)) + 0.4 - width / 2, [t.split("/")[-1] for t in tasks])
     axis.set_ylabel("success [%]")
-    axis.set_ylim(0, 105)
-    axis.legend(ncols=len(planners), fontsize=8, loc="lower left")
+    axis.set_ylim(0, 120)  # room above 100 % for the legend
+    axis.legend(ncols=len(planners), fontsize=8, loc="upper center")
     figure.tight_layout()
     success = out / "success.png"
     figure.savefig(success, dpi=110)
