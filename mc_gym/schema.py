@@ -29,11 +29,13 @@ import numpy as np
 from mc_gym.exceptions import McGymError
 
 __all__ = [
+    "COUNT",
     "INCREASING",
     "NON_NEGATIVE",
     "ORDERED",
     "POSITIVE",
     "Bounds",
+    "Count",
     "CountRange",
     "FieldReader",
     "NonNegativeFloat",
@@ -103,7 +105,9 @@ NonNegativeInt = Annotated[int, NON_NEGATIVE]
 Range = Annotated[tuple[float, float], ORDERED, NON_NEGATIVE]
 """Bounds (low, high) of a uniform draw, low <= high, both >= 0."""
 PositiveRange = Annotated[tuple[float, float], ORDERED, POSITIVE]
-CountRange = Annotated[tuple[int, int], ORDERED, POSITIVE]
+COUNT = Bounds(1, 100)  # how many of a scene's repeated parts (steps, rungs, ...)
+Count = Annotated[int, COUNT]
+CountRange = Annotated[tuple[int, int], ORDERED, COUNT]
 
 
 def join(where: str, key: str | int) -> str:

@@ -15,13 +15,13 @@ from mc_gym.scenes.generators.common import (
     standing_start,
     uniform,
 )
-from mc_gym.schema import NonNegativeFloat, PositiveFloat, PositiveInt, PositiveRange
+from mc_gym.schema import Count, NonNegativeFloat, PositiveFloat, PositiveRange
 
 
 def cargo_bay(
     rng: np.random.Generator,
     ceiling: PositiveRange = (0.95, 1.1),
-    panels: PositiveInt = 5,
+    panels: Count = 5,
     tilt: NonNegativeFloat = 0.12,
     frame_spacing: PositiveFloat = 0.5,
 ) -> dict[str, Any]:

@@ -15,12 +15,12 @@ from mc_gym.scenes.generators.common import (
     standing_start,
     uniform,
 )
-from mc_gym.schema import PositiveFloat, PositiveInt, PositiveRange
+from mc_gym.schema import Count, PositiveFloat, PositiveRange
 
 
 def ladder(
     rng: np.random.Generator,
-    rungs: PositiveInt = 6,
+    rungs: Count = 6,
     spacing: PositiveRange = (0.24, 0.30),
     distance: PositiveFloat = 0.35,
     width: PositiveFloat = 0.5,

@@ -7,12 +7,12 @@ from typing import Any
 import numpy as np
 
 from mc_gym.scenes.generators.common import FEET, box_top, floor, standing_start, uniform
-from mc_gym.schema import NonNegativeFloat, PositiveFloat, PositiveInt, PositiveRange
+from mc_gym.schema import Count, NonNegativeFloat, PositiveFloat, PositiveRange
 
 
 def tilted_spiral(
     rng: np.random.Generator,
-    steps: PositiveInt = 7,
+    steps: Count = 7,
     radius: PositiveFloat = 1.0,
     angle_step: PositiveFloat = 0.38,
     rise: PositiveRange = (0.06, 0.10),

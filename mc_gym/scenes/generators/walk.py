@@ -2,16 +2,18 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
 
 from mc_gym.scenes.generators.common import FEET, floor, standing_start
-from mc_gym.schema import NonNegativeInt, PositiveFloat
+from mc_gym.schema import Bounds, PositiveFloat
 
 
 def walk(
-    rng: np.random.Generator, distance: PositiveFloat = 3.0, obstacles: NonNegativeInt = 0
+    rng: np.random.Generator,
+    distance: PositiveFloat = 3.0,
+    obstacles: Annotated[int, Bounds(0, 100)] = 0,
 ) -> dict[str, Any]:
     """Generate the walk scene.
 
