@@ -11,7 +11,7 @@ from mc_gym.agents.demonstrations import make_task
 from mc_gym.agents.feasibility import FeasibilityModel, roc_auc, train_feasibility
 from mc_gym.agents.guide import SearchGuide, guided_task
 from mc_gym.envs.task_search import action_index, task_search
-from mc_gym.exceptions import AgentError
+from mc_gym.exceptions import AgentError, InvalidActionError
 from mc_gym.planning import StanceSearch
 from mc_gym.stance import AddContact
 from tests.test_stance_search import verify_plan
@@ -83,6 +83,8 @@ def test_the_guide_ranks_by_the_policy_and_proposes_its_where(short_walk_task) -
     guide.policy.scores(base.observe(removed, q).observation)
     aimed = base.decode_action({"move": np.int64(index), "where": guide.policy.where}, removed, q)
     assert aimed.target is not None and ranked.index(aimed) < ranked.index(add)
+    with pytest.raises(InvalidActionError, match=r"^give both the stance and q of the node"):
+        base.decode_action({"move": np.int64(index), "where": guide.policy.where}, removed)
     top = SearchGuide.load(short_walk_task, MODELS / "Walk-v0.zip", top_k=1)
     assert len(top.move_prior(stance, q, candidates)) == 1
 
