@@ -68,7 +68,7 @@ class ExecutionProgress:
     def on_step(self, step: int, move: str) -> None:
         """A plan step starts: ``step - 1`` steps are done."""
         self.move = move
-        self.bar.update(max(0, step - 1) - self.bar.n)
+        self.bar.update(min(max(0, step - 1), self.bar.total) - self.bar.n)
 
     def __call__(self, sim: Any, t: float) -> None:
         self._ticks += 1

@@ -40,7 +40,9 @@ def test_execution_bar_counts_steps_and_shows_the_move(
     bar.on_step(2, "step 2 (add left_foot on floor)")
     for tick in range(1, 51):
         bar(None, tick * 0.002)
-    bar.close()
     last = capsys.readouterr().err.strip().splitlines()[-1]
     assert "1/4" in last and "step 2 (add left_foot on floor), 0.1 s simulated" in last
     assert "real-time factor" in last
+    bar.on_step(6, "step 6")  # the machine's step after the last one: the bar stays full
+    bar.close()
+    assert "4/4" in capsys.readouterr().err.strip().splitlines()[-1]
