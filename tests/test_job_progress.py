@@ -46,3 +46,21 @@ def test_execution_bar_counts_steps_and_shows_the_move(
     bar.on_step(6, "step 6")  # the machine's step after the last one: the bar stays full
     bar.close()
     assert "4/4" in capsys.readouterr().err.strip().splitlines()[-1]
+
+
+def test_training_bar_counts_decisions_with_the_episodes_return(
+    every_update: None, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """SB3 training with :class:`TrainingProgress` (PPO, 128 decisions of CartPole) ends
+    with a full bar of decisions and the recent episodes' mean return and length."""
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    from mc_gym.agents.training_progress import TrainingProgress
+
+    model = PPO("MlpPolicy", gym.make("CartPole-v1"), n_steps=64, batch_size=64, seed=0)
+    model.learn(128, callback=TrainingProgress(128, "train ppo CartPole"))
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert "\r" not in "".join(lines)
+    assert "train ppo CartPole: 100%" in lines[-1] and "128/128" in lines[-1]
+    assert "decisions an episode (last" in lines[-1]

@@ -129,7 +129,8 @@ def train(
         checkpoint_freq: decisions between checkpoints.
         eval_freq: decisions between validation rounds.
         eval_seeds: validation scene seeds.
-        progress_bar: show SB3's progress bar.
+        progress_bar: show a progress bar (:class:`TrainingProgress`, a line every few
+            seconds in a log).
     """
     if algo == "rsl_rl_ppo":
         from mc_gym.agents.rsl_rl_training import train_rsl_rl
@@ -167,10 +168,14 @@ def train(
     run.mkdir(parents=True, exist_ok=True)
     card.save(run / "card.json")  # the checkpoints' card
     remaining = max(steps - (model.num_timesteps if start is not None else 0), 0)
+    callbacks = [_callbacks(run, card, n_envs, checkpoint_freq, eval_freq, eval_seeds)]
+    if progress_bar:
+        from mc_gym.agents.training_progress import TrainingProgress
+
+        callbacks.append(TrainingProgress(remaining, f"train {algo} {task}"))
     model.learn(
         remaining,
-        callback=_callbacks(run, card, n_envs, checkpoint_freq, eval_freq, eval_seeds),
-        progress_bar=progress_bar,
+        callback=callbacks,
         reset_num_timesteps=start is None,
         tb_log_name="run",
     )
