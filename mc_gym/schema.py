@@ -102,9 +102,14 @@ PositiveFloat = Annotated[float, POSITIVE]
 NonNegativeFloat = Annotated[float, NON_NEGATIVE]
 PositiveInt = Annotated[int, POSITIVE]
 NonNegativeInt = Annotated[int, NON_NEGATIVE]
-Range = Annotated[tuple[float, float], ORDERED, NON_NEGATIVE]
-"""Bounds (low, high) of a uniform draw, low <= high, both >= 0."""
-PositiveRange = Annotated[tuple[float, float], ORDERED, POSITIVE]
+# Scene geometry stays within a kilometre: coal's convex hulls crash on slabs 1e7 m long.
+EXTENT = Bounds(-1e3, 1e3)  # a coordinate [m]
+LENGTH = Bounds(0.0, 1e3, strict=True)  # a size [m]
+Length = Annotated[float, LENGTH]
+Distance = Annotated[float, Bounds(0.0, 1e3)]
+Range = Annotated[tuple[float, float], ORDERED, Bounds(0.0, 1e3)]
+"""Bounds (low, high) of a uniform draw [m], low <= high, both in [0, 1 km]."""
+PositiveRange = Annotated[tuple[float, float], ORDERED, LENGTH]
 COUNT = Bounds(1, 100)  # how many of a scene's repeated parts (steps, rungs, ...)
 Count = Annotated[int, COUNT]
 CountRange = Annotated[tuple[int, int], ORDERED, COUNT]
@@ -239,12 +244,14 @@ class FieldReader:
             raise self.error(where, f"must be {size} finite numbers, got {value!r}")
         return np.array([self.number(v, join(where, i), bounds) for i, v in enumerate(value)])
 
-    def points(self, value: Any, where: str, minimum: int = 3) -> np.ndarray:
+    def points(
+        self, value: Any, where: str, minimum: int = 3, bounds: Bounds | None = None
+    ) -> np.ndarray:
         """At least ``minimum`` points of 3 finite coordinates, as an (N, 3) array."""
         points = self.items(value, where)
         if len(points) < minimum:
             raise self.error(where, f"must list at least {minimum} points, got {value!r}")
-        return np.array([self.vector(p, 3, join(where, i)) for i, p in enumerate(points)])
+        return np.array([self.vector(p, 3, join(where, i), bounds) for i, p in enumerate(points)])
 
     # --- by type hint -------------------------------------------------------------
 

@@ -41,6 +41,7 @@ REWARD_NAMES = "failed_move, fall, progress, step_cost, success"
         ),
         ({"steps": (6, 4)}, "steps: must be (low, high) with low <= high, got (6, 4)"),
         ({"steps": (4, 10**9)}, "steps[1]: must be <= 100, got 1000000000"),  # it hung
+        ({"tread": 1e9}, "tread: must be <= 1000, got 1000000000.0"),  # coal crashed
         ({"steps": "many"}, "steps: must be 2 values (an integer, an integer), got 'many'"),
         ({"rise": -0.1}, "rise: must be 2 values (a number, a number), got -0.1"),
         ({"rise": (-0.1, 0.1)}, "rise[0]: must be > 0, got -0.1"),

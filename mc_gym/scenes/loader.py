@@ -25,7 +25,7 @@ from mc_gym.scenes import generators
 from mc_gym.scenes.env_surface import Box, EnvSurface
 from mc_gym.scenes.scene import Goal, Scene
 from mc_gym.scenes.start_placement import check_static_equilibrium, place_start
-from mc_gym.schema import POSITIVE, FieldReader, NonNegativeInt, join, suggest
+from mc_gym.schema import EXTENT, LENGTH, POSITIVE, FieldReader, NonNegativeInt, join, suggest
 
 __all__ = ["SCENES_DIR", "list_scenes", "load_scene"]
 
@@ -90,22 +90,26 @@ def _surface(reader: FieldReader, spec: Any, index: int) -> EnvSurface:
         if "box" in spec:
             box = reader.mapping(spec["box"], join(where, "box"), BOX_FIELDS)
             R = _rotation(reader, box, f"{where}.box")
-            top = reader.vector(reader.get(box, "center", f"{where}.box"), 3, f"{where}.box.center")
+            top = reader.vector(
+                reader.get(box, "center", f"{where}.box"), 3, f"{where}.box.center", EXTENT
+            )
             size = reader.vector(
-                reader.get(box, "size", f"{where}.box"), 3, f"{where}.box.size", POSITIVE
+                reader.get(box, "size", f"{where}.box"), 3, f"{where}.box.size", LENGTH
             )
             half = size / 2
             corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * half[:2]
             vertices = top + corners @ R[:, :2].T
             # The box itself is the slab under its top face.
             return EnvSurface(name, vertices, R[:, 2], mu, graspable, tags, float(size[2]))
-        polygon = reader.points(reader.get(spec, "polygon", where), join(where, "polygon"))
+        polygon = reader.points(
+            reader.get(spec, "polygon", where), join(where, "polygon"), bounds=EXTENT
+        )
         normal = spec.get("normal")
         if normal is None:
             normal = newell_normal(polygon)
         else:
             normal = reader.vector(normal, 3, join(where, "normal"))
-        thickness = reader.number(spec.get("thickness", 0.05), join(where, "thickness"), POSITIVE)
+        thickness = reader.number(spec.get("thickness", 0.05), join(where, "thickness"), LENGTH)
         return EnvSurface(name, polygon, normal, mu, graspable, tags, thickness)
     except McGymError as error:
         if isinstance(error, SceneError):
@@ -117,8 +121,8 @@ def _obstacle(reader: FieldReader, spec: Any, index: int) -> Box:
     where = f"obstacles[{index}]"
     spec = reader.mapping(spec, where, OBSTACLE_FIELDS)
     name = reader.text(reader.get(spec, "name", where), join(where, "name"))
-    center = reader.vector(reader.get(spec, "center", where), 3, f"{where}.center")
-    size = reader.vector(reader.get(spec, "size", where), 3, f"{where}.size", POSITIVE)
+    center = reader.vector(reader.get(spec, "center", where), 3, f"{where}.center", EXTENT)
+    size = reader.vector(reader.get(spec, "size", where), 3, f"{where}.size", LENGTH)
     return Box(name, center, size / 2, _rotation(reader, spec, where))
 
 
@@ -188,7 +192,7 @@ def _milestones(
         posture = reader.name(
             reader.get(item, "posture", where), robot.postures, f"{where}.posture", "posture"
         )
-        offset = reader.vector(item.get("offset", [0.0, 0.0, 0.0]), 3, f"{where}.offset")
+        offset = reader.vector(item.get("offset", [0.0, 0.0, 0.0]), 3, f"{where}.offset", EXTENT)
         heading = reader.number(item.get("heading", start_heading), f"{where}.heading")
         turn = heading - start_heading
         rotation = pin.AngleAxis(turn, np.array([0.0, 0.0, 1.0])).matrix()

@@ -12,7 +12,7 @@ from mc_gym.robots import Robot
 from mc_gym.scenes.base_heading import base_heading
 from mc_gym.scenes.env_surface import EnvSurface
 from mc_gym.scenes.scene import contact_patches
-from mc_gym.schema import FieldReader
+from mc_gym.schema import EXTENT, FieldReader
 from mc_gym.stance import Contact, Stance
 
 __all__ = ["PLACEMENT_TOL", "TILT_TOL", "check_static_equilibrium", "place_start"]
@@ -68,7 +68,10 @@ def place_start(
     anchor_robot, anchor_env = parsed[0]
     anchor = items[0]
     xy = reader.vector(
-        reader.get(anchor, "position", "start.contacts[0]"), 2, "start.contacts[0].position"
+        reader.get(anchor, "position", "start.contacts[0]"),
+        2,
+        "start.contacts[0].position",
+        EXTENT,
     )
     heading = reader.number(anchor.get("heading", 0.0), "start.contacts[0].heading")
     if abs(surfaces[anchor_env].normal[2]) < 0.2:

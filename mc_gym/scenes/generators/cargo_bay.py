@@ -15,7 +15,7 @@ from mc_gym.scenes.generators.common import (
     standing_start,
     uniform,
 )
-from mc_gym.schema import Count, NonNegativeFloat, PositiveFloat, PositiveRange
+from mc_gym.schema import Count, Length, NonNegativeFloat, PositiveRange
 
 
 def cargo_bay(
@@ -23,7 +23,7 @@ def cargo_bay(
     ceiling: PositiveRange = (0.95, 1.1),
     panels: Count = 5,
     tilt: NonNegativeFloat = 0.12,
-    frame_spacing: PositiveFloat = 0.5,
+    frame_spacing: Length = 0.5,
 ) -> dict[str, Any]:
     """Generate a bay entered along +x: floor panels, frames with hand supports, a low ceiling.
 

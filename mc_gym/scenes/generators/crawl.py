@@ -7,13 +7,13 @@ from typing import Any
 import numpy as np
 
 from mc_gym.scenes.generators.common import FOREARMS, HANDS, KNEES, floor, uniform
-from mc_gym.schema import PositiveFloat, PositiveRange
+from mc_gym.schema import Length, PositiveRange
 
 
 def crawl(
     rng: np.random.Generator,
     clearance: PositiveRange = (0.55, 0.65),
-    length: PositiveFloat = 1.2,
+    length: Length = 1.2,
     posture: str = "all_fours",
 ) -> dict[str, Any]:
     """Generate a table whose underside leaves ``clearance`` above the floor.

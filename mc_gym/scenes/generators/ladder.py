@@ -15,15 +15,15 @@ from mc_gym.scenes.generators.common import (
     standing_start,
     uniform,
 )
-from mc_gym.schema import Count, PositiveFloat, PositiveRange
+from mc_gym.schema import Count, Length, PositiveRange
 
 
 def ladder(
     rng: np.random.Generator,
     rungs: Count = 6,
     spacing: PositiveRange = (0.24, 0.30),
-    distance: PositiveFloat = 0.35,
-    width: PositiveFloat = 0.5,
+    distance: Length = 0.35,
+    width: Length = 0.5,
 ) -> dict[str, Any]:
     """Generate a ladder in front of the robot (+x) leading to a platform.
 

@@ -7,16 +7,16 @@ from typing import Any
 import numpy as np
 
 from mc_gym.scenes.generators.common import FEET, HANDS, box_top, floor, standing_start, uniform
-from mc_gym.schema import CountRange, PositiveFloat, PositiveRange
+from mc_gym.schema import CountRange, Length, PositiveRange
 
 
 def stairs(
     rng: np.random.Generator,
     steps: CountRange = (4, 6),
     rise: PositiveRange = (0.08, 0.14),
-    tread: PositiveFloat = 0.30,
-    width: PositiveFloat = 0.9,
-    rail_height: PositiveFloat = 0.8,
+    tread: Length = 0.30,
+    width: Length = 0.9,
+    rail_height: Length = 0.8,
     use_handrail: bool = True,
 ) -> dict[str, Any]:
     """Generate a staircase along +x with a rail on its left.

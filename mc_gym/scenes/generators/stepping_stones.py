@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from mc_gym.scenes.generators.common import FEET, box_top, floor, standing_start, uniform
-from mc_gym.schema import CountRange, NonNegativeFloat, PositiveRange, Range
+from mc_gym.schema import CountRange, Distance, NonNegativeFloat, PositiveRange, Range
 
 
 def stepping_stones(
@@ -17,7 +17,7 @@ def stepping_stones(
     gap: Range = (0.05, 0.15),
     height: Range = (0.0, 0.12),
     tilt: NonNegativeFloat = 0.17,
-    lateral: NonNegativeFloat = 0.12,
+    lateral: Distance = 0.12,
 ) -> dict[str, Any]:
     """Generate stones along +x, two abreast-ish, between a start and a goal platform.
 

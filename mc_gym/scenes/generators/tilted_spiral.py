@@ -7,14 +7,14 @@ from typing import Any
 import numpy as np
 
 from mc_gym.scenes.generators.common import FEET, box_top, floor, standing_start, uniform
-from mc_gym.schema import Count, NonNegativeFloat, PositiveFloat, PositiveRange
+from mc_gym.schema import Count, Length, NonNegativeFloat, PositiveRange
 
 
 def tilted_spiral(
     rng: np.random.Generator,
     steps: Count = 7,
-    radius: PositiveFloat = 1.0,
-    angle_step: PositiveFloat = 0.38,
+    radius: Length = 1.0,
+    angle_step: Length = 0.38,
     rise: PositiveRange = (0.06, 0.10),
     tilt: NonNegativeFloat = 0.26,
 ) -> dict[str, Any]:

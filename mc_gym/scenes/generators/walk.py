@@ -7,12 +7,12 @@ from typing import Annotated, Any
 import numpy as np
 
 from mc_gym.scenes.generators.common import FEET, floor, standing_start
-from mc_gym.schema import Bounds, PositiveFloat
+from mc_gym.schema import Bounds, Length
 
 
 def walk(
     rng: np.random.Generator,
-    distance: PositiveFloat = 3.0,
+    distance: Length = 3.0,
     obstacles: Annotated[int, Bounds(0, 100)] = 0,
 ) -> dict[str, Any]:
     """Generate the walk scene.
