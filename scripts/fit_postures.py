@@ -30,6 +30,8 @@ import pinocchio as pin
 from scipy.optimize import least_squares
 from scipy.spatial import ConvexHull
 
+from mc_gym.robots.capabilities import CAPABILITIES
+
 SHARE = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share"
 ROBOTS_DIR = SHARE / "example-robot-data" / "robots"
 OUT_DIR = Path(__file__).resolve().parents[1] / "configs" / "robots"
@@ -474,8 +476,10 @@ def fit(rob: Robot, spec: Spec) -> dict[str, float]:
     m = rob.model
     names = [m.names[j] for j in range(2, m.njoints)]
     idx = [m.joints[j].idx_q for j in range(2, m.njoints)]
-    lo = np.r_[[-5, -5, 0, -np.pi, -np.pi, -np.pi], m.lowerPositionLimit[idx]]
-    hi = np.r_[[5, 5, 2, np.pi, np.pi, np.pi], m.upperPositionLimit[idx]]
+    # The joints keep the planner's joint margin from their limits (CAPABILITIES).
+    margin = CAPABILITIES.joint_margin
+    lo = np.r_[[-5, -5, 0, -np.pi, -np.pi, -np.pi], m.lowerPositionLimit[idx] + margin]
+    hi = np.r_[[5, 5, 2, np.pi, np.pi, np.pi], m.upperPositionLimit[idx] - margin]
     x_ref = np.r_[xyz, rpy, [neutral.get(n, 0.0) for n in names]]
     x_ref = np.clip(x_ref, lo + 1e-6, hi - 1e-6)
     feet = [m.getFrameId(rob.surf_spec[f][0]) for f in ("left_foot", "right_foot")]
@@ -628,8 +632,8 @@ def main() -> None:
             m = rob.model
             q = rob.q_of(joints, np.zeros(6))
             in_lim = bool(
-                np.all(q[7:] >= m.lowerPositionLimit[7:] - 1e-9)
-                and np.all(q[7:] <= m.upperPositionLimit[7:] + 1e-9)
+                np.all(q[7:] >= m.lowerPositionLimit[7:] + CAPABILITIES.joint_margin - 1e-9)
+                and np.all(q[7:] <= m.upperPositionLimit[7:] - CAPABILITIES.joint_margin + 1e-9)
             )
             ok = in_lim and hz <= 2.0 and ang <= 2.0 and mar >= 0.02 and fl <= 5.0 and not hits
             print(

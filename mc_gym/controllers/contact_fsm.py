@@ -44,6 +44,7 @@ from mc_gym.planning.ik_statics import solve_ik_statics
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.planning.plan import Plan
 from mc_gym.planning.transition import apply_move
+from mc_gym.robots import CAPABILITIES
 from mc_gym.scenes import Scene
 from mc_gym.scenes.scene import contact_patches
 from mc_gym.stance import AddContact, Contact, ContactKind, Move, RemoveContact, Stance
@@ -54,9 +55,6 @@ _GRAVITY = 9.81
 # Landed contacts may overhang their surface by a few millimetres: the force points,
 # shrunk by the support scale, stay on it.
 _RETARGET = IKStaticsConfig(area_tol=0.02)
-# [rad] a retargeted configuration keeps this much more than the joint-limit dampers'
-# security distance from the limits: the dampers slow the joints before it.
-_JOINT_SLACK = 0.005
 
 
 class ContactFSM:
@@ -94,7 +92,7 @@ class ContactFSM:
         self.com_task = ComTask(robot.com(plan.configurations[0]))
         # Targets the controller can reach: joints inside its dampers' security distance.
         self._retarget_config = replace(
-            _RETARGET, joint_margin=controller.config.joint_security + _JOINT_SLACK
+            _RETARGET, joint_margin=controller.config.joint_security + CAPABILITIES.joint_slack
         )
         self.posture_task = PostureTask(plan.configurations[0])
         self.momentum_task = AngularMomentumTask()

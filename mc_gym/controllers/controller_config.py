@@ -7,6 +7,7 @@ from typing import Annotated
 
 from mc_gym.exceptions import TaskConfigError
 from mc_gym.planning.ik_statics_config import FrictionEdges, qp_solvers
+from mc_gym.robots.capabilities import CAPABILITIES
 from mc_gym.schema import Bounds, NonNegativeFloat, OneOf, PositiveFloat, PositiveInt, check_fields
 
 __all__ = ["ControllerConfig"]
@@ -51,12 +52,12 @@ class ControllerConfig:
     contact_press: NonNegativeFloat = 0.001
     force_weight: NonNegativeFloat = 1e-3
     regularization: NonNegativeFloat = 1e-6
-    joint_security: NonNegativeFloat = 0.01
+    joint_security: NonNegativeFloat = CAPABILITIES.joint_security
     joint_deceleration: PositiveFloat = 20.0
     collisions: bool = True
     collision_influence: PositiveFloat = 0.05
     self_collision_influence: PositiveFloat = 0.02
-    collision_security: NonNegativeFloat = 0.005
+    collision_security: NonNegativeFloat = CAPABILITIES.collision_security
     collision_damping: PositiveFloat = 0.5
     collision_deceleration: PositiveFloat = 10.0
     collision_refresh: PositiveInt = 4

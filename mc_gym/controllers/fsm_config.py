@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from mc_gym.exceptions import TaskConfigError
+from mc_gym.robots.capabilities import CAPABILITIES
 from mc_gym.schema import NonNegativeFloat, PositiveFloat, check_fields
 
 __all__ = ["FSMConfig"]
@@ -41,7 +42,7 @@ class FSMConfig:
     com_duration: PositiveFloat = 1.2
     com_acceleration: PositiveFloat = 0.3
     swing_duration: PositiveFloat = 1.4
-    step_height: NonNegativeFloat = 0.06
+    step_height: NonNegativeFloat = CAPABILITIES.step_height
     approach_depth: NonNegativeFloat = 0.01
     release_force: PositiveFloat = 0.02
     release_lift: NonNegativeFloat = 0.005

@@ -11,6 +11,7 @@ from mc_gym.controllers.fsm_config import FSMConfig
 from mc_gym.controllers.mpc_com_reference import MPCS
 from mc_gym.exceptions import TaskConfigError
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
+from mc_gym.robots.capabilities import CAPABILITIES
 from mc_gym.schema import (
     INCREASING,
     NON_NEGATIVE,
@@ -96,7 +97,7 @@ class ContactEnvConfig:
     scene_seed: NonNegativeInt | None = None
     scene_seeds: Annotated[tuple[int, int], INCREASING, NON_NEGATIVE] | None = None
     surface_slots: PositiveInt = 8
-    reach: PositiveFloat = 0.8
+    reach: PositiveFloat = CAPABILITIES.reach
     yaw_range: PositiveFloat = math.pi / 4
     mask_distance: PositiveFloat = 1.0
     milestone_radius: PositiveFloat = 0.2

@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from mc_gym.exceptions import TaskConfigError
-from mc_gym.robots import Robot
+from mc_gym.robots import CAPABILITIES, Robot
 from mc_gym.scenes import EnvSurface
 from mc_gym.stance import Pose
 
@@ -57,7 +57,7 @@ class AddPlacement:
         yaw_range: ψ_max, the yaw ``where`` spans either side of the current one [rad].
     """
 
-    reach: float = 0.8
+    reach: float = CAPABILITIES.reach
     yaw_range: float = math.pi / 4
 
     def __post_init__(self) -> None:

@@ -60,6 +60,7 @@ _DAQP_SOFT, _DAQP_EQUALITY = 8, 5  # ``sense`` bits: soft; active and immutable
 _FORCE_BOUND = 1e3  # |φ| bound in units of m g: keeps every QP bounded
 _MIN_RADIUS = 1e-4  # [rad or m] smallest trust region before giving up
 _BACKTRACKING = (1.0, 0.5, 0.25, 0.125)  # then a smaller trust region, new QP
+_RESTORATION_STEPS = 3  # feasibility steps tried on a stalled solve before it fails
 
 
 def _check_contacts(robot: Robot, scene: Scene, contacts: Iterable[Contact]) -> list[Contact]:
@@ -342,6 +343,16 @@ def solve_ik_statics(
         iterations += 1
         violation_history.append(evaluation.merit_violation)
         if _stalled(violation_history, config):
+            # The objective's pull holds the iterate a hair from feasibility (a leg
+            # stretched towards a far target): least-norm steps onto the constraints.
+            for _ in range(_RESTORATION_STEPS):
+                if not problem.feasible(evaluation.violations):
+                    break
+                bounds = _step_bounds(problem, q, config.trust_radius)
+                restored = _restoration(problem, evaluation, q, phi, bounds, config.solver)
+                if restored is None:
+                    break
+                q, phi, evaluation = restored
             reason = "stalled: " + (problem.feasible(evaluation.violations) or "no progress")
             break
         bounds = _step_bounds(problem, q, radius)

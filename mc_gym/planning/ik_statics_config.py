@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from typing import Annotated
 
 from mc_gym.exceptions import TaskConfigError
+from mc_gym.robots.capabilities import CAPABILITIES
 from mc_gym.schema import (
     Bounds,
     NonNegativeFloat,
@@ -96,17 +97,17 @@ class IKStaticsConfig:
     torque_tol: NonNegativeFloat = 1e-3
     friction_tol: NonNegativeFloat = 1e-6
     joint_limit_tol: NonNegativeFloat = 1e-8
-    joint_margin: NonNegativeFloat = 0.0
+    joint_margin: NonNegativeFloat = CAPABILITIES.joint_margin
     step_tol: NonNegativeFloat = 1e-6
     cost_tol: NonNegativeFloat = 1e-6
     support_scale: Annotated[float, SHRINK] = 0.6
-    torque_margin: Annotated[float, Bounds(0.0, 1.0)] = 0.25
+    torque_margin: Annotated[float, Bounds(0.0, 1.0)] = CAPABILITIES.torque_margin
     friction_edges: FrictionEdges = 4
     inner_friction: bool = True
     solver: Annotated[str, OneOf(qp_solvers)] = "daqp"
     statics: bool = True
     collisions: bool = True
-    collision_margin: NonNegativeFloat = 0.0
+    collision_margin: NonNegativeFloat = CAPABILITIES.collision_margin
     contact_sink: NonNegativeFloat | None = 0.005
     reach_check: bool = True
 

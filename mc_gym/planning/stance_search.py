@@ -27,7 +27,7 @@ from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.planning.milestone_guide import MilestoneGuide
 from mc_gym.planning.plan import Plan
 from mc_gym.planning.transition import Transition, apply_move, moves, placement_margin
-from mc_gym.robots import Robot
+from mc_gym.robots import CAPABILITIES, Robot
 from mc_gym.scenes import Scene, scene_reference
 from mc_gym.stance import AddContact, Move, Stance
 
@@ -188,8 +188,8 @@ class StanceSearch:
         heuristic: Heuristic | None = None,
         move_prior: MovePrior | None = None,
         config: IKStaticsConfig | None = None,
-        step_length: float = 0.25,
-        reach: float = 0.8,
+        step_length: float = CAPABILITIES.step_length,
+        reach: float = CAPABILITIES.reach,
         yaw_range: float = math.pi / 4,
         pose_grid: tuple[float, float] = (0.05, 0.3),
         milestone_radius: float = 0.2,
