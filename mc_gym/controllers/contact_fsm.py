@@ -12,7 +12,8 @@ transition configuration :math:`q_i`. Its meta-state follows the step's nature:
   to a waypoint lifted ``step_height`` over the highest of its start, its target and
   the surfaces under its path, collision dampers on — then "go to contact", the damper
   between the body and its target surface off, until the simulator's contact force
-  reports the touchdown; the contact is then held where it landed. The COM moves on to
+  reports the touchdown (a body coming down onto a support past its time takes the COM
+  down with it a little); the contact is then held where it landed. The COM moves on to
   :math:`c(q_i)` through the swing.
 
 The configuration task's reference moves by minimum jerk from where the body is to
@@ -52,6 +53,7 @@ from mc_gym.stance import AddContact, Contact, ContactKind, Move, RemoveContact,
 __all__ = ["ContactFSM"]
 
 _GRAVITY = 9.81
+_UP = np.array([0.0, 0.0, 1.0])
 # Landed contacts may overhang their surface by a few millimetres: the force points,
 # shrunk by the support scale, stay on it.
 _RETARGET = IKStaticsConfig(area_tol=0.02)
@@ -216,6 +218,9 @@ class ContactFSM:
             self._track_body(elapsed, half)
             swung = t - self._swing_started  # the COM and the posture move through both legs
             self._track_com(swung, cfg.swing_duration, state)
+            landing_down = self._landing_normal[2] > 0.5 and not self._bilateral(added)
+            if self.state == "go_to_contact" and elapsed > half and landing_down:
+                self._sink_com(elapsed - half)  # a body coming down onto a support
             self._track_posture(swung)
             if self.state == "go_to_waypoint":
                 if elapsed >= half:
@@ -481,6 +486,16 @@ class ContactFSM:
         self.com_task.target_velocity = ds * delta
         self.com_task.target_acceleration = dds * delta
         return s, ds, dds
+
+    def _sink_com(self, late: float) -> None:
+        """A landing ``late`` [s] past its nominal time: the COM reference goes down with
+        the body's, at ``descent_speed`` and by at most ``landing_sink``."""
+        cfg = self.config
+        sink = cfg.descent_speed * late
+        task = self.com_task
+        task.target = task.target - min(sink, cfg.landing_sink) * _UP
+        if sink < cfg.landing_sink:
+            task.target_velocity = task.target_velocity - cfg.descent_speed * _UP
 
     def _follow_mpc(self, elapsed: float, state: ControlState) -> bool:
         """Set the COM task from the MPC's plan; False when no MPC plans this step."""

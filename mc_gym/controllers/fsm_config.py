@@ -29,6 +29,9 @@ class FSMConfig:
         release_lift: how far a released body is held off its surface [m].
         descent_speed: how fast [m/s] a landing body keeps descending after its
             nominal time, until the touchdown.
+        landing_sink: how far [m] the COM reference sinks with it, at the same speed
+            (the held legs bend): a leg planned near full stretch lacks a centimetre
+            or so of reach when the body is not exactly at the transition configuration.
         touchdown_force: normal force that detects a touchdown, relative to m g.
         com_tolerance: COM error that ends a "move the COM" state [m].
         settle_duration: pause after each step [s].
@@ -47,6 +50,7 @@ class FSMConfig:
     release_force: PositiveFloat = 0.02
     release_lift: NonNegativeFloat = 0.005
     descent_speed: PositiveFloat = 0.05
+    landing_sink: NonNegativeFloat = 0.03
     touchdown_force: PositiveFloat = 0.05
     com_tolerance: PositiveFloat = 0.02
     settle_duration: NonNegativeFloat = 0.3

@@ -2,15 +2,19 @@
 the stance search, the tasks and the whole-body controller.
 
 A plan executes only where each transition configuration leaves the controller the
-room its constraints need. The joint-limit dampers (eq. 32) stop the joints
-``joint_security`` short of their limits, so a planned configuration keeps
-``joint_margin = joint_security + joint_slack`` from them (a configuration planned at a
-limit puts the stance ankle at its damper: the sole rolls on its edge and slips); the
-collision dampers (eq. 33-34) slow bodies that come within ``collision_security`` of
-each other to a creep, and the IK-and-statics solver lets bodies come as close as
-``collision_margin`` (0: a kneeling or sitting stance puts links next to the floor
-within a few millimetres; the dampers let them get there, slowly); the static torques keep ``torque_margin`` of each effort limit
-for the motion between stances. The defaults of the configurations read these values:
+room its constraints need:
+
+* the joint-limit dampers (eq. 32) stop the joints ``joint_security`` short of their
+  limits, so a planned configuration keeps ``joint_margin = joint_security +
+  joint_slack`` from them (a stance ankle planned at its limit sits at its damper: the
+  sole rolls on its edge and slips);
+* the collision dampers (eq. 33-34) slow two bodies within ``collision_security`` of
+  each other to a creep; the planner lets bodies come to ``collision_margin`` (0: a
+  kneeling or sitting stance puts links a few millimetres from the floor, and its
+  hands by its hips; the dampers let them get there, slowly);
+* the static torques leave ``torque_margin`` of each effort limit to the motion.
+
+The defaults of the configurations read these values:
 
 * :class:`~mc_gym.planning.StanceSearch` and the tasks' ``ContactEnvConfig``:
   ``step_length``, ``reach``;
@@ -43,7 +47,7 @@ class Capabilities:
         joint_security: [rad] the joint-limit dampers' security distance.
         joint_slack: [rad] what a planned configuration keeps beyond it.
         collision_security: [m] the collision dampers' security distance.
-        collision_margin: [m] the smallest distance between bodies in a planned
+        collision_margin: [m] the smallest distance between two bodies in a planned
             configuration.
         step_height: [m] a swing's lift over the highest of its start, its target and
             the surfaces under its path.
