@@ -98,6 +98,10 @@ class PlanViewer:
         self._lock = threading.Lock()
         self.playing = False
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        # Lit by viser's default lights alone: the environment map's HDR image arrives after
+        # the first frames, and a page drawn before it is washed out.
+        self.server.scene.configure_environment_map(None)
+        self.server.scene.configure_default_lights(enabled=True, cast_shadow=False)
         self.server.scene.set_up_direction("+z")
         self._draw_scene()
         poses = mesh_poses(self.robot, self._meshes, plan.configurations[stance])
