@@ -1,12 +1,18 @@
 """The planner's collision model (coal) agrees with MuJoCo's geoms: what IK-and-statics
-accepts, the simulator finds free of penetration (issue 18, item 3)."""
+accepts, the simulator finds free of penetration (issue 18, item 3), and its links keep
+the planner's collision margin from the scene (the collision dampers' security distance
+and a slack), or no less than they had at the transition's start."""
 
 from __future__ import annotations
 
+import itertools
+
+import mujoco
 import numpy as np
 import pytest
 
-from mc_gym.planning.collision_constraints import CollisionConstraints
+from mc_gym.planning import IKStaticsConfig
+from mc_gym.planning.collision_constraints import HOLD_CREEP, CollisionConstraints
 from mc_gym.planning.transition import apply_move, moves
 from mc_gym.robots import load_robot
 from mc_gym.robots.robot import pad_name
@@ -16,12 +22,13 @@ from mc_gym.sim.penetration import penetrations
 from mc_gym.stance import AddContact, Contact, ContactKind, RemoveContact
 
 DEPTH = 5e-3  # [m] MuJoCo penetration tolerated, pads against their surfaces excepted
+HULLS = 1e-3  # [m] coal's and MuJoCo's convex hulls of a mesh, and the solver's tolerance
 
 
 def _accepted_transitions(name: str, seed: int, count: int):
     """A random walk of ``count`` moves from the scene's start (adds more often than
     removals, each from the legal ones); the accepted transitions as (move, contacts
-    made at the transition configuration, q)."""
+    made at the transition configuration, the warm start, q)."""
     scene = load_scene(name, seed=seed)
     robot = load_robot(scene.robot)
     rng = np.random.default_rng(seed)
@@ -37,23 +44,88 @@ def _accepted_transitions(name: str, seed: int, count: int):
         if not transition.success:
             continue
         made = transition.stance if isinstance(move, AddContact) else stance
-        accepted.append((move, list(made), transition.q))
+        accepted.append((move, list(made), q, transition.q))
         stance, q = transition.stance, transition.q
     return robot, scene, accepted
+
+
+def _pairs(
+    sim: MujocoSim, constraints: CollisionConstraints, contacts: list[Contact]
+) -> tuple[list, np.ndarray]:
+    """The MuJoCo collision geoms of each pair of bodies the planner keeps apart: two
+    links it pairs, and each link with each scene body, but a contact's link and the
+    one before it with the contact's surface (their pieces may sink into it); and
+    which pairs are of a link and the scene."""
+    model = sim.model
+    solid = (model.geom_contype != 0) | (model.geom_conaffinity != 0)
+
+    def body(piece: int) -> int:  # a pad is a named geom; a hull ``<link>_<k>``
+        name = constraints.robot_bodies[piece].name
+        geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
+        if geom >= 0:
+            return int(model.geom_bodyid[geom])
+        return model.body(name.rsplit("_", 1)[0]).id
+
+    links = {body(a) for a in range(len(constraints.robot_bodies))}
+    pairs = {tuple(sorted((body(a), body(b)))) for a, b in constraints.self_pairs}
+    scenery = {model.body(f"surface_{name}").id: name for name in sim.scene.surfaces}
+    exempt = set()
+    for contact in contacts:
+        pad = mujoco.mj_name2id(
+            model, mujoco.mjtObj.mjOBJ_GEOM, pad_name(sim.robot.surfaces, contact.robot_surface)
+        )
+        link = int(model.geom_bodyid[pad])
+        surface = model.body(f"surface_{contact.env_surface}").id
+        exempt |= {(link, surface), (int(model.body_parentid[link]), surface)}
+    scene_pairs = {(a, b) for a in links for b in scenery if (a, b) not in exempt}
+    geoms = {b: np.flatnonzero(solid & (model.geom_bodyid == b)) for b in links | set(scenery)}
+    ordered = sorted(pairs) + sorted(scene_pairs)
+    with_scene = np.arange(len(ordered)) >= len(pairs)
+    return [(geoms[a], geoms[b]) for a, b in ordered], with_scene
+
+
+def _distances(sim: MujocoSim, q: np.ndarray, pairs: list) -> np.ndarray:
+    """MuJoCo's smallest distance [m] between the geoms of each pair of bodies (up to
+    5 cm): an independent computation of the planner's distances."""
+    sim.set_configuration(q)
+    fromto = np.zeros(6)
+    return np.array(
+        [
+            min(
+                mujoco.mj_geomDistance(sim.model, sim.data, int(g), int(h), 0.05, fromto)
+                for g, h in itertools.product(first, second)
+            )
+            for first, second in pairs
+        ]
+    )
 
 
 @pytest.mark.parametrize("name", list_scenes())
 def test_accepted_transitions_do_not_penetrate_in_mujoco(name: str) -> None:
     """Every transition IK-and-statics accepts along random walks of a scenario has no
     MuJoCo contact deeper than 5 mm but the contacting pads against their surfaces
-    (robot-scene and robot-robot)."""
+    (robot-scene and robot-robot), and, measured by MuJoCo, its links keep the planner's
+    collision margin (the dampers' security distance and a slack) from the scene, or,
+    closer at the warm start, no less than they had there but the creep allowed, and
+    the self-collision margin from each other."""
     checked = 0
+    config = IKStaticsConfig()
     for seed in (0, 1):
         robot, scene, accepted = _accepted_transitions(name, seed, 8)
         sim = MujocoSim(robot, scene)
-        for move, contacts, q in accepted:
+        constraints = CollisionConstraints(robot, scene, list(scene.start))
+        for move, contacts, q_start, q in accepted:
             found = penetrations(sim, q, contacts, DEPTH)
             assert not found, f"{name} seed {seed}, {move}: {found[:3]}"
+            pairs, with_scene = _pairs(sim, constraints, contacts)
+            before, after = _distances(sim, q_start, pairs), _distances(sim, q, pairs)
+            margin = np.where(with_scene, config.collision_margin, config.self_collision_margin)
+            floor = np.minimum(margin, np.maximum(before - HOLD_CREEP, 0.0)) - HULLS
+            worst = int(np.argmin(after - floor))
+            assert after[worst] >= floor[worst], (
+                f"{name} seed {seed}, {move}: pair {worst} at {after[worst]:.4f} m, "
+                f"{before[worst]:.4f} m at the warm start"
+            )
         checked += len(accepted)
     assert checked > 0
 
@@ -74,8 +146,8 @@ def test_wall_standup_hand_on_floor_keeps_the_wrist_out() -> None:
 
 def test_only_the_pad_is_exempt_against_its_surface() -> None:
     """With ``contact_sink``, a contact's pad has no pair with its surface, the other
-    pieces of its link and of the link before it do, with the margin lowered by the
-    sink; a grasp's wrist stays exempt (as in MuJoCo); without it, both links are
+    pieces of its link and of the link before it do, each allowed the sink's depth
+    into it whatever the margin; a grasp's wrist stays exempt (as in MuJoCo); without it, both links are
     exempt whole."""
     scene = load_scene("stairs", seed=0)
     robot = load_robot(scene.robot)
@@ -89,7 +161,7 @@ def test_only_the_pad_is_exempt_against_its_surface() -> None:
     assert (names.index(pad_name(robot.surfaces, "right_foot")), floor) not in pairs
     ankle = robot.model.parents[robot.surface_joints["right_foot"]]
     sunk = [i for i in np.flatnonzero(constraints.joint == ankle)]
-    assert sunk and all(pairs[(i, floor)] == pytest.approx(-0.002) for i in sunk)
+    assert sunk and all(pairs[(i, floor)] == pytest.approx(-0.003) for i in sunk)
     wrist = robot.model.parents[robot.surface_joints["right_hand"]]
     assert all((i, rail) not in pairs for i in np.flatnonzero(constraints.joint == wrist))
     elsewhere = names.index(pad_name(robot.surfaces, "left_foot"))

@@ -260,6 +260,10 @@ def _build_environment(scene: Scene) -> list[_Body]:
     return bodies
 
 
+HOLD_CREEP = 1e-3  # [m] how much closer a held pair may come (the solver's collision
+# rows are linearised and stay outside the merit: they converge to a fraction of a mm)
+
+
 class Witnesses(NamedTuple):
     """Pairs closer than their activation distance, from coal's narrow phase."""
 
@@ -303,7 +307,8 @@ class CollisionConstraints:
             held (a sole on a tread next to the landing's slab).
         contact_sink: how deep [m] the pieces of a contact's link and of the link
             before it, other than its pad, may reach into its surface (their margin is
-            ``margin - contact_sink``); None exempts them.
+            ``-contact_sink``); None exempts them.
+        self_margin: :math:`d_{\min}` [m] between two robot pieces (default: ``margin``).
     """
 
     def __init__(
@@ -317,6 +322,7 @@ class CollisionConstraints:
         self_activation: float | None = None,
         held: Sequence[str] = (),
         contact_sink: float | None = None,
+        self_margin: float | None = None,
     ) -> None:
         self.model, self.margin, self.activation = robot.model, margin, activation
         self.self_activation = activation if self_activation is None else self_activation
@@ -354,9 +360,11 @@ class CollisionConstraints:
         self.second = np.concatenate([count + env_second, self_pairs[:, 1]])
         self.is_self = np.arange(len(self.first)) >= len(env_first)
         # d_min of each pair [m]
-        self.margins = np.full(len(self.first), float(margin))
+        self.margins = np.where(
+            self.is_self, margin if self_margin is None else self_margin, margin
+        )
         if contact_sink is not None:
-            self.margins[: len(env_first)] -= contact_sink * sunk[env_first, env_second]
+            self.margins[: len(env_first)][sunk[env_first, env_second]] = -contact_sink
         self.activations = np.where(self.is_self, self.self_activation, activation)
         self._squared = self.activations**2
         self._functors: dict[int, coal.ComputeDistance] = {}
@@ -393,6 +401,20 @@ class CollisionConstraints:
         if not with_jacobians:
             return g, np.zeros((0, self.model.nv))
         return g, -self.distance_jacobian(data, near)
+
+    def hold(self, data: pin.Data) -> None:
+        r"""Pairs already closer than their margin at this configuration (after
+        kinematics: a solve's warm start) need not get out, only not come closer but
+        :data:`HOLD_CREEP`: :math:`d_{\min} \leftarrow \min(d_{\min}, \max(d -
+        \epsilon, 0))` — as the controller's collision dampers, which stop a pair within
+        their security distance from approaching (but a creep), not from being there (a
+        kneeling shin by the floor, a seated robot's hands by its hips). Margins at or
+        below zero (a contact's sunk pieces) stay."""
+        near = self.witnesses(data)
+        positive = self.margins[near.pair] > 0.0
+        rows, distance = near.pair[positive], near.distance[positive]
+        held = np.maximum(distance - HOLD_CREEP, 0.0)
+        self.margins[rows] = np.minimum(self.margins[rows], held)
 
     def witnesses(self, data: pin.Data) -> Witnesses:
         """The pairs within their activation (after kinematics), in table order."""

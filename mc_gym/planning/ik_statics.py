@@ -332,6 +332,7 @@ def solve_ik_statics(
             ),
         )
     problem = IKStaticsProblem(robot, scene, checked, guide, target, config)
+    problem.hold_close_pairs(q)
     phi = problem.initial_forces()
     nv = model.nv
     radius = config.trust_radius

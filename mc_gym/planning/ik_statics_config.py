@@ -70,7 +70,12 @@ class IKStaticsConfig:
         solver: qpsolvers backend for the QP subproblems.
         statics: False for pure inverse kinematics: no forces, no balance, no torques.
         collisions: avoid collisions with the scene and between robot links.
-        collision_margin: smallest distance kept between bodies [m].
+        collision_margin: smallest distance kept between bodies [m] (the controller's
+            collision dampers' security distance and a slack), but for pairs already
+            closer at the warm start, which only may not come closer
+            (:meth:`~mc_gym.planning.collision_constraints.CollisionConstraints.hold`).
+        self_collision_margin: the same between two links (0: with a margin, the SQP
+            lost the way round a leg for an arm reaching from a seated start).
         contact_sink: how deep [m] the pieces of a contact's link and of the link
             before it, other than the pad that makes the contact, may reach into its
             surface: as deep as the simulator's check tolerates
@@ -108,6 +113,7 @@ class IKStaticsConfig:
     statics: bool = True
     collisions: bool = True
     collision_margin: NonNegativeFloat = CAPABILITIES.collision_margin
+    self_collision_margin: NonNegativeFloat = 0.0
     contact_sink: NonNegativeFloat | None = 0.005
     reach_check: bool = True
 

@@ -138,7 +138,12 @@ class IKStaticsProblem:
         self.tau_max = (1.0 - config.torque_margin) * robot.model.effortLimit[6:]
         self.collisions = (
             CollisionConstraints(
-                robot, scene, contacts, config.collision_margin, contact_sink=config.contact_sink
+                robot,
+                scene,
+                contacts,
+                config.collision_margin,
+                contact_sink=config.contact_sink,
+                self_margin=config.self_collision_margin,
             )
             if config.collisions
             else None
@@ -175,6 +180,13 @@ class IKStaticsProblem:
         for joint in self._loaded_joints:
             forces[joint] = pin.Force(wrenches[joint])
         return forces
+
+    def hold_close_pairs(self, q_init: np.ndarray) -> None:
+        """Bodies closer than the collision margin at the warm start keep their distance
+        instead (:meth:`CollisionConstraints.hold`)."""
+        if self.collisions is not None:
+            pin.forwardKinematics(self.model, self.data, q_init)
+            self.collisions.hold(self.data)
 
     def integrate(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """q ⊕ dq on the configuration manifold, projected on the joint box (QP solvers

@@ -9,9 +9,13 @@ room its constraints need:
   joint_slack`` from them (a stance ankle planned at its limit sits at its damper: the
   sole rolls on its edge and slips);
 * the collision dampers (eq. 33-34) slow two bodies within ``collision_security`` of
-  each other to a creep; the planner lets bodies come to ``collision_margin`` (0: a
-  kneeling or sitting stance puts links a few millimetres from the floor, and its
-  hands by its hips; the dampers let them get there, slowly);
+  each other to a creep, and stop them there: a planned configuration keeps its links
+  ``collision_margin = collision_security + collision_slack`` from the scene, or,
+  closer already at the transition's start (a kneeling shin by the floor), no closer
+  (a swing sole planned 3 mm from the next tread hung over its own; planned at the
+  security distance itself, it came to it from another side and stopped there). Two
+  links keep no margin from each other in a plan: with one, the IK-and-statics solver
+  lost the way round a leg for an arm reaching from a seated start;
 * the static torques leave ``torque_margin`` of each effort limit to the motion.
 
 The defaults of the configurations read these values:
@@ -47,8 +51,7 @@ class Capabilities:
         joint_security: [rad] the joint-limit dampers' security distance.
         joint_slack: [rad] what a planned configuration keeps beyond it.
         collision_security: [m] the collision dampers' security distance.
-        collision_margin: [m] the smallest distance between two bodies in a planned
-            configuration.
+        collision_slack: [m] what a planned configuration keeps beyond it.
         step_height: [m] a swing's lift over the highest of its start, its target and
             the surfaces under its path.
         torque_margin: fraction of each effort limit that static torques leave free.
@@ -59,7 +62,7 @@ class Capabilities:
     joint_security: float = 0.01
     joint_slack: float = 0.005
     collision_security: float = 0.005
-    collision_margin: float = 0.0
+    collision_slack: float = 0.005
     step_height: float = 0.06
     torque_margin: float = 0.25
 
@@ -67,6 +70,11 @@ class Capabilities:
     def joint_margin(self) -> float:
         """[rad] how far inside its limits a planned joint stays."""
         return self.joint_security + self.joint_slack
+
+    @property
+    def collision_margin(self) -> float:
+        """[m] how far apart the bodies of a planned configuration stay."""
+        return self.collision_security + self.collision_slack
 
 
 CAPABILITIES = Capabilities()
