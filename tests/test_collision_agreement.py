@@ -19,7 +19,7 @@ from mc_gym.robots.robot import pad_name
 from mc_gym.scenes import list_scenes, load_scene
 from mc_gym.sim import MujocoSim
 from mc_gym.sim.penetration import penetrations
-from mc_gym.stance import AddContact, Contact, ContactKind, RemoveContact
+from mc_gym.stance import AddContact, Contact, ContactKind, Move, RemoveContact
 
 DEPTH = 5e-3  # [m] MuJoCo penetration tolerated, pads against their surfaces excepted
 HULLS = 1e-3  # [m] coal's and MuJoCo's convex hulls of a mesh, and the solver's tolerance
@@ -50,12 +50,13 @@ def _accepted_transitions(name: str, seed: int, count: int):
 
 
 def _pairs(
-    sim: MujocoSim, constraints: CollisionConstraints, contacts: list[Contact]
-) -> tuple[list, np.ndarray]:
+    sim: MujocoSim, constraints: CollisionConstraints, contacts: list[Contact], move: Move
+) -> tuple[list, np.ndarray, np.ndarray]:
     """The MuJoCo collision geoms of each pair of bodies the planner keeps apart: two
     links it pairs, and each link with each scene body, but a contact's link and the
-    one before it with the contact's surface (their pieces may sink into it); and
-    which pairs are of a link and the scene."""
+    one before it with the contact's surface (their pieces may sink into it); which
+    pairs are of a link and the scene; and which have a body an add places (its link
+    and the one before it)."""
     model = sim.model
     solid = (model.geom_contype != 0) | (model.geom_conaffinity != 0)
 
@@ -69,19 +70,26 @@ def _pairs(
     links = {body(a) for a in range(len(constraints.robot_bodies))}
     pairs = {tuple(sorted((body(a), body(b)))) for a, b in constraints.self_pairs}
     scenery = {model.body(f"surface_{name}").id: name for name in sim.scene.surfaces}
-    exempt = set()
-    for contact in contacts:
+
+    def limb(surface: str) -> set[int]:  # the link of a robot surface and its parent
         pad = mujoco.mj_name2id(
-            model, mujoco.mjtObj.mjOBJ_GEOM, pad_name(sim.robot.surfaces, contact.robot_surface)
+            model, mujoco.mjtObj.mjOBJ_GEOM, pad_name(sim.robot.surfaces, surface)
         )
         link = int(model.geom_bodyid[pad])
-        surface = model.body(f"surface_{contact.env_surface}").id
-        exempt |= {(link, surface), (int(model.body_parentid[link]), surface)}
+        return {link, int(model.body_parentid[link])}
+
+    exempt = {
+        (body, model.body(f"surface_{c.env_surface}").id)
+        for c in contacts
+        for body in limb(c.robot_surface)
+    }
+    placed = limb(move.robot_surface) if isinstance(move, AddContact) else set()
     scene_pairs = {(a, b) for a in links for b in scenery if (a, b) not in exempt}
     geoms = {b: np.flatnonzero(solid & (model.geom_bodyid == b)) for b in links | set(scenery)}
     ordered = sorted(pairs) + sorted(scene_pairs)
     with_scene = np.arange(len(ordered)) >= len(pairs)
-    return [(geoms[a], geoms[b]) for a, b in ordered], with_scene
+    moving = np.array([a in placed or b in placed for a, b in ordered])
+    return [(geoms[a], geoms[b]) for a, b in ordered], with_scene, moving
 
 
 def _distances(sim: MujocoSim, q: np.ndarray, pairs: list) -> np.ndarray:
@@ -107,7 +115,8 @@ def test_accepted_transitions_do_not_penetrate_in_mujoco(name: str) -> None:
     (robot-scene and robot-robot), and, measured by MuJoCo, its links keep the planner's
     collision margin (the dampers' security distance and a slack) from the scene, or,
     closer at the warm start, no less than they had there but the creep allowed, and
-    the self-collision margin from each other."""
+    the self-collision margin from each other; the body an add places keeps the
+    collision margin from the scene and the other links, wherever it was."""
     checked = 0
     config = IKStaticsConfig()
     for seed in (0, 1):
@@ -117,10 +126,13 @@ def test_accepted_transitions_do_not_penetrate_in_mujoco(name: str) -> None:
         for move, contacts, q_start, q in accepted:
             found = penetrations(sim, q, contacts, DEPTH)
             assert not found, f"{name} seed {seed}, {move}: {found[:3]}"
-            pairs, with_scene = _pairs(sim, constraints, contacts)
+            pairs, with_scene, moving = _pairs(sim, constraints, contacts, move)
             before, after = _distances(sim, q_start, pairs), _distances(sim, q, pairs)
-            margin = np.where(with_scene, config.collision_margin, config.self_collision_margin)
-            floor = np.minimum(margin, np.maximum(before - HOLD_CREEP, 0.0)) - HULLS
+            margin = np.where(
+                with_scene | moving, config.collision_margin, config.self_collision_margin
+            )
+            held = np.where(moving, margin, np.maximum(before - HOLD_CREEP, 0.0))
+            floor = np.minimum(margin, held) - HULLS
             worst = int(np.argmin(after - floor))
             assert after[worst] >= floor[worst], (
                 f"{name} seed {seed}, {move}: pair {worst} at {after[worst]:.4f} m, "

@@ -44,7 +44,7 @@ from mc_gym.contact.spatial import cross_rows
 from mc_gym.robots import Robot
 from mc_gym.robots.robot import pad_name
 from mc_gym.scenes import Scene
-from mc_gym.stance import Contact
+from mc_gym.stance import Contact, ContactKind
 
 __all__ = ["CollisionConstraints", "Witnesses", "local_box", "world_boxes"]
 
@@ -308,7 +308,9 @@ class CollisionConstraints:
         contact_sink: how deep [m] the pieces of a contact's link and of the link
             before it, other than its pad, may reach into its surface (their margin is
             ``-contact_sink``); None exempts them.
-        self_margin: :math:`d_{\min}` [m] between two robot pieces (default: ``margin``).
+        self_margin: :math:`d_{\min}` [m] between two robot pieces (default: ``margin``),
+            but the pieces of a contact being placed (``free``), and of the link before
+            it, which keep ``margin`` from the others.
     """
 
     def __init__(
@@ -337,11 +339,14 @@ class CollisionConstraints:
         sunk = np.zeros_like(excluded)
         column = {b.name: j for j, b in enumerate(self.env_bodies)}
         names = [b.name for b in self.robot_bodies]
+        moving: list[int] = []  # the links of the contacts being placed, and before them
         for contact in contacts:
             surface = column[contact.env_surface]
             joint = robot.surface_joints[contact.robot_surface]
             parent = robot.model.parents[joint]
             near = np.isin(self.joint, [joint, parent])
+            if contact.kind is ContactKind.FREE:
+                moving += [joint, parent]
             if contact_sink is None:
                 excluded[near, surface] = True
                 continue
@@ -360,8 +365,15 @@ class CollisionConstraints:
         self.second = np.concatenate([count + env_second, self_pairs[:, 1]])
         self.is_self = np.arange(len(self.first)) >= len(env_first)
         # d_min of each pair [m]
+        # Pairs with a piece of a link being placed: not held, and a self pair keeps
+        # ``margin`` (a sole set down by the stance ankle), not ``self_margin``.
+        second_joint = self.joint[np.minimum(self.second, count - 1)]
+        self._moving = np.isin(self.joint[self.first], moving) | (
+            self.is_self & np.isin(second_joint, moving)
+        )
+        between_links = self.is_self & ~self._moving
         self.margins = np.where(
-            self.is_self, margin if self_margin is None else self_margin, margin
+            between_links, margin if self_margin is None else self_margin, margin
         )
         if contact_sink is not None:
             self.margins[: len(env_first)][sunk[env_first, env_second]] = -contact_sink
@@ -409,9 +421,12 @@ class CollisionConstraints:
         \epsilon, 0))` — as the controller's collision dampers, which stop a pair within
         their security distance from approaching (but a creep), not from being there (a
         kneeling shin by the floor, a seated robot's hands by its hips). Margins at or
-        below zero (a contact's sunk pieces) stay."""
+        below zero (a contact's sunk pieces) stay, and so do those of the links of a
+        contact being placed and of the links before them: they leave where they were
+        (a sole stepping off a tread onto the floor beside it is 0 mm from the tread at
+        the warm start)."""
         near = self.witnesses(data)
-        positive = self.margins[near.pair] > 0.0
+        positive = (self.margins[near.pair] > 0.0) & ~self._moving[near.pair]
         rows, distance = near.pair[positive], near.distance[positive]
         held = np.maximum(distance - HOLD_CREEP, 0.0)
         self.margins[rows] = np.minimum(self.margins[rows], held)

@@ -74,8 +74,10 @@ class IKStaticsConfig:
             collision dampers' security distance and a slack), but for pairs already
             closer at the warm start, which only may not come closer
             (:meth:`~mc_gym.planning.collision_constraints.CollisionConstraints.hold`).
-        self_collision_margin: the same between two links (0: with a margin, the SQP
-            lost the way round a leg for an arm reaching from a seated start).
+        self_collision_margin: the same between two links, but the link of a contact
+            being placed, which keeps ``collision_margin`` from the others (0: with a
+            margin, the SQP lost the way round a leg for an arm reaching from a seated
+            start).
         contact_sink: how deep [m] the pieces of a contact's link and of the link
             before it, other than the pad that makes the contact, may reach into its
             surface: as deep as the simulator's check tolerates

@@ -13,9 +13,11 @@ room its constraints need:
   ``collision_margin = collision_security + collision_slack`` from the scene, or,
   closer already at the transition's start (a kneeling shin by the floor), no closer
   (a swing sole planned 3 mm from the next tread hung over its own; planned at the
-  security distance itself, it came to it from another side and stopped there). Two
-  links keep no margin from each other in a plan: with one, the IK-and-statics solver
-  lost the way round a leg for an arm reaching from a seated start;
+  security distance itself, it came to it from another side and stopped there); the
+  body a step places keeps it from the other links too (a sole set down touching the
+  stance ankle hung by it), but other links keep no margin from each other: with one,
+  the IK-and-statics solver lost the way round a leg for an arm reaching from a seated
+  start;
 * the static torques leave ``torque_margin`` of each effort limit to the motion.
 
 The defaults of the configurations read these values:
