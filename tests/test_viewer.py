@@ -112,16 +112,32 @@ def test_viewer_page_draws_the_scene_in_chromium(walk, tmp_path: Path) -> None: 
     viewer = PlanViewer(plan, port=0)  # a free port
     server = threading.Thread(target=viewer.serve_forever, daemon=True)
     server.start()
-    shot = tmp_path / "page.png"
     try:
-        subprocess.run(
-            [chromium, "--headless=new", "--no-sandbox", "--use-angle=swiftshader",
-             "--enable-unsafe-swiftshader", "--window-size=1024,700",
-             "--virtual-time-budget=10000", f"--screenshot={shot}", viewer.url],
-            check=True, capture_output=True, timeout=240, cwd=tmp_path,
-        )  # fmt: skip
+        # The scene reaches the page over a websocket in real time, while Chromium's
+        # budget is virtual time: on a loaded machine the first screenshot can predate
+        # the last messages (the COM's), so up to three are taken, each budget longer.
+        for attempt, budget in enumerate((10_000, 20_000, 40_000)):
+            shot = tmp_path / f"page{attempt}.png"
+            subprocess.run(
+                [chromium, "--headless=new", "--no-sandbox", "--use-angle=swiftshader",
+                 "--enable-unsafe-swiftshader", "--window-size=1024,700",
+                 f"--virtual-time-budget={budget}", f"--screenshot={shot}", viewer.url],
+                check=True, capture_output=True, timeout=240, cwd=tmp_path,
+            )  # fmt: skip
+            drawn, floor, robot_grey, com = _page_parts(shot)
+            if com.sum() > 20:
+                break
     finally:
         viewer.server.stop()
+    assert drawn.mean() > 0.2
+    assert floor.mean() > 0.1
+    assert robot_grey.sum() > 1000
+    assert com.sum() > 20
+
+
+def _page_parts(shot: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Masks of a screenshot's centre: anything drawn, the floor, the robot's greys and
+    the COM's magenta."""
     import matplotlib.pyplot as plt
 
     picture = (plt.imread(shot)[..., :3] * 255).astype(int)
@@ -131,7 +147,4 @@ def test_viewer_page_draws_the_scene_in_chromium(walk, tmp_path: Path) -> None: 
     floor = b - r > 12  # the surfaces' blue-grey
     robot_grey = (centre.max(axis=-1) - centre.min(axis=-1) <= 8) & (centre.max(axis=-1) < 200)
     com = (r > g + 60) & (b > g + 60)  # COM_RGB, magenta, through the robot
-    assert drawn.mean() > 0.2
-    assert floor.mean() > 0.1
-    assert robot_grey.sum() > 1000
-    assert com.sum() > 20
+    return drawn, floor, robot_grey, com
