@@ -69,7 +69,7 @@ def _pairs(
 
     links = {body(a) for a in range(len(constraints.robot_bodies))}
     pairs = {tuple(sorted((body(a), body(b)))) for a, b in constraints.self_pairs}
-    scenery = {model.body(f"surface_{name}").id: name for name in sim.scene.surfaces}
+    scenery = {model.body(f"surface_{name}").id for name in sim.scene.surfaces}
 
     def limb(surface: str) -> set[int]:  # the link of a robot surface and its parent
         pad = mujoco.mj_name2id(
@@ -79,13 +79,13 @@ def _pairs(
         return {link, int(model.body_parentid[link])}
 
     exempt = {
-        (body, model.body(f"surface_{c.env_surface}").id)
+        (link, model.body(f"surface_{c.env_surface}").id)
         for c in contacts
-        for body in limb(c.robot_surface)
+        for link in limb(c.robot_surface)
     }
     placed = limb(move.robot_surface) if isinstance(move, AddContact) else set()
     scene_pairs = {(a, b) for a in links for b in scenery if (a, b) not in exempt}
-    geoms = {b: np.flatnonzero(solid & (model.geom_bodyid == b)) for b in links | set(scenery)}
+    geoms = {b: np.flatnonzero(solid & (model.geom_bodyid == b)) for b in links | scenery}
     ordered = sorted(pairs) + sorted(scene_pairs)
     with_scene = np.arange(len(ordered)) >= len(pairs)
     moving = np.array([a in placed or b in placed for a, b in ordered])
@@ -159,8 +159,8 @@ def test_wall_standup_hand_on_floor_keeps_the_wrist_out() -> None:
 def test_only_the_pad_is_exempt_against_its_surface() -> None:
     """With ``contact_sink``, a contact's pad has no pair with its surface, the other
     pieces of its link and of the link before it do, each allowed the sink's depth
-    into it whatever the margin; a grasp's wrist stays exempt (as in MuJoCo); without it, both links are
-    exempt whole."""
+    into it whatever the margin; a grasp's wrist stays exempt (as in MuJoCo); without
+    it, both links are exempt whole."""
     scene = load_scene("stairs", seed=0)
     robot = load_robot(scene.robot)
     foot = Contact("right_foot", "floor", None, ContactKind.FREE)

@@ -367,10 +367,9 @@ class CollisionConstraints:
         # d_min of each pair [m]
         # Pairs with a piece of a link being placed: not held, and a self pair keeps
         # ``margin`` (a sole set down by the stance ankle), not ``self_margin``.
-        second_joint = self.joint[np.minimum(self.second, count - 1)]
-        self._moving = np.isin(self.joint[self.first], moving) | (
-            self.is_self & np.isin(second_joint, moving)
-        )
+        placed = np.isin(self.joint, moving)  # per robot piece
+        self._moving = placed[self.first]
+        self._moving[self.is_self] |= placed[self.second[self.is_self]]
         between_links = self.is_self & ~self._moving
         self.margins = np.where(
             between_links, margin if self_margin is None else self_margin, margin
