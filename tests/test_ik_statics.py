@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -165,6 +167,29 @@ def test_joint_margin_keeps_every_joint_inside_its_limits(walk) -> None:
     )
     assert inside.min() >= margin - 1e-8
     assert result.q[elbow] == pytest.approx(model.upperPositionLimit[elbow] - margin, abs=1e-3)
+
+
+def test_a_single_support_keeps_its_leg_off_the_joint_limits(walk) -> None:
+    """On one force-bearing foot the joints of its leg keep ``balance_margin`` from their
+    limits (the controller balances by them); the other joints keep ``joint_margin``.
+    The case: the other sole set 0.5 m ahead without force (a long step's transition),
+    where the stance ankle's roll otherwise ends on its joint margin."""
+    robot, scene = walk
+    model = robot.model
+    feet = _feet(scene)
+    x, y, yaw = feet["right_foot"].pose
+    ahead = replace(feet["right_foot"], pose=(x + 0.5, y, yaw), kind=ContactKind.ZERO_FORCE)
+    contacts = [feet["left_foot"], ahead]
+    config = IKStaticsConfig(balance_margin=0.08)
+    result = solve_ik_statics(robot, scene, contacts, scene.q_start, config=config)
+    assert result.success, result.reason
+    verify(robot, scene, contacts, result)
+    lower, upper = model.lowerPositionLimit, model.upperPositionLimit
+    for name in model.names[2:]:
+        index = model.joints[model.getJointId(name)].idx_q
+        inside = min(result.q[index] - lower[index], upper[index] - result.q[index])
+        leg = name.startswith(("left_hip", "left_knee", "left_ankle"))
+        assert inside >= (config.balance_margin if leg else config.joint_margin) - 1e-8, name
 
 
 @pytest.mark.parametrize(("beta", "ahead"), [(1e4, 0.6), (1e4, 1.0), (1e5, 1.0)])

@@ -143,6 +143,18 @@ def test_partial_expansion_plans_a_short_walk(short_walk) -> None:
     assert len(plan) <= plan.stats["ik_calls"] <= 20 * plan.stats["expanded"]
 
 
+@pytest.mark.parametrize("partial", [False, True])
+def test_lunges_are_tried_once_nothing_shorter_is_left(short_walk, partial: bool) -> None:
+    """With a longest step below zero every add's target is a lunge: the stances' other
+    moves (the removes) are all tried first, the queue runs dry, and the lunges are
+    tried then — the walk is still planned and verified."""
+    robot, scene = short_walk
+    search = StanceSearch(robot, scene, longest_step=-1.0, partial_expansion=partial)
+    plan = search.plan(time_limit=60.0)
+    assert plan is not None, search.stats
+    verify_plan(robot, scene, plan)
+
+
 def test_a_lifted_goal_surface_costs_its_distance_to_the_goal_surface() -> None:
     """Crawling, a knee lifted off the floor (a goal surface) adds about its height to
     the priority, not its distance to the floor's centre."""

@@ -186,12 +186,11 @@ class ContactFSM:
             self._track_posture(elapsed)
             if removed is not None:
                 # Unload as far as the COM has actually come (never faster than the
-                # reference): a lagging COM still needs the contact.
-                delta = self._com_goal - self._com_start
-                progress = float(
-                    (state.data.com[0] - self._com_start) @ delta / max(delta @ delta, 1e-12)
-                )
-                s = min(s, max(progress, 0.0)) if delta @ delta > 1e-8 else s
+                # reference): a COM short of its goal, or off to a side of its path,
+                # still needs the contact.
+                span = float(np.linalg.norm(self._com_goal - self._com_start))
+                left = float(np.linalg.norm(self._com_goal - state.data.com[0]))
+                s = min(s, max(1.0 - left / span, 0.0)) if span > 1e-4 else s
                 contact = self.controller.contact(removed.robot_surface)
                 floor = cfg.release_force * self.weight
                 contact.max_normal_force = floor + (1.0 - s) * (2.0 * self.weight - floor)

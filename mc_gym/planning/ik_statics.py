@@ -332,6 +332,8 @@ def solve_ik_statics(
             ),
         )
     problem = IKStaticsProblem(robot, scene, checked, guide, target, config)
+    # A single support's limb has a narrower box (its balance margin): start inside it.
+    q[7:] = np.clip(q[7:], problem.joint_lower, problem.joint_upper)
     problem.hold_close_pairs(q)
     phi = problem.initial_forces()
     nv = model.nv

@@ -57,6 +57,8 @@ class IKStaticsConfig:
         joint_margin: how far [rad] the joints keep inside their limits (0: up to them;
             a controller whose joint-limit dampers keep a security distance can only
             track configurations that keep at least as much).
+        balance_margin: the same [rad] for the joints of the limb of a stance's only
+            force-bearing contact, by which a controller balances on it.
         step_tol: a configuration step below this norm ends the iterations.
         cost_tol: a feasible iterate whose QP step predicts a smaller decrease of the
             objective ends the iterations.
@@ -105,6 +107,7 @@ class IKStaticsConfig:
     friction_tol: NonNegativeFloat = 1e-6
     joint_limit_tol: NonNegativeFloat = 1e-8
     joint_margin: NonNegativeFloat = CAPABILITIES.joint_margin
+    balance_margin: NonNegativeFloat = CAPABILITIES.balance_margin
     step_tol: NonNegativeFloat = 1e-6
     cost_tol: NonNegativeFloat = 1e-6
     support_scale: Annotated[float, SHRINK] = 0.6

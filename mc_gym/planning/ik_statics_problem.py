@@ -112,6 +112,9 @@ class IKStaticsProblem:
         self.robot, self.model, self.config = robot, robot.model, config
         self.penalty = MERIT_WEIGHT  # of the ℓ1 merit: see raise_penalty
         self.joint_lower, self.joint_upper = joint_box(robot.model, config.joint_margin)
+        bearing = [c for c in contacts if c.kind is ContactKind.FIXED]
+        if len(bearing) == 1 and config.statics:
+            self._balance_room(robot, bearing[0].robot_surface, config.balance_margin)
         self.data = robot.scratch_data
         self.weight = robot.mass * GRAVITY
         self.terms = [
@@ -180,6 +183,17 @@ class IKStaticsProblem:
         for joint in self._loaded_joints:
             forces[joint] = pin.Force(wrenches[joint])
         return forces
+
+    def _balance_room(self, robot: Robot, surface: str, margin: float) -> None:
+        """The joints between the base and a single support keep ``margin`` from their
+        limits (the joint box, where it is wider)."""
+        model = robot.model
+        frame = model.frames[model.getFrameId(robot.surfaces[surface].frame)]
+        limb = [j for j in model.supports[frame.parentJoint] if model.joints[j].idx_q >= 7]
+        index = np.array([model.joints[j].idx_q - 7 for j in limb], dtype=int)
+        lower, upper = joint_box(model, margin)
+        self.joint_lower[index] = np.maximum(self.joint_lower[index], lower[index])
+        self.joint_upper[index] = np.minimum(self.joint_upper[index], upper[index])
 
     def hold_close_pairs(self, q_init: np.ndarray) -> None:
         """Bodies closer than the collision margin at the warm start keep their distance

@@ -57,6 +57,7 @@ class _Node:
     milestone: int = field(compare=False, default=0)  # κ: the milestone aimed at
     move: Move | None = field(compare=False, default=None)  # the move that made it
     untried: list[Move] | None = field(compare=False, default=None)  # None: not expanded yet
+    lunges: list[Move] = field(compare=False, default_factory=list)  # beyond the longest step
     distance: float = field(compare=False, default=0.0)  # the heuristic's value
 
 
@@ -150,6 +151,10 @@ class StanceSearch:
         config: IK-and-statics settings.
         step_length: how far [m] an added contact's target lies from where its robot
             surface is, towards the goal.
+        longest_step: how far [m] ahead of its place about the COM an added contact's
+            target may lie, once clamped onto its surface, to be tried with the other
+            moves; a target farther on (the nearest placement on the stone after next)
+            waits until the queue runs dry, tried only where nothing shorter gets on.
         reach: moves onto surfaces farther than this [m] from the robot surface are
             not tried; ρ of the targets' window (:class:`AddPlacement`, the task's
             ``reach``).
@@ -189,6 +194,7 @@ class StanceSearch:
         move_prior: MovePrior | None = None,
         config: IKStaticsConfig | None = None,
         step_length: float = CAPABILITIES.step_length,
+        longest_step: float = CAPABILITIES.longest_step,
         reach: float = CAPABILITIES.reach,
         yaw_range: float = math.pi / 4,
         pose_grid: tuple[float, float] = (0.05, 0.3),
@@ -202,6 +208,7 @@ class StanceSearch:
         self.heuristic = heuristic or (lambda stance, q: goal_distance(robot, scene, stance, q))
         self.move_prior = move_prior
         self.step_length, self.reach, self.pose_grid = step_length, reach, pose_grid
+        self.longest_step = longest_step
         self.placement = AddPlacement(reach, yaw_range)
         self.partial_expansion = partial_expansion
         self.progress_margin, self.rank_by_pair = progress_margin, rank_by_pair
@@ -250,11 +257,12 @@ class StanceSearch:
 
     def _targets(
         self, q: np.ndarray, move: AddContact, milestone: int = 0
-    ) -> list[tuple[float, float, float]]:
+    ) -> list[tuple[tuple[float, float, float], bool]]:
         """Where to aim an added contact: steps of decreasing length towards the current
-        milestone (then the goal), on its surface (the first the longest); a target an
-        earlier one repeats (within 1 mm: on a narrow surface such as a rung the steps
-        clamp to one point) is left out, its transition being the same."""
+        milestone (then the goal), on its surface (the first the longest), each with
+        whether its surface moves it more than ``longest_step`` ahead (a lunge); a target
+        an earlier one repeats (within 1 mm: on a narrow surface such as a rung the
+        steps clamp to one point) is left out, its transition being the same."""
         data = self.robot.scratch_data
         pin.framesForwardKinematics(self.robot.model, data, q)
         placement = self.robot.surface_placement(data, move.robot_surface)
@@ -271,7 +279,7 @@ class StanceSearch:
         nominal = com + np.array([[c, -s], [s, c]]) @ self._nominal[move.robot_surface]
         E = surface.rotation[:, :2]
         margin = placement_margin(self.robot, move.robot_surface, surface)
-        targets: list[tuple[float, float, float]] = []
+        targets: list[tuple[tuple[float, float, float], bool]] = []
         for fraction in (1.0, 0.5, 0.0):
             desired = np.append(
                 nominal + fraction * self.step_length * direction, placement.translation[2]
@@ -279,6 +287,7 @@ class StanceSearch:
             xy = surface.clamp(E.T @ (desired - surface.center), margin)
             if np.linalg.norm(xy - [x, y]) > self.reach:
                 continue
+            advance = ((surface.center + E @ xy)[:2] - nominal) @ direction
             # The target as a task's action writes it (float32 ``where``), so that the
             # plan replays move for move through the task.
             pose = (float(xy[0]), float(xy[1]), float(yaw))
@@ -286,8 +295,10 @@ class StanceSearch:
             if np.any(np.abs(where) > 1.0):
                 continue
             target = self.placement.target(self.robot, data, surface, move.robot_surface, where)
-            if all(np.linalg.norm(np.subtract(target[:2], t[:2])) > _SAME_TARGET for t in targets):
-                targets.append(target)
+            if all(
+                np.linalg.norm(np.subtract(target[:2], t[:2])) > _SAME_TARGET for t, _ in targets
+            ):
+                targets.append((target, advance > self.longest_step))
         return targets
 
     def plan(
@@ -322,7 +333,13 @@ class StanceSearch:
         set_aside: list[_Node] = []  # stances whose moves left are all rare
         rank = self.partial_expansion and self.rank_by_pair
         rare = _RARE if rank else 0.0
-        while (queue or set_aside) and time.perf_counter() - started < time_limit:
+        lunging: list[_Node] = []  # expanded stances with lunges to try as a last resort
+        while (queue or set_aside or lunging) and time.perf_counter() - started < time_limit:
+            if not queue and not set_aside:
+                for waiting in lunging:
+                    waiting.untried = [*(waiting.untried or []), *waiting.lunges]
+                    waiting.lunges = []
+                set_aside, lunging = lunging, []
             if not queue:
                 for waiting in set_aside:
                     waiting.order = next(counter)
@@ -339,6 +356,8 @@ class StanceSearch:
                 if progress is not None:
                     progress(self.stats)
                 node.untried = self._expansion(node)
+                if node.lunges:
+                    lunging.append(node)
                 if rank:
                     node.untried.sort(key=lambda m: -_rate(record, m))
             while node.untried:
@@ -411,17 +430,17 @@ class StanceSearch:
         return self.scene.surfaces[move.env_surface].distance(position) > _FAR
 
     def _expansion(self, node: _Node) -> list[Move]:
-        """The moves of a stance, each add once per target."""
+        """The moves of a stance, each add once per target; the lunges go to
+        ``node.lunges``."""
         candidates = moves(node.stance, self.scene)
         if self.move_prior is not None:
             candidates = list(self.move_prior(node.stance, node.q, candidates))
         expanded: list[Move] = []
         for move in candidates:
             if isinstance(move, AddContact) and move.target is None:
-                expanded += [
-                    AddContact(move.robot_surface, move.env_surface, t)
-                    for t in self._targets(node.q, move, node.milestone)
-                ]
+                for target, lunge in self._targets(node.q, move, node.milestone):
+                    add = AddContact(move.robot_surface, move.env_surface, target)
+                    (node.lunges if lunge else expanded).append(add)
             else:
                 expanded.append(move)
         return expanded

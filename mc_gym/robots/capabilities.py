@@ -18,14 +18,18 @@ room its constraints need:
   stance ankle hung by it), but other links keep no margin from each other: with one,
   the IK-and-statics solver lost the way round a leg for an arm reaching from a seated
   start;
+* over a single support the controller balances by the joints of the stance limb (the
+  ankle moves the centre of pressure): those keep ``balance_margin`` from their limits
+  (a stance ankle roll planned at the joint margin left the COM no way back on that
+  side, and the robot tipped off its foot as the other swung);
 * the static torques leave ``torque_margin`` of each effort limit to the motion.
 
 The defaults of the configurations read these values:
 
 * :class:`~mc_gym.planning.StanceSearch` and the tasks' ``ContactEnvConfig``:
-  ``step_length``, ``reach``;
-* :class:`~mc_gym.planning.IKStaticsConfig`: ``joint_margin``, ``collision_margin``,
-  ``torque_margin``;
+  ``step_length``, ``reach``; the search: ``longest_step``;
+* :class:`~mc_gym.planning.IKStaticsConfig`: ``joint_margin``, ``balance_margin``,
+  ``collision_margin``, ``torque_margin``;
 * :class:`~mc_gym.controllers.ControllerConfig`: ``joint_security``,
   ``collision_security``;
 * :class:`~mc_gym.controllers.FSMConfig`: ``step_height`` (the swing's clearance over
@@ -47,11 +51,18 @@ class Capabilities:
 
     Attributes:
         step_length: how far [m] an added contact's target lies from where its robot
-            surface is, towards the goal (the search's longest step).
+            surface is, towards the goal (the search's step).
+        longest_step: how far [m] ahead (towards the goal) of its place about the COM in
+            the start posture an added contact may land: a target that its surface
+            moves farther on (the nearest placement on the stone beyond the next, the
+            tread beyond the next) is not tried (a sole set 0.6 m ahead lunges: the
+            weight shift onto it meets the joint limits).
         reach: ρ [m]: adds onto surfaces farther than this are not tried, and an
             action's ``where`` spans this much of a surface either side of the body.
         joint_security: [rad] the joint-limit dampers' security distance.
         joint_slack: [rad] what a planned configuration keeps beyond it.
+        balance_margin: [rad] how far from their limits the joints of a single
+            support's limb stay.
         collision_security: [m] the collision dampers' security distance.
         collision_slack: [m] what a planned configuration keeps beyond it.
         step_height: [m] a swing's lift over the highest of its start, its target and
@@ -60,9 +71,11 @@ class Capabilities:
     """
 
     step_length: float = 0.25
+    longest_step: float = 0.4
     reach: float = 0.8
     joint_security: float = 0.01
     joint_slack: float = 0.005
+    balance_margin: float = 0.05
     collision_security: float = 0.005
     collision_slack: float = 0.005
     step_height: float = 0.06
