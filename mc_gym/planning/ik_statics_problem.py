@@ -188,8 +188,7 @@ class IKStaticsProblem:
         """The joints between the base and a single support keep ``margin`` from their
         limits (the joint box, where it is wider)."""
         model = robot.model
-        frame = model.frames[model.getFrameId(robot.surfaces[surface].frame)]
-        limb = [j for j in model.supports[frame.parentJoint] if model.joints[j].idx_q >= 7]
+        limb = [j for j in model.supports[robot.surface_joints[surface]] if j > 1]  # 1: base
         index = np.array([model.joints[j].idx_q - 7 for j in limb], dtype=int)
         lower, upper = joint_box(model, margin)
         self.joint_lower[index] = np.maximum(self.joint_lower[index], lower[index])
