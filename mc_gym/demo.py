@@ -23,7 +23,6 @@ from mc_gym.contact import (
 
 __all__ = ["demo_stance", "run_contact_demo", "run_demo"]
 
-DEMO_REACH = 0.45  # [m] StanceSearch.reach of the demo
 # The video: a time-lapse at VIDEO_SPEED x real time, drawn by a second process while the
 # first simulates. Measured on the 2-core machine under load: a 640 x 480 frame of G1
 # on the stairs costs Mesa's software renderer 90 CPU-ms without multisampling, the
@@ -144,9 +143,7 @@ def run_demo(
             milestones = plan_guide_path(robot, scene, seed=seed or 0)
         except GuidePathError:
             milestones = ()
-    # Contacts within half a metre of where their body is: one stair tread per step,
-    # which the quasi-static execution keeps its balance on (two treads it does not).
-    search = StanceSearch(robot, scene, reach=DEMO_REACH, milestones=milestones)
+    search = StanceSearch(robot, scene, milestones=milestones)  # the defaults, as users get
     bar = SearchProgress(time_limit, f"plan {scene.name}")
     plan = search.plan(time_limit=time_limit, progress=bar)
     bar.close()

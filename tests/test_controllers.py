@@ -21,7 +21,6 @@ from mc_gym.controllers import (
 from mc_gym.controllers.collision_witnesses import CollisionWitnesses
 from mc_gym.controllers.min_jerk import min_jerk
 from mc_gym.controllers.tasks import AngularMomentumTask, BodyTask, ComTask, PostureTask
-from mc_gym.demo import DEMO_REACH
 from mc_gym.exceptions import InvalidConfigurationError, InvalidStanceError
 from mc_gym.planning import Contact, Plan, StanceSearch
 from mc_gym.planning.collision_constraints import CollisionConstraints
@@ -331,7 +330,7 @@ def test_a_gripper_closes_with_the_hand_on_its_surface() -> None:
     flat on it, not where the swing's reference was when the descent began."""
     scene = load_scene("stairs")
     robot = load_robot(scene.robot)
-    plan = StanceSearch(robot, scene, reach=DEMO_REACH).plan(time_limit=60.0)
+    plan = StanceSearch(robot, scene).plan(time_limit=60.0)
     assert plan is not None
     step = next(
         i
