@@ -112,9 +112,6 @@ class IKStaticsProblem:
         self.robot, self.model, self.config = robot, robot.model, config
         self.penalty = MERIT_WEIGHT  # of the ℓ1 merit: see raise_penalty
         self.joint_lower, self.joint_upper = joint_box(robot.model, config.joint_margin)
-        bearing = [c for c in contacts if c.kind is ContactKind.FIXED]
-        if len(bearing) == 1 and config.statics:
-            self._balance_room(robot, bearing[0].robot_surface, config.balance_margin)
         self.data = robot.scratch_data
         self.weight = robot.mass * GRAVITY
         self.terms = [
@@ -131,6 +128,9 @@ class IKStaticsProblem:
         # The force-bearing terms with their weight-scaled wrench maps (φ to joint wrench).
         self._bearing = [(t, self.weight * t.wrench_map) for t in self.terms if t.bears_force]
         self._loaded_joints = sorted({t.joint_id for t, _ in self._bearing})
+        if len(self._bearing) == 1:  # a single support
+            surface = self._bearing[0][0].contact.robot_surface
+            self._balance_room(robot, surface, config.balance_margin)
         self._zero_forces = [pin.Force.Zero() for _ in range(robot.model.njoints)]
         self.nv = robot.model.nv
         self.q_guide = q_guide
