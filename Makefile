@@ -4,13 +4,15 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+CORE := $(VENV)/.core-built
+BUILD_DEPS = 'scikit-build-core>=0.10' 'nanobind>=2.4' 'pin>=3.0' 'cmeel-eigen>=3.4'
 # hpp-centroidal-dynamics (a test peer) loads its shared libraries from cmeel.prefix/lib.
 CMEEL_LIB = $(shell $(PY) -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/cmeel.prefix/lib
 RUN = LD_LIBRARY_PATH="$(CMEEL_LIB)$${LD_LIBRARY_PATH:+:$$LD_LIBRARY_PATH}" MUJOCO_GL=egl
 
 .PHONY: venv system-deps demo test lint bench clean
 
-venv: $(STAMP)
+venv: $(CORE)
 
 $(STAMP): pyproject.toml
 	@$(MAKE) --no-print-directory system-deps
@@ -18,9 +20,17 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --upgrade pip
 	# The CPU build of torch from local disk first, so nothing asks for a CUDA build.
 	$(PY) -m pip install torch==2.13.0
-	$(PY) -m pip install -e '.[all]'
+	# The compiled core builds against the pin wheel installed here (its headers and
+	# libraries), so without build isolation.
+	$(PY) -m pip install $(BUILD_DEPS)
+	$(PY) -m pip install --no-build-isolation -e '.[all]'
 	$(PY) -m pip install --no-deps pypoman==2.0.0
-	touch $(STAMP)
+	touch $(STAMP) $(CORE)
+
+# The compiled core again when its sources change (a C++ edit needs no new .venv).
+$(CORE): $(STAMP) CMakeLists.txt $(wildcard src/ik_core/*)
+	$(PY) -m pip install --no-build-isolation --no-deps -e .
+	touch $(CORE)
 
 # Mesa's EGL for headless MuJoCo rendering; Chromium for the viewer's browser test.
 system-deps:
@@ -34,10 +44,10 @@ system-deps:
 	fi
 
 # One BLAS thread: the demo's second core draws the video.
-demo: $(STAMP)
+demo: $(CORE)
 	$(RUN) OPENBLAS_NUM_THREADS=1 $(VENV)/bin/mc-gym demo
 
-lint: $(STAMP)
+lint: $(CORE)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	$(VENV)/bin/mypy mc_gym
@@ -47,9 +57,9 @@ test: lint
 
 # One BLAS thread: the goals are per core, and BLAS threads fight over two cores.
 # The whole output (tables and progress) also goes to out/bench.log.
-bench: $(STAMP)
+bench: $(CORE)
 	mkdir -p out
 	set -o pipefail; $(RUN) OPENBLAS_NUM_THREADS=1 $(PY) -m benchmarks 2>&1 | tee out/bench.log
 
 clean:
-	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) build out .pytest_cache .mypy_cache .ruff_cache

@@ -40,14 +40,14 @@ def _parts(timing: dict[str, float]) -> str:
 
 
 def decision_rows(decisions: int = 100, wbc_decisions: int = 6) -> list[Row]:
-    """Per task, random masked moves with ``low_level="statics"`` (goal ≥ 50/s), and on
+    """Per task, random masked moves with ``low_level="statics"`` (goal ≥ 200/s), and on
     Walk with ``low_level="wbc"``; the notes split the time by part."""
     rows = []
     for task in TASK_IDS:
         rate, timing, counts = _rollout(task, "statics", decisions)
         timing.pop("low_level", None)
         note = f"{counts}; {_parts(timing)}"
-        rows.append(Row(f"{task} statics, decisions/s", rate, 50.0, "goal", "≥ 1×", note, ""))
+        rows.append(Row(f"{task} statics, decisions/s", rate, 200.0, "goal", "≥ 1×", note, ""))
     rate, timing, counts = _rollout("mc_gym/Walk-v0", "wbc", wbc_decisions)
     for part in ("low_level",):
         timing.pop(part, None)

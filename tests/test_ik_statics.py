@@ -360,14 +360,14 @@ def test_free_contact_pose_on_its_surface(walk) -> None:
     flat[:7] = pin.SE3ToXYZQUAT(shift * pin.XYZQUATToSE3(flat[:7]))
     for q, yaw_tol in ((tilted, None), (flat, 1e-3)):  # the start's soles: flat to 1e-4 rad
         pin.computeJointJacobians(model, data, q)
-        pose, jacobian = term.pose_on_surface(model, data)
+        pose, jacobian = problem.pose_on_surface()
         placement = term.pose(data)
         expected, _, _ = scene.surfaces["floor"].from_world(
             placement.translation, placement.rotation
         )
         assert np.allclose(pose, expected, atol=1e-12)
         differences = _central_differences(
-            model, data, q, lambda: term.pose_on_surface(model, data, False)[0], 1e-6
+            model, data, q, lambda: problem.pose_on_surface(False)[0], 1e-6
         )
         assert np.allclose(jacobian[:2], differences[:2], atol=1e-6)
         if yaw_tol is not None:
@@ -513,3 +513,47 @@ def test_elastic_step_matches_the_written_out_elastic_qp(form: str) -> None:
         step = _elastic_step(evaluation, (lower, upper), "daqp")
     assert step is not None
     np.testing.assert_allclose(step, _elastic_reference(evaluation, lower, upper), atol=1e-6)
+
+
+def test_recorded_requests_solve_as_recorded() -> None:
+    """Every 45th of the tasks' recorded requests (benchmarks/data/ik_requests.npz, from
+    the Python implementation before the compiled core; 40 across the nine tasks) solves
+    as it did then, and every success passes the independent verifier."""
+    from benchmarks import ik_requests
+
+    requests = ik_requests.load()[::45]
+    assert len({r.task for r in requests}) == 9
+    for request in requests:
+        result = ik_requests.solve(request)
+        assert result.success == request.success, (request.task, result.reason)
+        if result.success:
+            robot, scene = ik_requests.task_scene(request.task, request.scene_seed)
+            verify(robot, scene, request.contacts, result)
+
+
+def test_the_compiled_core_refuses_objects_that_are_not_pinocchio_s() -> None:
+    """The core takes pinocchio's own Model and Data; anything else is a TypeError
+    naming what it expected."""
+    from mc_gym._ik_core import StaticsProblem
+
+    model = load_robot("g1").model
+    with pytest.raises(TypeError, match=r"^expected pinocchio\.Data, got <class 'dict'>$"):
+        StaticsProblem(
+            model,
+            {},
+            [],
+            0,
+            True,
+            1.0,
+            np.zeros(model.nv - 6),
+            np.zeros(model.nv - 6),
+            np.zeros(model.nv - 6),
+            0.0,
+            np.zeros(model.nq),
+            np.ones(model.nv),
+            0.0,
+            0.0,
+            -1,
+            np.zeros(3),
+            np.eye(model.nv),
+        )

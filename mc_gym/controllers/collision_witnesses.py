@@ -64,7 +64,7 @@ class CollisionWitnesses:
         if not len(near.pair):
             empty = np.zeros(0)
             return PairRows(np.zeros((0, state.nv)), empty, empty, empty)
-        starts, joints, r, n = self.pairs.distance_rows(near)
+        starts, joints, r, n = self.pairs.distance_rows(data, near)
         unique, index = np.unique(joints, return_inverse=True)
         V = np.array([data.v[j].vector for j in unique.tolist()])[index]
         A = np.array([data.a[j].vector for j in unique.tolist()])[index]

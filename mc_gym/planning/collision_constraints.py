@@ -40,7 +40,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from mc_gym.contact.spatial import cross_rows
+from mc_gym._ik_core import CollisionPairs
 from mc_gym.robots import Robot
 from mc_gym.robots.robot import pad_name
 from mc_gym.scenes import Scene
@@ -147,34 +147,10 @@ def world_boxes(rotation: np.ndarray, middle: np.ndarray, half: np.ndarray) -> n
     return np.hstack([middle - reach, middle + reach])
 
 
-def _oriented_gaps(
-    rotation_a: np.ndarray,
-    center_a: np.ndarray,
-    half_a: np.ndarray,
-    rotation_b: np.ndarray,
-    center_b: np.ndarray,
-    half_b: np.ndarray,
-) -> np.ndarray:
-    r"""A lower bound [m] of the distance between oriented boxes, pair by pair (K,).
-
-    Boxes :math:`(R, m, h)`: rotation, world centre, half extents. On a face axis
-    :math:`u` of either box the two boxes project to intervals
-    :math:`u^\top m \pm |u^\top R|\,h`; the gap between the intervals,
-    :math:`|u^\top (m_b - m_a)| - |u^\top R_a| h_a - |u^\top R_b| h_b`, bounds the
-    distance from below (it is the separating-axis test's measure on six of its axes).
-    """
-    relative = np.einsum("kji,kjl->kil", rotation_a, rotation_b)  # R_a^T R_b
-    offset_a = np.einsum("kji,kj->ki", rotation_a, center_b - center_a)  # in A's axes
-    offset_b = np.einsum("kji,kj->ki", relative, offset_a)  # in B's axes
-    gap_a = np.abs(offset_a) - half_a - np.einsum("kij,kj->ki", np.abs(relative), half_b)
-    gap_b = np.abs(offset_b) - half_b - np.einsum("kji,kj->ki", np.abs(relative), half_a)
-    return np.maximum(gap_a.max(axis=1), gap_b.max(axis=1))
-
-
 class _Pieces(NamedTuple):
     """A robot's convex pieces as arrays: joints, placements in the joint frames, local
-    boxes (centre, half extents), the boxes' half diagonals, and (B, nv) masks of the
-    velocity coordinates that move each piece (its joint's supporting joints)."""
+    boxes (centre, half extents), and the velocity coordinates that move each piece
+    (its joint's supporting joints)."""
 
     bodies: list[_Body]
     joint: np.ndarray
@@ -182,8 +158,7 @@ class _Pieces(NamedTuple):
     origin: np.ndarray
     box_center: np.ndarray
     box_half: np.ndarray
-    reach: np.ndarray
-    support: np.ndarray
+    support: list[list[int]]
 
 
 @lru_cache(maxsize=8)
@@ -192,11 +167,16 @@ def _pieces(robot: Robot) -> _Pieces:
     boxes = [local_box(b.geometry) for b in bodies]
     half = np.array([h for _, h in boxes]).reshape(-1, 3)
     model = robot.model
-    support = np.zeros((len(bodies), model.nv))
-    for i, body in enumerate(bodies):
-        for joint in list(model.supports[body.joint])[1:]:  # the universe moves nothing
-            start = model.joints[joint].idx_v
-            support[i, start : start + model.joints[joint].nv] = 1.0
+    support = [
+        [
+            index
+            for joint in list(model.supports[body.joint])[1:]  # the universe moves nothing
+            for index in range(
+                model.joints[joint].idx_v, model.joints[joint].idx_v + model.joints[joint].nv
+            )
+        ]
+        for body in bodies
+    ]
     return _Pieces(
         bodies,
         np.array([b.joint for b in bodies], dtype=int),
@@ -204,22 +184,22 @@ def _pieces(robot: Robot) -> _Pieces:
         np.array([b.placement.translation for b in bodies]).reshape(-1, 3),
         np.array([c for c, _ in boxes]).reshape(-1, 3),
         half,
-        np.linalg.norm(half, axis=1),
         support,
     )
 
 
 class _Scenery(NamedTuple):
-    """A scene's bodies and their oriented boxes (rotations, world centres, half
-    extents), world boxes as (3, E) rows of low and high bounds, and coal placements."""
+    """A scene's bodies, their placements (rotations, which are their boxes' too, and
+    translations), and their oriented boxes (world centres, half extents) and world
+    boxes (low and high bounds), one row per body."""
 
     bodies: list[_Body]
     rotation: np.ndarray
+    translation: np.ndarray
     middle: np.ndarray
     half: np.ndarray
     low: np.ndarray
     high: np.ndarray
-    transforms: list[coal.Transform3s]
 
 
 _ENVIRONMENTS: weakref.WeakKeyDictionary[Scene, _Scenery] = weakref.WeakKeyDictionary()
@@ -235,11 +215,9 @@ def _environment(scene: Scene) -> _Scenery:
         middle = np.array([M.act(c) for M, c, _ in env]).reshape(-1, 3)
         half = np.array([h for _, _, h in env]).reshape(-1, 3)
         boxes = world_boxes(rotation, middle, half)
-        transforms = [
-            coal.Transform3s(b.placement.rotation, b.placement.translation) for b in bodies
-        ]
+        translation = np.array([b.placement.translation for b in bodies]).reshape(-1, 3)
         _ENVIRONMENTS[scene] = _Scenery(
-            bodies, rotation, middle, half, boxes[:, :3].T.copy(), boxes[:, 3:].T.copy(), transforms
+            bodies, rotation, translation, middle, half, boxes[:, :3], boxes[:, 3:]
         )
     return _ENVIRONMENTS[scene]
 
@@ -271,7 +249,6 @@ class Witnesses(NamedTuple):
     distance: np.ndarray  # (K,) signed distance [m]
     points: np.ndarray  # (K, 2, 3) nearest points on the first and on the second body [m]
     normal: np.ndarray  # (K, 3) unit normal from the first body to the second
-    placements: np.ndarray  # (njoints, 4, 4) the joint placements they were computed at
 
 
 class CollisionConstraints:
@@ -284,8 +261,11 @@ class CollisionConstraints:
 
     * boxes: each body lies in its local box (centre :math:`c`, half extents :math:`h`),
       which its placement :math:`(R, o)` puts in the world box :math:`R c + o \pm |R|\,h`;
-    * oriented boxes: :func:`_oriented_gaps` (a robot piece and a scene body, beyond
-      a guard above GJK's tolerance);
+    * oriented boxes: boxes :math:`(R, m, h)` project on a face axis :math:`u` of
+      either box to intervals :math:`u^\top m \pm |u^\top R|\,h`, whose gap,
+      :math:`|u^\top (m_b - m_a)| - |u^\top R_a| h_a - |u^\top R_b| h_b`, bounds the
+      distance from below (the separating-axis test's measure on six of its axes; for a
+      robot piece and a scene body, beyond a guard above GJK's tolerance);
     * coherence: a pair's distance :math:`d_0` from its last narrow phase shrinks at
       most by how far the first body's points have moved in the second body's frame
       since. With the first body's box centre and rotation in that frame,
@@ -293,6 +273,10 @@ class CollisionConstraints:
       \|h\|`, have moved at most :math:`\delta = \|\Delta c_r\| + \|\Delta R_r\|_F \|h\|`,
       so :math:`d \geq d_0 - \delta`, and a pair with :math:`d_0 - \delta \geq` its
       activation is out.
+
+    The bounds, the narrow phase and the distance Jacobians run in the compiled core
+    (``src/ik_core/collision_pairs.cpp``), which keeps each pair's GJK guess and
+    coherence state between calls.
 
     Args:
         robot: the robot (its convex collision model).
@@ -331,7 +315,6 @@ class CollisionConstraints:
         self._pieces, self._scenery = _pieces(robot), _environment(scene)
         self.robot_bodies, self.env_bodies = self._pieces.bodies, self._scenery.bodies
         self.joint = self._pieces.joint
-        self._halves = np.concatenate([self._pieces.box_half, self._scenery.half])
         # Robot-scene pairs, but a contact's pad with its surface, and held links with
         # anything; the rest of the contact's link and of the one before it (a wrist
         # behind a palm, an ankle above a sole) keep off the surface but the sink.
@@ -371,18 +354,39 @@ class CollisionConstraints:
         self._moving = placed[self.first]
         self._moving[self.is_self] |= placed[self.second[self.is_self]]
         between_links = self.is_self & ~self._moving
-        self.margins = np.where(
-            between_links, margin if self_margin is None else self_margin, margin
-        )
+        margins = np.where(between_links, margin if self_margin is None else self_margin, margin)
         if contact_sink is not None:
-            self.margins[: len(env_first)][sunk[env_first, env_second]] = -contact_sink
+            margins[: len(env_first)][sunk[env_first, env_second]] = -contact_sink
         self.activations = np.where(self.is_self, self.self_activation, activation)
-        self._squared = self.activations**2
-        self._functors: dict[int, coal.ComputeDistance] = {}
-        # Each pair at its last narrow phase: d_0 (-inf: none yet) and (c_r, R_r).
-        self._last_distance = np.full(len(self.first), -np.inf)
-        self._last_center = np.zeros((len(self.first), 3))
-        self._last_rotation = np.zeros((len(self.first), 3, 3))
+        pieces, scenery = self._pieces, self._scenery
+        self.core = CollisionPairs(
+            [b.geometry for b in self.robot_bodies],
+            pieces.joint.astype(np.int32),
+            pieces.rotation.reshape(-1, 3),
+            pieces.origin,
+            pieces.box_center,
+            pieces.box_half,
+            pieces.support,
+            [b.geometry for b in self.env_bodies],
+            scenery.rotation.reshape(-1, 3),
+            scenery.translation,
+            scenery.middle,
+            scenery.half,
+            scenery.low,
+            scenery.high,
+            self.first.astype(np.int32),
+            self.second.astype(np.int32),
+            margins,
+            self.activations,
+            _GAP_GUARD,
+        )
+        """The compiled pairs (``src/ik_core/collision_pairs.cpp``): the bounds, the
+        narrow phase and the Jacobians, with each pair's GJK guess and coherence state."""
+
+    @property
+    def margins(self) -> np.ndarray:
+        r""":math:`d_{\min}` [m] of each pair of the table (a copy)."""
+        return np.asarray(self.core.margin)
 
     @property
     def env_pairs(self) -> list[tuple[int, int]]:
@@ -407,11 +411,8 @@ class CollisionConstraints:
         Returns:
             (g, G) with :math:`g = d_{\min} - d` and :math:`G = -\partial d / \partial q`.
         """
-        near = self.witnesses(data)
-        g = self.margins[near.pair] - near.distance
-        if not with_jacobians:
-            return g, np.zeros((0, self.model.nv))
-        return g, -self.distance_jacobian(data, near)
+        g, G = self.core.rows(data, with_jacobians)
+        return np.asarray(g), np.asarray(G)
 
     def hold(self, data: pin.Data) -> None:
         r"""Pairs already closer than their margin at this configuration (after
@@ -425,70 +426,20 @@ class CollisionConstraints:
         (a sole stepping off a tread onto the floor beside it is 0 mm from the tread at
         the warm start)."""
         near = self.witnesses(data)
-        positive = (self.margins[near.pair] > 0.0) & ~self._moving[near.pair]
+        margins = self.margins
+        positive = (margins[near.pair] > 0.0) & ~self._moving[near.pair]
         rows, distance = near.pair[positive], near.distance[positive]
-        held = np.maximum(distance - HOLD_CREEP, 0.0)
-        self.margins[rows] = np.minimum(self.margins[rows], held)
+        margins[rows] = np.minimum(margins[rows], np.maximum(distance - HOLD_CREEP, 0.0))
+        self.core.margin = margins
 
     def witnesses(self, data: pin.Data) -> Witnesses:
         """The pairs within their activation (after kinematics), in table order."""
-        placements, rotation, origin, middle = self._body_poses(data)
-        # Boxes, coherence (cheap, and it leaves few pairs when the motion is slow), then
-        # oriented boxes, whose gap is the next coherence bound's distance of a pair
-        # they drop (a lower bound of its distance where coherence recorded it).
-        candidates = self._coherent(rotation, middle, self._box_near(rotation, middle))
-        close, gaps = self._oriented_near(candidates, rotation, middle)
-        self._last_distance[candidates[~close]] = gaps[~close]
-        candidates = candidates[close]
-        near, distances = self._narrow(
-            candidates, rotation, origin, placements, self.activations[candidates]
-        )
-        self._last_distance[candidates] = distances
-        return near
+        return self._near(self.core.witnesses(data))
 
-    def _narrow(
-        self,
-        rows: np.ndarray,
-        rotation: np.ndarray,
-        origin: np.ndarray,
-        placements: np.ndarray,
-        within: np.ndarray | None = None,
-    ) -> tuple[Witnesses, np.ndarray]:
-        """coal's signed distances of the pairs ``rows`` of the table, and the witnesses
-        of those closer than ``within`` (one bound per row; default: all of them)."""
-        transforms: dict[int, coal.Transform3s] = {}
-
-        def transform(body: int) -> coal.Transform3s:
-            if body not in transforms:
-                transforms[body] = coal.Transform3s(rotation[body], origin[body])
-            return transforms[body]
-
-        count = len(self.robot_bodies)
-        bounds = np.full(len(rows), np.inf) if within is None else within
-        distances = np.empty(len(rows))
-        kept, points, normals = [], [], []
-        for i, k in enumerate(rows.tolist()):
-            a, b = int(self.first[k]), int(self.second[k])
-            functor = self._functors.get(k)
-            if functor is None:  # one per pair: it keeps GJK's guess between calls
-                other = self.robot_bodies[b] if b < count else self.env_bodies[b - count]
-                functor = coal.ComputeDistance(self.robot_bodies[a].geometry, other.geometry)
-                self._functors[k] = functor
-            result = coal.DistanceResult()
-            other_transform = transform(b) if b < count else self._scenery.transforms[b - count]
-            distances[i] = functor(transform(a), other_transform, _REQUEST, result)
-            if distances[i] < bounds[i]:
-                kept.append(i)
-                points.append((result.getNearestPoint1(), result.getNearestPoint2()))
-                normals.append(result.normal)
-        near = Witnesses(
-            rows[kept],
-            distances[kept],
-            np.array(points).reshape(-1, 2, 3),
-            np.array(normals).reshape(-1, 3),
-            placements,
-        )
-        return near, distances
+    @staticmethod
+    def _near(found: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]) -> Witnesses:
+        rows, distance, points, normal = found
+        return Witnesses(rows.astype(int), distance, points.reshape(-1, 2, 3), normal)
 
     def _ends(self, near: Witnesses) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The witness points as ends: per pair its first index into the ends, then each
@@ -511,18 +462,21 @@ class CollisionConstraints:
         return starts, bodies, points, normals
 
     def distance_rows(
-        self, near: Witnesses
+        self, data: pin.Data, near: Witnesses
     ) -> tuple[list[int], np.ndarray, np.ndarray, np.ndarray]:
-        r"""The ends of the pairs in their joints' frames: per pair its first index into
-        the ends, then each end's joint, its point :math:`r` and normal :math:`n_j` in
-        that joint's frame (:meth:`_ends`), so that an end's row of
-        :math:`\partial d / \partial q = n^\top (J_{p_2} - J_{p_1})` is
-        :math:`w^\top J_j^{\text{local}}`, :math:`w = [n_j;\ r \times n_j]`."""
+        r"""The ends of the pairs in their joints' frames (after the kinematics the
+        witnesses were found at): per pair its first index into the ends, then each
+        end's joint, its point :math:`r` and normal :math:`n_j` in that joint's frame
+        (:meth:`_ends`), so that an end's row of :math:`\partial d / \partial q = n^\top
+        (J_{p_2} - J_{p_1})` is :math:`w^\top J_j^{\text{local}}`, :math:`w = [n_j;\ r
+        \times n_j]`."""
         starts, bodies, points, normals = self._ends(near)
         joints = self.joint[bodies]
-        R = near.placements[joints, :3, :3]
+        placements = [data.oMi[j] for j in joints.tolist()]
+        R = np.array([M.rotation for M in placements]).reshape(-1, 3, 3)
+        origin = np.array([M.translation for M in placements]).reshape(-1, 3)
         n = np.einsum("kji,kj->ki", R, normals)  # R^T n
-        r = np.einsum("kji,kj->ki", R, points - near.placements[joints, :3, 3])
+        r = np.einsum("kji,kj->ki", R, points - origin)
         return starts.tolist(), joints, r, n
 
     def distance_jacobian(self, data: pin.Data, near: Witnesses) -> np.ndarray:
@@ -533,18 +487,16 @@ class CollisionConstraints:
         over the piece's supporting joints, so an end's row (normal :math:`n`, world
         frame) is :math:`[n;\ p \times n]^\top` ``data.J`` on the piece's support
         (:meth:`_ends`), and a pair's row is the sum of its ends'."""
-        if not len(near.pair):
-            return np.zeros((0, self.model.nv))
-        starts, bodies, points, normals = self._ends(near)
-        w = np.hstack([normals, cross_rows(points, normals)])
-        rows = (w @ data.J) * self._pieces.support[bodies]
-        return np.add.reduceat(rows, starts)
+        return np.asarray(
+            self.core.jacobian(
+                data, near.pair.astype(np.int32), near.points.reshape(-1, 6), near.normal
+            )
+        )
 
     def active_pairs(self, data: pin.Data) -> list[tuple[int, int, bool]]:
         """Pairs (robot body, other body, other is a robot body) the box and oriented-box
         bounds keep (after kinematics; no coherence, no narrow phase)."""
-        _, rotation, _, middle = self._body_poses(data)
-        return [self._pair(k) for k in self._boxed(rotation, middle).tolist()]
+        return [self._pair(int(k)) for k in self.core.boxed(data)]
 
     def evaluate_pairs(
         self, data: pin.Data, pairs: list[tuple[int, int, bool]], with_jacobians: bool
@@ -552,9 +504,8 @@ class CollisionConstraints:
         """Narrow phase on given pairs (robot body, other body, other is a robot body),
         each through coal whatever its distance: one row per pair (see :meth:`evaluate`)."""
         table = {self._pair(k): k for k in range(len(self.first))}
-        placements, rotation, origin, _ = self._body_poses(data)
-        rows = np.array([table[pair] for pair in pairs], dtype=int)
-        near, _ = self._narrow(rows, rotation, origin, placements)
+        rows = np.array([table[pair] for pair in pairs], dtype=np.int32)
+        near = self._near(self.core.pairs(data, rows))
         g = self.margins[near.pair] - near.distance
         if not with_jacobians:
             return g, np.zeros((0, self.model.nv))
@@ -565,71 +516,3 @@ class CollisionConstraints:
         second = int(self.second[k])
         is_self = bool(self.is_self[k])
         return int(self.first[k]), second if is_self else second - count, is_self
-
-    def _body_poses(self, data: pin.Data) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """The joint placements (njoints, 4, 4), read from pinocchio at once, the robot
-        bodies' world origins (B, 3), and the world box rotations (B + E, 3, 3) and
-        centres (B + E, 3) of the robot bodies then the scene's (indexed as the pair
-        table's second column)."""
-        placements = np.array([M.homogeneous for M in data.oMi])
-        joint_rotation = placements[self.joint, :3, :3]
-        rotation = joint_rotation @ self._pieces.rotation
-        origin = np.einsum("bij,bj->bi", joint_rotation, self._pieces.origin)
-        origin += placements[self.joint, :3, 3]
-        middle = np.einsum("bij,bj->bi", rotation, self._pieces.box_center) + origin
-        rotations = np.concatenate([rotation, self._scenery.rotation])
-        return placements, rotations, origin, np.concatenate([middle, self._scenery.middle])
-
-    def _boxed(self, rotation: np.ndarray, middle: np.ndarray) -> np.ndarray:
-        """Pairs (table rows) whose world boxes, then oriented boxes, are within their
-        activation of each other, given the box rotations and centres (:meth:`_body_poses`)."""
-        near = self._box_near(rotation, middle)
-        return near[self._oriented_near(near, rotation, middle)[0]]
-
-    def _box_near(self, rotation: np.ndarray, middle: np.ndarray) -> np.ndarray:
-        """Pairs (table rows) whose world boxes are within their activation."""
-        # Squared gaps of every robot body's box to every box at once (B, B + E), axis
-        # by axis: bounds as (3, bodies) rows.
-        count = len(self.robot_bodies)
-        rotation, middle = rotation[:count], middle[:count]
-        reach = np.einsum("nij,nj->in", np.abs(rotation), self._pieces.box_half)
-        low = np.concatenate([middle.T - reach, self._scenery.low], axis=1)
-        high = np.concatenate([middle.T + reach, self._scenery.high], axis=1)
-        gap = np.maximum(
-            low[:, None, :] - high[:, :count, None], low[:, :count, None] - high[:, None, :]
-        )
-        np.maximum(gap, 0.0, out=gap)
-        gap *= gap
-        squared = gap[0] + gap[1] + gap[2]
-        return np.flatnonzero(squared[self.first, self.second] <= self._squared)
-
-    def _oriented_near(
-        self, rows: np.ndarray, rotation: np.ndarray, middle: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Which pairs of ``rows`` the oriented boxes leave within their activation, with
-        a guard above GJK's tolerance for a robot piece and a scene body (a pair dropped
-        is one the narrow phase would find beyond it), and the boxes' gaps (lower bounds
-        of the distances)."""
-        halves = self._halves
-        a, b = self.first[rows], self.second[rows]
-        gaps = _oriented_gaps(rotation[a], middle[a], halves[a], rotation[b], middle[b], halves[b])
-        guard = np.where(self.is_self[rows], 0.0, _GAP_GUARD)
-        return gaps <= self.activations[rows] + guard, gaps
-
-    def _coherent(self, rotation: np.ndarray, middle: np.ndarray, near: np.ndarray) -> np.ndarray:
-        """The pairs of ``near`` the coherence bound leaves for the narrow phase; their
-        frames are recorded for the next bound."""
-        a, b = self.first[near], self.second[near]
-        to_second = rotation[b].transpose(0, 2, 1)
-        center = np.einsum("kij,kj->ki", to_second, middle[a] - middle[b])
-        relative = to_second @ rotation[a]
-        moved = (
-            np.linalg.norm(center - self._last_center[near], axis=1)
-            + np.linalg.norm(relative - self._last_rotation[near], axis=(1, 2))
-            * self._pieces.reach[a]
-        )
-        keep = self._last_distance[near] - moved < self.activations[near]
-        candidates = near[keep]
-        self._last_center[candidates] = center[keep]
-        self._last_rotation[candidates] = relative[keep]
-        return candidates

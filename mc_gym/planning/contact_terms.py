@@ -1,4 +1,5 @@
-r"""Contact constraints of the IK-and-statics problem, with their Jacobians (§3.2, Fig. 9).
+r"""Contact constraints of the IK-and-statics problem (§3.2, Fig. 9); the compiled core
+(``src/ik_core/statics_problem.cpp``) evaluates them and their Jacobians.
 
 For a robot surface with world pose :math:`T_r(q)` (frame at the polygon's centroid,
 :math:`z_r` its outward normal) on an environment surface with frame
@@ -27,7 +28,7 @@ from functools import cached_property
 import numpy as np
 import pinocchio as pin
 
-from mc_gym.contact.spatial import skew, skew_matrices
+from mc_gym.contact.spatial import skew_matrices
 from mc_gym.robots import Robot
 from mc_gym.scenes import EnvSurface
 from mc_gym.stance import Contact, ContactKind
@@ -95,41 +96,10 @@ class ContactTerm:
         """World pose of the robot surface frame."""
         return data.oMi[self.joint_id] * self.surface_in_joint
 
-    def jacobian(self, model: pin.Model, data: pin.Data) -> np.ndarray:
-        """Local 6D Jacobian of the robot surface frame (after computeJointJacobians)."""
-        J = pin.getJointJacobian(model, data, self.joint_id, pin.ReferenceFrame.LOCAL)
-        return self.joint_to_surface @ J
-
     @cached_property
     def joint_to_surface(self) -> np.ndarray:
         """Twist transform (6, 6) from the parent joint frame to the surface frame."""
         return self.surface_in_joint.inverse().action
-
-    # --- geometry ---------------------------------------------------------------------
-
-    def equality(
-        self, model: pin.Model, data: pin.Data, with_jacobian: bool = True
-    ) -> tuple[np.ndarray, np.ndarray | None]:
-        """Geometric equality residual and its Jacobian w.r.t. the configuration (None
-        without ``with_jacobian``: the residual needs only the kinematics)."""
-        T = self.pose(data)
-        if self.target is not None:
-            error = self.target_inverse * T
-            residual = pin.log6(error).vector
-            return residual, pin.Jlog6(error) @ self.jacobian(
-                model, data
-            ) if with_jacobian else None
-        e = self.surface
-        t, b, n = e.rotation.T
-        R = T.rotation
-        z = R[:, 2]
-        residual = np.array([n @ (T.translation - e.center), t @ z, b @ z])
-        if not with_jacobian:
-            return residual, None
-        J = self.jacobian(model, data)
-        d_normal = -R @ skew(np.array([0.0, 0.0, 1.0])) @ J[3:]
-        jacobian = np.vstack([n @ R @ J[:3], t @ d_normal, b @ d_normal])
-        return residual, jacobian
 
     @cached_property
     def placed_area_violation(self) -> float:
@@ -142,62 +112,6 @@ class ContactTerm:
         outward, offsets = e.halfplanes
         local = (world - e.center) @ e.rotation[:, :2]
         return float(np.maximum(local @ outward.T - offsets, 0.0).max(initial=0.0))
-
-    def containment(
-        self, model: pin.Model, data: pin.Data, with_jacobian: bool = True
-    ) -> tuple[np.ndarray, np.ndarray | None]:
-        """For a free contact: ``g + G dq <= 0`` keeps the polygon inside the surface,
-        facing it (``G`` None without ``with_jacobian``)."""
-        if self.target is not None:
-            return np.zeros(0), np.zeros((0, model.nv))
-        T = self.pose(data)
-        J = self.jacobian(model, data) if with_jacobian else None
-        e = self.surface
-        outward, offsets = e.halfplanes
-        E = e.rotation[:, :2]
-        points = np.zeros((1, 3)) if self.bilateral else self.vertices
-        values, rows = [], []
-        for s in points:
-            world = T.translation + T.rotation @ s
-            xy = E.T @ (world - e.center)
-            values.append(outward @ xy - offsets)
-            if J is not None:
-                d_world = T.rotation @ (J[:3] - skew(s) @ J[3:])
-                rows.append(outward @ E.T @ d_world)
-        # Facing: n_e . z_r <= 0 rules out the back-to-back branch of t.z = b.z = 0.
-        values.append(np.array([e.normal @ T.rotation[:, 2]]))
-        if J is None:
-            return np.concatenate(values), None
-        d_normal = -T.rotation @ skew(np.array([0.0, 0.0, 1.0])) @ J[3:]
-        rows.append((e.normal @ d_normal)[None, :])
-        return np.concatenate(values), np.vstack(rows)
-
-    def pose_on_surface(
-        self, model: pin.Model, data: pin.Data, with_jacobian: bool = True
-    ) -> tuple[np.ndarray, np.ndarray | None]:
-        r"""(x, y, yaw) of the robot surface on its environment surface (as
-        :meth:`EnvSurface.from_world`), and the Gauss-Newton Jacobian of the β term (None
-        without ``with_jacobian``).
-
-        With :math:`o` the surface frame's origin and :math:`(t, b, n_e)` the environment
-        surface's axes, the rows of x and y are those of :math:`t^\top o`, :math:`b^\top o`;
-        the yaw's row is the rate about the normal, :math:`n_e^\top \omega`: the yaw's
-        derivative once the contact is flat on its surface, as every feasible point has
-        it. Away from flat the exact derivative of the projected yaw,
-        :math:`(\alpha\, x_r \times b - \beta\, x_r \times t)^\top \omega / (\alpha^2 +
-        \beta^2)` with :math:`\alpha = t^\top x_r`, :math:`\beta = b^\top x_r`, grows without
-        bound as the robot x axis turns towards the normal; measured, it cost the
-        car-ingress search its plan (60 s, none against 36 transitions in 19 s) and the
-        tilted spiral's took 3× the IK calls.
-        """
-        T = self.pose(data)
-        pose = self.surface.planar_pose(T.translation, T.rotation[:, 0])
-        if not with_jacobian:
-            return pose, None
-        J = self.jacobian(model, data)
-        E = self.surface.rotation
-        rows = np.vstack([E[:, :2].T @ T.rotation @ J[:3], E[:, 2] @ T.rotation @ J[3:]])
-        return pose, rows
 
     # --- forces -------------------------------------------------------------------------
 

@@ -12,6 +12,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
+from mc_gym._ik_core import ContactRows, StaticsProblem, pinocchio_version
 from mc_gym.contact import friction_cone_face
 from mc_gym.planning.collision_constraints import CollisionConstraints
 from mc_gym.planning.contact_terms import ContactTerm
@@ -20,7 +21,14 @@ from mc_gym.robots import Robot
 from mc_gym.scenes import Scene
 from mc_gym.stance import Contact, ContactKind, Pose
 
-__all__ = ["ConstraintRows", "Evaluation", "IKStaticsProblem", "joint_box"]
+__all__ = ["Evaluation", "IKStaticsProblem", "joint_box"]
+
+if pinocchio_version != pin.__version__:  # the core shares pinocchio's Model and Data
+    raise ImportError(
+        f"mc_gym's compiled core was built against pinocchio {pinocchio_version}, but "
+        f"pinocchio {pin.__version__} is installed: rebuild it (make venv, or pip install "
+        "--no-build-isolation -e .)"
+    )
 
 GRAVITY = 9.81  # [m/s²]
 MERIT_WEIGHT = 100.0  # the ℓ1 merit's initial penalty
@@ -44,57 +52,6 @@ class Evaluation(NamedTuple):
     mirrored: np.ndarray = np.zeros((0, 2), dtype=int)
     # (m_in,) the inequality rows in the merit (all but the collision rows).
     in_merit: np.ndarray = np.zeros(0, dtype=bool)
-
-
-class ConstraintRows:
-    """Accumulates constraint rows (and their Jacobians) as the problem is evaluated."""
-
-    def __init__(self, size: int, with_jacobians: bool) -> None:
-        self.size, self.with_jacobians = size, with_jacobians
-        self.eq: list[np.ndarray] = []
-        self.eq_jac: list[np.ndarray] = []
-        self.ineq: list[np.ndarray] = []
-        self.ineq_jac: list[np.ndarray] = []
-        self.violation = 0.0
-        self.rows_in = 0  # inequality rows so far
-        self.mirrored: list[tuple[int, int]] = []
-        self.outside_merit: list[np.ndarray] = []  # inequality rows left out of the merit
-
-    def equality(self, values: np.ndarray, jacobian: np.ndarray | None) -> None:
-        self.eq.append(values)
-        self.violation += float(np.abs(values).sum())
-        if self.with_jacobians and jacobian is not None:
-            self.eq_jac.append(jacobian)
-
-    def inequality(
-        self, values: np.ndarray, jacobian: np.ndarray | None, in_merit: bool = True
-    ) -> None:
-        self.ineq.append(values)
-        if in_merit:
-            self.violation += float(np.maximum(values, 0.0).sum())
-        else:
-            self.outside_merit.append(np.arange(self.rows_in, self.rows_in + len(values)))
-        self.rows_in += len(values)
-        if self.with_jacobians and jacobian is not None:
-            self.ineq_jac.append(jacobian)
-
-    def two_sided(self, values: np.ndarray, bound: np.ndarray, jacobian: np.ndarray | None) -> None:
-        """``|values + jacobian dx| <= bound`` (``bound`` >= 0) as an upper and a lower
-        row per entry, recorded as mirrored pairs (:attr:`Evaluation.mirrored`)."""
-        start = self.rows_in
-        self.inequality(values - bound, jacobian)
-        self.inequality(-values - bound, None if jacobian is None else -jacobian)
-        upper = np.arange(start, start + len(values))
-        self.mirrored.extend(zip(upper.tolist(), (upper + len(values)).tolist(), strict=True))
-
-    def stacked(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        empty = np.zeros((0, self.size))
-        return (
-            np.concatenate(self.eq) if self.eq else np.zeros(0),
-            np.vstack(self.eq_jac) if self.eq_jac else empty,
-            np.concatenate(self.ineq) if self.ineq else np.zeros(0),
-            np.vstack(self.ineq_jac) if self.ineq_jac else empty,
-        )
 
 
 class IKStaticsProblem:
@@ -125,13 +82,9 @@ class IKStaticsProblem:
             term.force_start = start
             start += term.force_size
         self.nf = start
-        # The force-bearing terms with their weight-scaled wrench maps (φ to joint wrench).
-        self._bearing = [(t, self.weight * t.wrench_map) for t in self.terms if t.bears_force]
-        self._loaded_joints = sorted({t.joint_id for t, _ in self._bearing})
-        if len(self._bearing) == 1:  # a single support
-            surface = self._bearing[0][0].contact.robot_surface
-            self._balance_room(robot, surface, config.balance_margin)
-        self._zero_forces = [pin.Force.Zero() for _ in range(robot.model.njoints)]
+        bearing = [t for t in self.terms if t.bears_force]
+        if len(bearing) == 1:  # a single support
+            self._balance_room(robot, bearing[0].contact.robot_surface, config.balance_margin)
         self.nv = robot.model.nv
         self.q_guide = q_guide
         free = [t for t in self.terms if t.contact.kind is ContactKind.FREE]
@@ -151,38 +104,61 @@ class IKStaticsProblem:
             if config.collisions
             else None
         )
-        self.W = np.full(self.nv, config.alpha)
-        self.W[:6] *= config.base_weight
-        diagonal = np.concatenate([2 * self.W + config.damping, np.full(self.nf, 2 * config.gamma)])
-        self.base_hessian = np.diag(diagonal)  # of α‖q ⊖ q_guide‖²_W + γ‖φ‖², constant
+        weights = np.full(self.nv, config.alpha)
+        weights[:6] *= config.base_weight
+        diagonal = np.concatenate(
+            [2 * weights + config.damping, np.full(self.nf, 2 * config.gamma)]
+        )
         face = _unit_friction_face(config.friction_edges, config.inner_friction)
-        self.faces = {}  # friction faces in the contact frame, per unilateral contact
-        for term in self.terms:
-            if term.bears_force and not term.bilateral:
-                mu = term.surface.mu
-                self.faces[id(term)] = np.column_stack([face[:, :2], face[:, 2] * mu])
-        # Friction rows are linear in φ: their Jacobian is constant.
-        self.friction_jacobians = {}
-        for term in self.terms:
-            if id(term) in self.faces:
-                face = self.faces[id(term)]
-                count = len(term.vertices)
-                jacobian = np.zeros((count * len(face), self.nv + self.nf))
-                block = np.kron(np.eye(count), face)
-                start = self.nv + term.force_start
-                jacobian[:, start : start + 3 * count] = block
-                self.friction_jacobians[id(term)] = jacobian
+        self._core = StaticsProblem(
+            robot.model,
+            self.data,
+            [self._core_rows(term, face) for term in self.terms],
+            self.nf,
+            config.statics,
+            self.weight,
+            self.tau_max,
+            self.joint_lower,
+            self.joint_upper,
+            max((term.placed_area_violation for term in self.terms), default=0.0),
+            q_guide,
+            weights,
+            config.gamma,
+            config.beta,
+            -1 if self.target_term is None else self.terms.index(self.target_term),
+            np.zeros(3) if self.target is None else self.target,
+            np.diag(diagonal),  # of α‖q ⊖ q_guide‖²_W + γ‖φ‖², constant
+        )
+        if self.collisions is not None:
+            self._core.use_collisions(self.collisions.core)
 
-    def fext(self, phi: np.ndarray) -> list[pin.Force]:
-        """Vertex forces summed into one spatial force per joint, in the joint frames."""
-        wrenches = np.zeros((self.model.njoints, 6))
-        for term, wrench_map in self._bearing:
-            block = phi[term.force_start : term.force_start + term.force_size]
-            wrenches[term.joint_id] += wrench_map @ block
-        forces = self._zero_forces.copy()
-        for joint in self._loaded_joints:
-            forces[joint] = pin.Force(wrenches[joint])
-        return forces
+    def _core_rows(self, term: ContactTerm, face: np.ndarray) -> ContactRows:
+        """A contact as the compiled core's rows: its frame, target or surface polygon,
+        force slice with its weight-scaled wrench map, and friction faces (μ applied;
+        none for a bilateral grasp)."""
+        placed = term.target is not None
+        surface = term.surface
+        outward, offsets = surface.halfplanes
+        points = np.zeros((1, 3)) if term.bilateral else term.vertices
+        bears = term.bears_force
+        faces = np.zeros((0, 3))
+        if bears and not term.bilateral:
+            faces = np.column_stack([face[:, :2], face[:, 2] * surface.mu])
+        return ContactRows(
+            term.joint_id,
+            term.surface_in_joint.homogeneous,
+            term.joint_to_surface,
+            placed,
+            term.target_inverse.homogeneous if placed else np.eye(4),
+            surface.center,
+            surface.rotation,
+            outward,
+            offsets,
+            points.T,
+            term.force_start if bears else -1,
+            self.weight * term.wrench_map if bears else np.zeros((6, 0)),
+            faces,
+        )
 
     def _balance_room(self, robot: Robot, surface: str, margin: float) -> None:
         """The joints between the base and a single support keep ``margin`` from their
@@ -209,120 +185,52 @@ class IKStaticsProblem:
         return moved
 
     def evaluate(self, q: np.ndarray, phi: np.ndarray, with_jacobians: bool = True) -> Evaluation:
-        """Constraints (and, with ``with_jacobians``, their Jacobians) and the objective."""
-        model, data = self.model, self.data
-        pin.forwardKinematics(model, data, q)
-        if with_jacobians:
-            pin.computeJointJacobians(model, data, q)
-        rows = ConstraintRows(self.nv + self.nf, with_jacobians)
-        violations = self._geometry(rows)
-        if self.collisions is not None and with_jacobians:
-            # Only at linearisation points: the QP keeps the step out of collision, the
-            # success test checks the result, and line-search points skip the narrow phase.
-            g, G = self.collisions.evaluate(data, with_jacobians)
-            rows.inequality(g, self._padded(G), in_merit=False)
-            violations["collisions"] = float(g.max(initial=0.0))
-        if self.config.statics:
-            violations |= self._statics(rows, q, phi)
-        violations["friction"] = self._friction(rows, phi)
-        lower, upper = self.joint_lower, self.joint_upper
-        violations["joint limits"] = float(
-            np.maximum(np.maximum(lower - q[7:], q[7:] - upper), 0.0).max()
+        """Constraints (and, with ``with_jacobians``, their Jacobians) and the objective.
+
+        The compiled core (``src/ik_core``) evaluates every row: the contact geometry,
+        the collision rows (at linearisation points only: the QP keeps the step out of
+        collision, the success test checks the result, and line-search points skip the
+        narrow phase; they stay out of the merit), the statics, the friction pyramids
+        and the objective; the kinematics and joint Jacobians are left in :attr:`data`."""
+        eq, eq_jac, ineq, ineq_jac, cost, grad, hess, violations, merit, mirrored, in_merit = (
+            self._core.evaluate(q, phi, with_jacobians)
         )
-        cost, grad, hess = self._objective(q, phi, with_jacobians)
-        mirrored = np.array(rows.mirrored, dtype=int).reshape(-1, 2)
-        in_merit = np.ones(rows.rows_in, dtype=bool)
-        for outside in rows.outside_merit:
-            in_merit[outside] = False
         return Evaluation(
-            *rows.stacked(), cost, grad, hess, violations, rows.violation, mirrored, in_merit
+            eq,
+            eq_jac,
+            ineq,
+            ineq_jac,
+            cost,
+            grad if with_jacobians else np.zeros(0),
+            hess if with_jacobians else np.zeros((0, 0)),
+            violations,
+            merit,
+            mirrored,
+            in_merit,
         )
 
-    def _geometry(self, rows: ConstraintRows) -> dict[str, float]:
-        """Contact placement equalities and free-contact inequalities."""
-        geometry = 0.0
-        area = max((term.placed_area_violation for term in self.terms), default=0.0)
-        jacobians = rows.with_jacobians
-        for term in self.terms:
-            r, J = term.equality(self.model, self.data, jacobians)
-            rows.equality(r, None if J is None else self._padded(J))
-            geometry = max(geometry, float(np.abs(r).max()))
-            if term.target is None:  # free contacts: inside the surface, facing it
-                g, G = term.containment(self.model, self.data, jacobians)
-                rows.inequality(g, None if G is None else self._padded(G))
-                area = max(area, float(g.max(initial=0.0)))
-        return {"contact geometry": geometry, "contact area": area}
+    def pose_on_surface(self, with_jacobian: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+        r"""(x, y, yaw) of the target's free contact on its surface (as
+        :meth:`EnvSurface.from_world`), after kinematics, and the Gauss-Newton Jacobian
+        (3, nv) of the β term (None without ``with_jacobian``; it needs joint Jacobians).
 
-    def _padded(self, jacobian: np.ndarray) -> np.ndarray:
-        """A configuration Jacobian widened with zero columns for the forces."""
-        return np.hstack([jacobian, np.zeros((len(jacobian), self.nf))]) if self.nf else jacobian
-
-    def _statics(self, rows: ConstraintRows, q: np.ndarray, phi: np.ndarray) -> dict[str, float]:
-        """Newton-Euler balance (free-flyer rows) and torque limits (joint rows)."""
-        model, data, nv = self.model, self.data, self.nv
-        fext = self.fext(phi)
-        tau = pin.computeStaticTorque(model, data, q, fext)
-        jacobian = None
-        if rows.with_jacobians:
-            D_f = np.zeros((nv, self.nf))
-            for term, wrench_map in self._bearing:
-                # d tau / d phi = -J^T (joint wrench of the forces), J in the joint frame
-                J = pin.getJointJacobian(model, data, term.joint_id, pin.ReferenceFrame.LOCAL)
-                D_f[:, term.force_start : term.force_start + term.force_size] = -J.T @ wrench_map
-            jacobian = np.hstack([pin.computeStaticTorqueDerivatives(model, data, q, fext), D_f])
-        rows.equality(
-            tau[:6] / self.weight, None if jacobian is None else jacobian[:6] / self.weight
+        With :math:`o` the surface frame's origin and :math:`(t, b, n_e)` the environment
+        surface's axes, the rows of x and y are those of :math:`t^\top o`, :math:`b^\top o`;
+        the yaw's row is the rate about the normal, :math:`n_e^\top \omega`: the yaw's
+        derivative once the contact is flat on its surface, as every feasible point has
+        it. Away from flat the exact derivative of the projected yaw,
+        :math:`(\alpha\, x_r \times b - \beta\, x_r \times t)^\top \omega / (\alpha^2 +
+        \beta^2)` with :math:`\alpha = t^\top x_r`, :math:`\beta = b^\top x_r`, grows without
+        bound as the robot x axis turns towards the normal; measured, it cost the
+        car-ingress search its plan (60 s, none against 36 transitions in 19 s) and the
+        tilted spiral's took 3× the IK calls.
+        """
+        if self.target_term is None:
+            raise ValueError("the problem has no target for a free contact")
+        pose, jacobian = self._core.pose_on_surface(
+            self.terms.index(self.target_term), with_jacobian
         )
-        rows.two_sided(tau[6:], self.tau_max, None if jacobian is None else jacobian[6:])
-        return {
-            "static equilibrium": float(np.abs(tau[:6]).max() / self.weight),
-            "torque limits": float(np.maximum(np.abs(tau[6:]) - self.tau_max, 0.0).max()),
-        }
-
-    def _friction(self, rows: ConstraintRows, phi: np.ndarray) -> float:
-        """Friction pyramids, linear in φ."""
-        violation = 0.0
-        if not self.faces:
-            return violation
-        for term in self.terms:
-            face = self.faces.get(id(term))
-            if face is None:
-                continue
-            block = phi[term.force_start : term.force_start + term.force_size].reshape(-1, 3)
-            values = (block @ face.T).ravel()
-            violation = max(violation, float(values.max(initial=0.0)))
-            rows.inequality(
-                values, self.friction_jacobians[id(term)] if rows.with_jacobians else None
-            )
-        return violation
-
-    def _objective(
-        self, q: np.ndarray, phi: np.ndarray, with_jacobians: bool = True
-    ) -> tuple[float, np.ndarray, np.ndarray]:
-        """obj₁ / obj₂ (eq. 24-25) with its Gauss-Newton gradient and Hessian (empty
-        without ``with_jacobians``: a line-search point needs the cost only)."""
-        cfg, nf = self.config, self.nf
-        r_guide = pin.difference(self.model, self.q_guide, q)
-        cost = float(r_guide @ (self.W * r_guide)) + cfg.gamma * float(phi @ phi)
-        if not with_jacobians:
-            if self.target_term is not None and self.target is not None:
-                pose, _ = self.target_term.pose_on_surface(self.model, self.data, False)
-                error = pose - self.target
-                error[2] = (error[2] + np.pi) % (2 * np.pi) - np.pi
-                cost += cfg.beta * float(error @ error)
-            return cost, np.zeros(0), np.zeros((0, 0))
-        grad = np.concatenate([2 * self.W * r_guide, 2 * cfg.gamma * phi])
-        hess = self.base_hessian.copy()  # QP backends may write into their matrices
-        if self.target_term is not None and self.target is not None:
-            pose, J_pose = self.target_term.pose_on_surface(self.model, self.data)
-            assert J_pose is not None
-            error = pose - self.target
-            error[2] = (error[2] + np.pi) % (2 * np.pi) - np.pi
-            cost += cfg.beta * float(error @ error)
-            J_full = np.hstack([J_pose, np.zeros((3, nf))])
-            grad += 2 * cfg.beta * J_full.T @ error
-            hess += 2 * cfg.beta * J_full.T @ J_full
-        return cost, grad, hess
+        return np.asarray(pose), None if jacobian is None else np.asarray(jacobian)
 
     def feasible(self, violations: dict[str, float]) -> str:
         """The constraint families beyond their tolerances, or ''."""

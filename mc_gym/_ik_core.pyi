@@ -1,0 +1,98 @@
+"""The IK-and-statics problem's evaluation in C++ (``src/ik_core``)."""
+
+import numpy as np
+
+pinocchio_version: str
+
+class ContactRows:
+    def __init__(
+        self,
+        joint: int,
+        in_joint: np.ndarray,
+        joint_to_surface: np.ndarray,
+        placed: bool,
+        target_inverse: np.ndarray,
+        center: np.ndarray,
+        axes: np.ndarray,
+        outward: np.ndarray,
+        offsets: np.ndarray,
+        points: np.ndarray,
+        force_start: int,
+        wrench_map: np.ndarray,
+        face: np.ndarray,
+    ) -> None: ...
+
+class StaticsProblem:
+    def __init__(
+        self,
+        model: object,
+        data: object,
+        terms: list[ContactRows],
+        nf: int,
+        statics: bool,
+        weight: float,
+        tau_max: np.ndarray,
+        joint_lower: np.ndarray,
+        joint_upper: np.ndarray,
+        area_floor: float,
+        q_guide: np.ndarray,
+        weights: np.ndarray,
+        gamma: float,
+        beta: float,
+        target_term: int,
+        target: np.ndarray,
+        base_hessian: np.ndarray,
+    ) -> None: ...
+    def evaluate(
+        self, q: np.ndarray, phi: np.ndarray, with_jacobians: bool
+    ) -> tuple[
+        np.ndarray,
+        np.ndarray,
+        np.ndarray,
+        np.ndarray,
+        float,
+        np.ndarray,
+        np.ndarray,
+        dict[str, float],
+        float,
+        np.ndarray,
+        np.ndarray,
+    ]: ...
+    def use_collisions(self, pairs: CollisionPairs) -> None: ...
+    def pose_on_surface(
+        self, term: int, with_jacobian: bool
+    ) -> tuple[np.ndarray, np.ndarray | None]: ...
+
+class CollisionPairs:
+    margin: np.ndarray
+    def __init__(
+        self,
+        robot_geometries: list[object],
+        joints: np.ndarray,
+        rotations: np.ndarray,
+        origins: np.ndarray,
+        box_centers: np.ndarray,
+        box_halves: np.ndarray,
+        supports: list[list[int]],
+        scene_geometries: list[object],
+        scene_rotations: np.ndarray,
+        scene_translations: np.ndarray,
+        scene_middles: np.ndarray,
+        scene_halves: np.ndarray,
+        scene_lows: np.ndarray,
+        scene_highs: np.ndarray,
+        first: np.ndarray,
+        second: np.ndarray,
+        margin: np.ndarray,
+        activation: np.ndarray,
+        gap_guard: float,
+    ) -> None: ...
+    def witnesses(self, data: object) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
+    def pairs(
+        self, data: object, rows: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
+    def boxed(self, data: object) -> np.ndarray: ...
+    def jacobian(
+        self, data: object, rows: np.ndarray, points: np.ndarray, normal: np.ndarray
+    ) -> np.ndarray: ...
+    def rows(self, data: object, with_jacobians: bool) -> tuple[np.ndarray, np.ndarray]: ...

@@ -1,0 +1,111 @@
+// The IK-and-statics nonlinear program evaluated at (q, phi): constraint rows, their
+// Jacobians and the objective (mc_gym.planning.ik_statics_problem documents the
+// equations; chapter §3.2). The collision rows stay with the caller.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <pinocchio/multibody.hpp>
+
+namespace mc_gym {
+
+class CollisionPairs;
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using Matrix6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+
+// One contact of the problem (mc_gym.planning.contact_terms.ContactTerm).
+struct ContactRows {
+  int joint = 0;
+  pinocchio::SE3 in_joint;  // robot surface frame in its parent joint frame
+  Eigen::Matrix<double, 6, 6> joint_to_surface;  // twist transform
+  bool placed = true;  // fixed or zero_force: a target pose
+  pinocchio::SE3 target_inverse;
+  // The environment surface: centre, axes (t, b, n as columns) and polygon.
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
+  Eigen::MatrixX2d outward;  // (K, 2) half-plane normals in the surface frame
+  Eigen::VectorXd offsets;   // (K,)
+  Eigen::Matrix3Xd points;   // containment points of a free contact, surface frame
+  int force_start = -1;      // -1: bears no force
+  Matrix6X wrench_map;       // (6, 3N) forces [mg units] to the joint wrench [N, N m]
+  Eigen::MatrixX3d face;     // friction faces (F, 3) in the contact frame, or empty
+};
+
+struct Evaluation {
+  Eigen::VectorXd eq;
+  RowMatrix eq_jac;
+  Eigen::VectorXd ineq;
+  RowMatrix ineq_jac;
+  double cost = 0.0;
+  Eigen::VectorXd cost_grad;
+  RowMatrix cost_hess;
+  double merit_violation = 0.0;
+  Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> mirrored;
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> in_merit;  // all inequality rows but collisions
+  // contact geometry, contact area, [collisions,] [static equilibrium, torque limits,]
+  // friction, joint limits: collisions at linearisation points, two with statics.
+  std::vector<std::pair<std::string, double>> violations;
+};
+
+struct ObjectiveTerms {
+  Eigen::VectorXd q_guide;
+  Eigen::VectorXd weights;  // W (nv)
+  double gamma = 0.0;
+  double beta = 0.0;
+  int target_term = -1;  // the contact whose pose on its surface has a target
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();
+  Eigen::MatrixXd base_hessian;
+};
+
+class StaticsProblem {
+ public:
+  StaticsProblem(const pinocchio::Model& model, pinocchio::Data& data,
+                 std::vector<ContactRows> terms, int nf, bool statics, double weight,
+                 Eigen::VectorXd tau_max, Eigen::VectorXd joint_lower,
+                 Eigen::VectorXd joint_upper, double area_floor, ObjectiveTerms objective);
+
+  // The rows of collision avoidance (constraint 5) join the evaluations with
+  // Jacobians, after the contact geometry's; `pairs` must outlive the problem.
+  void use_collisions(CollisionPairs& pairs) { collisions_ = &pairs; }
+
+  Evaluation evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
+                      const Eigen::Ref<const Eigen::VectorXd>& phi, bool with_jacobians);
+
+  // (x, y, yaw) of a contact's surface frame on its environment surface, with the
+  // Gauss-Newton rows of the β term (after kinematics and joint Jacobians).
+  Eigen::Vector3d pose_on_surface(int term, Eigen::Matrix3Xd* jacobian);
+
+ private:
+  Eigen::Matrix<double, 6, Eigen::Dynamic> surface_jacobian(const ContactRows& term);
+  void geometry(Evaluation& out, std::vector<Eigen::VectorXd>& ineq,
+                std::vector<Eigen::MatrixXd>& ineq_jac, bool with_jacobians);
+  void statics(Evaluation& out, std::vector<Eigen::VectorXd>& ineq,
+               std::vector<Eigen::MatrixXd>& ineq_jac,
+               const Eigen::Ref<const Eigen::VectorXd>& q,
+               const Eigen::Ref<const Eigen::VectorXd>& phi, bool with_jacobians);
+  void objective(Evaluation& out, const Eigen::Ref<const Eigen::VectorXd>& q,
+                 const Eigen::Ref<const Eigen::VectorXd>& phi, bool with_jacobians);
+
+  const pinocchio::Model& model_;
+  pinocchio::Data& data_;
+  std::vector<ContactRows> terms_;
+  int nv_, nf_;
+  bool statics_;
+  double weight_;
+  Eigen::VectorXd tau_max_, joint_lower_, joint_upper_;
+  double area_floor_;
+  ObjectiveTerms objective_;
+  CollisionPairs* collisions_ = nullptr;
+  std::vector<int> loaded_joints_;
+  std::vector<pinocchio::Force> fext_;
+  Eigen::MatrixXd torque_dq_;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> joint_jacobian_;
+  std::vector<Eigen::VectorXd> eq_values_;
+  std::vector<Eigen::MatrixXd> eq_rows_;
+};
+
+}  // namespace mc_gym
