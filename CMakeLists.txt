@@ -40,7 +40,7 @@ if(NOT PINOCCHIO_LIBRARY OR NOT COAL_LIBRARY OR NOT BOOST_PYTHON_LIBRARY)
                       "pip install pin")
 endif()
 
-nanobind_add_module(_ik_core NB_STATIC src/ik_core/module.cpp src/ik_core/statics_problem.cpp
+nanobind_add_module(_ik_core NB_STATIC NOMINSIZE src/ik_core/module.cpp src/ik_core/statics_problem.cpp
                     src/ik_core/collision_pairs.cpp)
 target_include_directories(_ik_core SYSTEM PRIVATE "${CMEEL_PREFIX}/include" "${EIGEN3_INCLUDE_DIR}")
 # As pinocchio's CMake targets define them (the precompiled templates of libpinocchio_default).

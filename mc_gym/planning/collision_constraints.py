@@ -125,6 +125,12 @@ def _self_pairs(robot: Robot) -> list[tuple[int, int]]:
 
 
 @lru_cache(maxsize=8)
+def _pads(robot: Robot) -> dict[str, str]:
+    """The collision piece of each robot surface (:func:`~mc_gym.robots.robot.pad_name`)."""
+    return {name: pad_name(robot.surfaces, name) for name in robot.surfaces}
+
+
+@lru_cache(maxsize=8)
 def _self_pair_table(robot: Robot) -> np.ndarray:
     """:func:`_self_pairs` as a (K, 2) array."""
     table = np.array(_self_pairs(robot), dtype=int).reshape(-1, 2)
@@ -334,7 +340,7 @@ class CollisionConstraints:
                 excluded[near, surface] = True
                 continue
             sunk[near, surface] = True
-            excluded[names.index(pad_name(robot.surfaces, contact.robot_surface)), surface] = True
+            excluded[names.index(_pads(robot)[contact.robot_surface]), surface] = True
             if (
                 robot.surfaces[contact.robot_surface].bilateral
                 and scene.surfaces[contact.env_surface].graspable

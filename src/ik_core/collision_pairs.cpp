@@ -23,10 +23,16 @@ CollisionPairs::CollisionPairs(std::vector<Piece> pieces, std::vector<SceneBody>
       rotation_(pieces_.size()),
       origin_(pieces_.size()),
       middle_(pieces_.size()),
+      low_(pieces_.size() + scene_.size()),
+      high_(pieces_.size() + scene_.size()),
       last_distance_(first_.size(), -std::numeric_limits<double>::infinity()),
       last_center_(first_.size(), Eigen::Vector3d::Zero()),
       last_rotation_(first_.size(), Eigen::Matrix3d::Zero()) {
   for (const auto& piece : pieces_) reach_.push_back(piece.box_half.norm());
+  for (std::size_t i = 0; i < scene_.size(); ++i) {
+    low_[pieces_.size() + i] = scene_[i].low;
+    high_[pieces_.size() + i] = scene_[i].high;
+  }
   request_.enable_signed_distance = true;
   set_margin(margin_);
 }
@@ -69,25 +75,16 @@ void CollisionPairs::place(const pinocchio::Data& data) {
     rotation_[i] = joint.rotation() * piece.rotation;
     origin_[i] = joint.rotation() * piece.origin + joint.translation();
     middle_[i] = rotation_[i] * piece.box_center + origin_[i];
+    // World boxes m ± |R| h, exactly the bounds of the rotated corners.
+    const Eigen::Vector3d reach = rotation_[i].cwiseAbs() * piece.box_half;
+    low_[i] = middle_[i] - reach;
+    high_[i] = middle_[i] + reach;
   }
 }
 
-// World boxes m ± |R| h, exactly the bounds of the rotated corners.
 bool CollisionPairs::box_near(int row) const {
   const int a = first_(row), b = second_(row);
-  const Eigen::Vector3d reach_a = rotation_[a].cwiseAbs() * pieces_[a].box_half;
-  const Eigen::Vector3d low_a = middle_[a] - reach_a, high_a = middle_[a] + reach_a;
-  Eigen::Vector3d low_b, high_b;
-  if (is_self(row)) {
-    const Eigen::Vector3d reach_b = rotation_[b].cwiseAbs() * pieces_[b].box_half;
-    low_b = middle_[b] - reach_b;
-    high_b = middle_[b] + reach_b;
-  } else {
-    const SceneBody& body = scene_[b - pieces_.size()];
-    low_b = body.low;
-    high_b = body.high;
-  }
-  const Eigen::Vector3d gap = (low_b - high_a).cwiseMax(low_a - high_b).cwiseMax(0.0);
+  const Eigen::Vector3d gap = (low_[b] - high_[a]).cwiseMax(low_[a] - high_[b]).cwiseMax(0.0);
   return gap.squaredNorm() <= activation_(row) * activation_(row);
 }
 

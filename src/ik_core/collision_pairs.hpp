@@ -93,6 +93,7 @@ class CollisionPairs {
   // The pieces' world placements and box centres at the last kinematics.
   std::vector<Eigen::Matrix3d> rotation_;
   std::vector<Eigen::Vector3d> origin_, middle_;
+  std::vector<Eigen::Vector3d> low_, high_;  // world boxes: pieces, then scene bodies
   // Each pair at its last narrow phase: d_0 (-inf: none yet) and (c_r, R_r).
   std::vector<double> last_distance_;
   std::vector<Eigen::Vector3d> last_center_;
