@@ -32,15 +32,16 @@ $(CORE): $(STAMP) CMakeLists.txt $(wildcard src/ik_core/*)
 	$(PY) -m pip install --no-build-isolation --no-deps -e .
 	touch $(CORE)
 
-# Mesa's EGL for headless MuJoCo rendering; Chromium for the viewer's browser test.
+# Mesa's EGL for headless MuJoCo rendering; Chromium for the viewer's browser test; a
+# C++ compiler and CMake for the compiled IK-and-statics core.
 system-deps:
 	@if ldconfig -p | grep -q 'libEGL.so.1' && ls /usr/lib/*/dri/swrast_dri.so >/dev/null 2>&1 \
-		&& command -v chromium >/dev/null; then \
-		echo "system packages: libegl1, libgl1-mesa-dri and chromium present"; \
+		&& command -v chromium >/dev/null && command -v c++ >/dev/null && command -v cmake >/dev/null; then \
+		echo "system packages: libegl1, libgl1-mesa-dri, chromium, g++ and cmake present"; \
 	elif [ "$$(id -u)" = 0 ]; then \
-		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libegl1 libgl1-mesa-dri chromium; \
+		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libegl1 libgl1-mesa-dri chromium g++ cmake; \
 	else \
-		echo "Headless rendering and the viewer's test need: sudo apt-get install -y libegl1 libgl1-mesa-dri chromium"; \
+		echo "Headless rendering, the viewer's test and the compiled core need: sudo apt-get install -y libegl1 libgl1-mesa-dri chromium g++ cmake"; \
 	fi
 
 # One BLAS thread: the demo's second core draws the video.
