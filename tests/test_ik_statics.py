@@ -293,6 +293,19 @@ def test_bad_requests(walk) -> None:
         solve_ik_statics(robot, scene, [Contact("seat", "floor", (0, 0, 0))], scene.q_start)
     with pytest.raises(InvalidConfigurationError, match=r"^q_init must have shape \(36,\)"):
         solve_ik_statics(robot, scene, [foot], scene.q_start[:-1])
+    with pytest.raises(InvalidStanceError, match=r"^unknown robot surface 'tail'$"):
+        solve_ik_statics(robot, scene, [Contact("tail", "floor", (0, 0, 0))], scene.q_start)
+    # Non-finite values never reach the compiled core.
+    broken = scene.q_start.copy()
+    broken[9] = np.nan
+    with pytest.raises(
+        InvalidConfigurationError, match=r"^q_init must be finite, got nan at index 9$"
+    ):
+        solve_ik_statics(robot, scene, [foot], broken)
+    with pytest.raises(
+        InvalidConfigurationError, match=r"^q_guide must be finite, got nan at index 9$"
+    ):
+        solve_ik_statics(robot, scene, [foot], scene.q_start, q_guide=broken)
     with pytest.raises(
         InvalidStanceError, match=r"^Contact\.pose is required for a fixed contact$"
     ):
