@@ -1,10 +1,10 @@
 // The IK-and-statics nonlinear program evaluated at (q, phi): constraint rows, their
-// Jacobians and the objective (mc_gym.planning.ik_statics_problem documents the
-// equations; chapter §3.2). The collision rows stay with the caller.
+// Jacobians and the objective (mc_gym.planning.ik_statics and contact_terms document
+// the equations; chapter §3.2, constraints 1-5, eq. 24-25).
 #pragma once
 
-#include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
