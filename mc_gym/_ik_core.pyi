@@ -63,8 +63,7 @@ class StaticsProblem:
         self, term: int, with_jacobian: bool
     ) -> tuple[np.ndarray, np.ndarray | None]: ...
 
-class CollisionPairs:
-    margin: np.ndarray
+class CollisionWorld:
     def __init__(
         self,
         robot_geometries: list[object],
@@ -81,6 +80,13 @@ class CollisionPairs:
         scene_halves: np.ndarray,
         scene_lows: np.ndarray,
         scene_highs: np.ndarray,
+    ) -> None: ...
+
+class CollisionPairs:
+    margin: np.ndarray
+    def __init__(
+        self,
+        world: CollisionWorld,
         first: np.ndarray,
         second: np.ndarray,
         margin: np.ndarray,

@@ -40,7 +40,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from mc_gym._ik_core import CollisionPairs
+from mc_gym._ik_core import CollisionPairs, CollisionWorld
 from mc_gym.robots import Robot
 from mc_gym.robots.robot import pad_name
 from mc_gym.scenes import Scene
@@ -244,6 +244,37 @@ def _build_environment(scene: Scene) -> list[_Body]:
     return bodies
 
 
+_WORLDS: weakref.WeakKeyDictionary[Scene, weakref.WeakKeyDictionary[Robot, CollisionWorld]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
+def _world(robot: Robot, scene: Scene) -> CollisionWorld:
+    """The robot's pieces and the scene's bodies in the compiled core, with what each
+    pair of bodies keeps between calls (coal's GJK guess, the coherence state): one per
+    robot and scene, so that a new set of pairs starts from the last one's."""
+    worlds = _WORLDS.setdefault(scene, weakref.WeakKeyDictionary())
+    if robot not in worlds:
+        pieces, scenery = _pieces(robot), _environment(scene)
+        worlds[robot] = CollisionWorld(
+            [b.geometry for b in pieces.bodies],
+            pieces.joint.astype(np.int32),
+            pieces.rotation.reshape(-1, 3),
+            pieces.origin,
+            pieces.box_center,
+            pieces.box_half,
+            pieces.support,
+            [b.geometry for b in scenery.bodies],
+            scenery.rotation.reshape(-1, 3),
+            scenery.translation,
+            scenery.middle,
+            scenery.half,
+            scenery.low,
+            scenery.high,
+        )
+    return worlds[robot]
+
+
 HOLD_CREEP = 1e-3  # [m] how much closer a held pair may come (the solver's collision
 # rows are linearised and stay outside the merit: they converge to a fraction of a mm)
 
@@ -281,8 +312,9 @@ class CollisionConstraints:
       activation is out.
 
     The bounds, the narrow phase and the distance Jacobians run in the compiled core
-    (``src/ik_core/collision_pairs.cpp``), which keeps each pair's GJK guess and
-    coherence state between calls.
+    (``src/ik_core/collision_pairs.cpp``). The coherence bound holds for a pair of
+    bodies whatever set of pairs it is in, so its state (and coal's GJK guess) is kept
+    per robot and scene (:func:`_world`), and a new problem starts from the last one's.
 
     Args:
         robot: the robot (its convex collision model).
@@ -364,22 +396,8 @@ class CollisionConstraints:
         if contact_sink is not None:
             margins[: len(env_first)][sunk[env_first, env_second]] = -contact_sink
         self.activations = np.where(self.is_self, self.self_activation, activation)
-        pieces, scenery = self._pieces, self._scenery
         self.core = CollisionPairs(
-            [b.geometry for b in self.robot_bodies],
-            pieces.joint.astype(np.int32),
-            pieces.rotation.reshape(-1, 3),
-            pieces.origin,
-            pieces.box_center,
-            pieces.box_half,
-            pieces.support,
-            [b.geometry for b in self.env_bodies],
-            scenery.rotation.reshape(-1, 3),
-            scenery.translation,
-            scenery.middle,
-            scenery.half,
-            scenery.low,
-            scenery.high,
+            _world(robot, scene),
             self.first.astype(np.int32),
             self.second.astype(np.int32),
             margins,
@@ -387,7 +405,8 @@ class CollisionConstraints:
             _GAP_GUARD,
         )
         """The compiled pairs (``src/ik_core/collision_pairs.cpp``): the bounds, the
-        narrow phase and the Jacobians, with each pair's GJK guess and coherence state."""
+        narrow phase and the Jacobians; each pair's GJK guess and coherence state live in
+        the robot's and scene's :func:`_world`, shared by every set of pairs in it."""
 
     @property
     def margins(self) -> np.ndarray:

@@ -23,7 +23,8 @@ normal once the contact is made: the friction pyramid is then fixed in C.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -33,7 +34,7 @@ from mc_gym.robots import Robot
 from mc_gym.scenes import EnvSurface
 from mc_gym.stance import Contact, ContactKind
 
-__all__ = ["FLIP", "ContactTerm"]
+__all__ = ["FLIP", "ContactTerm", "RobotSide", "robot_side"]
 
 FLIP = np.diag([1.0, -1.0, -1.0])  # robot surface frame -> contact frame
 
@@ -49,6 +50,8 @@ class ContactTerm:
     vertices: np.ndarray  # (N, 3) robot polygon in the surface frame (z = 0)
     bilateral: bool
     target: pin.SE3 | None  # placed contacts: the surface frame's world pose
+    joint_to_surface: np.ndarray  # (6, 6) twist transform, joint frame to surface frame
+    wrench_map: np.ndarray  # (6, 3N) vertex forces to their joint wrench (robot_side)
     force_start: int = 0  # first index of this contact's forces in the force vector
     statics: bool = True  # False: pure kinematics, no contact forces at all
     support_scale: float = 1.0  # force points: the polygon shrunk about its vertex mean
@@ -62,21 +65,26 @@ class ContactTerm:
         statics: bool = True,
         support_scale: float = 1.0,
     ) -> ContactTerm:
-        rs = robot.surfaces[contact.robot_surface]
-        frame = robot.model.frames[robot.model.getFrameId(rs.frame)]
-        surface_in_joint = frame.placement * rs.placement
-        vertices = np.column_stack([rs.local_polygon(), np.zeros(len(rs.vertices))])
+        side = robot_side(robot, contact.robot_surface, support_scale)
         target = None
         if contact.kind is not ContactKind.FREE:
             assert contact.pose is not None
             position, rotation = surface.to_world(contact.pose)
             target = pin.SE3(rotation, position)
-        bilateral = rs.bilateral and surface.graspable
-        term = cls(
-            contact, surface, frame.parentJoint, surface_in_joint, vertices, bilateral, target
+        bilateral = robot.surfaces[contact.robot_surface].bilateral and surface.graspable
+        return cls(
+            contact,
+            surface,
+            side.joint_id,
+            side.surface_in_joint,
+            side.vertices,
+            bilateral,
+            target,
+            side.joint_to_surface,
+            side.wrench_map,
+            statics=statics,
+            support_scale=support_scale,
         )
-        term.statics, term.support_scale = statics, support_scale
-        return term
 
     @cached_property
     def target_inverse(self) -> pin.SE3:
@@ -97,11 +105,6 @@ class ContactTerm:
         return data.oMi[self.joint_id] * self.surface_in_joint
 
     @cached_property
-    def joint_to_surface(self) -> np.ndarray:
-        """Twist transform (6, 6) from the parent joint frame to the surface frame."""
-        return self.surface_in_joint.inverse().action
-
-    @cached_property
     def placed_area_violation(self) -> float:
         """For a placed unilateral contact: how far [m] its polygon at the target pose
         leaves the environment polygon (0 when inside). A constant of the request."""
@@ -115,39 +118,6 @@ class ContactTerm:
 
     # --- forces -------------------------------------------------------------------------
 
-    @cached_property
-    def force_points(self) -> np.ndarray:
-        r"""Where the forces act, in the surface frame: :math:`v'_i = \lambda v_i + (1 - \lambda)\bar v`
-        with :math:`\lambda` the support scale and :math:`\bar v` the vertex mean, so
-        that the centre of pressure keeps away from the polygon's edges."""
-        mean = self.vertices.mean(axis=0)
-        return self.support_scale * self.vertices + (1.0 - self.support_scale) * mean
-
-    @cached_property
-    def joint_points(self) -> np.ndarray:
-        """Force points in the parent joint frame (N, 3)."""
-        T = self.surface_in_joint
-        return self.force_points @ T.rotation.T + T.translation
-
-    @cached_property
-    def joint_skews(self) -> np.ndarray:
-        """Cross-product matrices (N, 3, 3) of :attr:`joint_points`."""
-        return skew_matrices(self.joint_points)
-
-    @cached_property
-    def contact_rotation(self) -> np.ndarray:
-        """Rotation of the contact frame in the parent joint frame."""
-        return self.surface_in_joint.rotation @ FLIP
-
-    @cached_property
-    def wrench_map(self) -> np.ndarray:
-        r"""(6, 3N): the vertex forces (contact frame) to their wrench on the joint, in the
-        joint frame, about its origin: :math:`\sum_i [R_c;\ [p_i]_\times R_c] f_i` with
-        :math:`p_i` the force points (:attr:`joint_points`)."""
-        R = self.contact_rotation
-        blocks = [np.vstack([R, skew_r @ R]) for skew_r in self.joint_skews]
-        return np.hstack(blocks) if blocks else np.zeros((6, 0))
-
     def world_forces(self, data: pin.Data, forces: np.ndarray) -> np.ndarray:
         r"""Vertex forces (N, 3) in the world frame from the contact-frame forces at the
         force points. A force at :math:`v'_i` is the same wrench as the forces
@@ -157,3 +127,40 @@ class ContactTerm:
         local = forces.reshape(-1, 3)
         spread = (1.0 - self.support_scale) * local.mean(axis=0)
         return (self.support_scale * local + spread) @ rotation.T
+
+
+class RobotSide(NamedTuple):
+    """What a contact term takes from its robot surface alone (:func:`robot_side`)."""
+
+    joint_id: int
+    surface_in_joint: pin.SE3
+    vertices: np.ndarray
+    joint_to_surface: np.ndarray
+    wrench_map: np.ndarray
+
+
+@lru_cache(maxsize=256)
+def robot_side(robot: Robot, name: str, support_scale: float) -> RobotSide:
+    r"""A robot surface's parent joint, its frame in that joint's frame, its polygon in
+    its own frame (z = 0), the twist transform from the joint frame to the surface
+    frame, and the wrench map: (6, 3N), the vertex forces (contact frame) to their
+    wrench on the joint, in the joint frame, about its origin,
+    :math:`\sum_i [R_c;\ [p_i]_\times R_c] f_i`, with :math:`R_c` the contact frame's
+    rotation in the joint frame and :math:`p_i` the force points there:
+    :math:`v'_i = \lambda v_i + (1 - \lambda)\bar v` (:math:`\lambda` the support scale,
+    :math:`\bar v` the vertex mean), so that the centre of pressure keeps away from the
+    polygon's edges. Read-only arrays, shared by every term of that surface."""
+    rs = robot.surfaces[name]
+    frame = robot.model.frames[robot.model.getFrameId(rs.frame)]
+    placement = frame.placement * rs.placement
+    vertices = np.column_stack([rs.local_polygon(), np.zeros(len(rs.vertices))])
+    mean = vertices.mean(axis=0)
+    points = support_scale * vertices + (1.0 - support_scale) * mean
+    in_joint = points @ placement.rotation.T + placement.translation
+    R = placement.rotation @ FLIP
+    blocks = [np.vstack([R, skew @ R]) for skew in skew_matrices(in_joint)]
+    wrench_map = np.hstack(blocks) if blocks else np.zeros((6, 0))
+    twist = placement.inverse().action
+    for array in (vertices, twist, wrench_map):
+        array.setflags(write=False)
+    return RobotSide(frame.parentJoint, placement, vertices, twist, wrench_map)

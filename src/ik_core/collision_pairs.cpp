@@ -9,31 +9,68 @@
 
 namespace mc_gym {
 
-CollisionPairs::CollisionPairs(std::vector<Piece> pieces, std::vector<SceneBody> scene,
-                               Eigen::VectorXi first, Eigen::VectorXi second,
-                               Eigen::VectorXd margin, Eigen::VectorXd activation,
-                               double gap_guard)
+CollisionWorld::CollisionWorld(std::vector<Piece> pieces, std::vector<SceneBody> scene)
     : pieces_(std::move(pieces)),
       scene_(std::move(scene)),
-      first_(std::move(first)),
-      second_(std::move(second)),
-      margin_(std::move(margin)),
-      activation_(std::move(activation)),
-      gap_guard_(gap_guard),
       rotation_(pieces_.size()),
       origin_(pieces_.size()),
       middle_(pieces_.size()),
       low_(pieces_.size() + scene_.size()),
-      high_(pieces_.size() + scene_.size()),
-      last_distance_(first_.size(), -std::numeric_limits<double>::infinity()),
-      last_center_(first_.size(), Eigen::Vector3d::Zero()),
-      last_rotation_(first_.size(), Eigen::Matrix3d::Zero()) {
+      high_(pieces_.size() + scene_.size()) {
   for (const auto& piece : pieces_) reach_.push_back(piece.box_half.norm());
   for (std::size_t i = 0; i < scene_.size(); ++i) {
     low_[pieces_.size() + i] = scene_[i].low;
     high_[pieces_.size() + i] = scene_[i].high;
   }
+  const std::size_t pairs = pieces_.size() * (pieces_.size() + scene_.size());
+  last_distance_.assign(pairs, -std::numeric_limits<double>::infinity());
+  last_center_.assign(pairs, Eigen::Vector3d::Zero());
+  last_rotation_.assign(pairs, Eigen::Matrix3d::Zero());
   request_.enable_signed_distance = true;
+}
+
+const Eigen::Matrix3d& CollisionWorld::rotation(int body) const {
+  return body < pieces() ? rotation_[body] : scene_[body - pieces()].rotation;
+}
+
+const Eigen::Vector3d& CollisionWorld::middle(int body) const {
+  return body < pieces() ? middle_[body] : scene_[body - pieces()].middle;
+}
+
+const Eigen::Vector3d& CollisionWorld::half(int body) const {
+  return body < pieces() ? pieces_[body].box_half : scene_[body - pieces()].half;
+}
+
+void CollisionWorld::place(const pinocchio::Data& data) {
+  for (std::size_t i = 0; i < pieces_.size(); ++i) {
+    const Piece& piece = pieces_[i];
+    const pinocchio::SE3& joint = data.oMi[piece.joint];
+    rotation_[i] = joint.rotation() * piece.rotation;
+    origin_[i] = joint.rotation() * piece.origin + joint.translation();
+    middle_[i] = rotation_[i] * piece.box_center + origin_[i];
+    // World boxes m ± |R| h, exactly the bounds of the rotated corners.
+    const Eigen::Vector3d reach = rotation_[i].cwiseAbs() * piece.box_half;
+    low_[i] = middle_[i] - reach;
+    high_[i] = middle_[i] + reach;
+  }
+}
+
+CollisionPairs::CollisionPairs(std::shared_ptr<CollisionWorld> world, Eigen::VectorXi first,
+                               Eigen::VectorXi second, Eigen::VectorXd margin,
+                               Eigen::VectorXd activation, double gap_guard)
+    : world_(std::move(world)),
+      first_(std::move(first)),
+      second_(std::move(second)),
+      margin_(std::move(margin)),
+      activation_(std::move(activation)),
+      gap_guard_(gap_guard) {
+  const Eigen::Index count = first_.size();
+  if (second_.size() != count || activation_.size() != count)
+    throw std::invalid_argument("first, second and activation: one entry per pair");
+  for (Eigen::Index row = 0; row < count; ++row)
+    if (first_(row) < 0 || first_(row) >= world_->pieces() || second_(row) < 0 ||
+        second_(row) >= world_->bodies())
+      throw std::invalid_argument("pair " + std::to_string(row) + " names no body");
   set_margin(margin_);
 }
 
@@ -53,98 +90,77 @@ std::pair<Eigen::VectorXd, RowMatrix> CollisionPairs::rows(const pinocchio::Data
   return {std::move(g), -jacobian(data, near)};
 }
 
-const Eigen::Matrix3d& CollisionPairs::rotation(int body) const {
-  const int count = static_cast<int>(pieces_.size());
-  return body < count ? rotation_[body] : scene_[body - count].rotation;
-}
-
-const Eigen::Vector3d& CollisionPairs::middle(int body) const {
-  const int count = static_cast<int>(pieces_.size());
-  return body < count ? middle_[body] : scene_[body - count].middle;
-}
-
-const Eigen::Vector3d& CollisionPairs::half(int body) const {
-  const int count = static_cast<int>(pieces_.size());
-  return body < count ? pieces_[body].box_half : scene_[body - count].half;
-}
-
-void CollisionPairs::place(const pinocchio::Data& data) {
-  for (std::size_t i = 0; i < pieces_.size(); ++i) {
-    const Piece& piece = pieces_[i];
-    const pinocchio::SE3& joint = data.oMi[piece.joint];
-    rotation_[i] = joint.rotation() * piece.rotation;
-    origin_[i] = joint.rotation() * piece.origin + joint.translation();
-    middle_[i] = rotation_[i] * piece.box_center + origin_[i];
-    // World boxes m ± |R| h, exactly the bounds of the rotated corners.
-    const Eigen::Vector3d reach = rotation_[i].cwiseAbs() * piece.box_half;
-    low_[i] = middle_[i] - reach;
-    high_[i] = middle_[i] + reach;
-  }
-}
-
 bool CollisionPairs::box_near(int row) const {
   const int a = first_(row), b = second_(row);
-  const Eigen::Vector3d gap = (low_[b] - high_[a]).cwiseMax(low_[a] - high_[b]).cwiseMax(0.0);
+  const auto& low = world_->low_;
+  const auto& high = world_->high_;
+  const Eigen::Vector3d gap = (low[b] - high[a]).cwiseMax(low[a] - high[b]).cwiseMax(0.0);
   return gap.squaredNorm() <= activation_(row) * activation_(row);
 }
 
 // On each face axis u of either box, the gap between the projections
 // u.m ± |u^T R| h bounds the distance from below.
 double CollisionPairs::oriented_gap(int row) const {
+  const CollisionWorld& w = *world_;
   const int a = first_(row), b = second_(row);
-  const Eigen::Matrix3d& Ra = rotation(a);
-  const Eigen::Matrix3d relative = Ra.transpose() * rotation(b);
-  const Eigen::Vector3d offset_a = Ra.transpose() * (middle(b) - middle(a));
+  const Eigen::Matrix3d& Ra = w.rotation(a);
+  const Eigen::Matrix3d relative = Ra.transpose() * w.rotation(b);
+  const Eigen::Vector3d offset_a = Ra.transpose() * (w.middle(b) - w.middle(a));
   const Eigen::Vector3d offset_b = relative.transpose() * offset_a;
   const Eigen::Matrix3d absolute = relative.cwiseAbs();
-  const Eigen::Vector3d gap_a = offset_a.cwiseAbs() - half(a) - absolute * half(b);
-  const Eigen::Vector3d gap_b = offset_b.cwiseAbs() - half(b) - absolute.transpose() * half(a);
+  const Eigen::Vector3d gap_a = offset_a.cwiseAbs() - w.half(a) - absolute * w.half(b);
+  const Eigen::Vector3d gap_b =
+      offset_b.cwiseAbs() - w.half(b) - absolute.transpose() * w.half(a);
   return std::max(gap_a.maxCoeff(), gap_b.maxCoeff());
 }
 
 Near CollisionPairs::witnesses(const pinocchio::Data& data) {
-  place(data);
+  CollisionWorld& w = *world_;
+  w.place(data);
   std::vector<int> candidates;
-  for (Eigen::Index row = 0; row < first_.size(); ++row) {
-    if (!box_near(static_cast<int>(row))) continue;
+  for (Eigen::Index index = 0; index < first_.size(); ++index) {
+    const int row = static_cast<int>(index);
+    if (!box_near(row)) continue;
     // Coherence: d >= d_0 - (|Δc_r| + |ΔR_r|_F |h|), the first body's box centre and
     // rotation in the second body's frame.
-    const int a = first_(row), b = second_(row);
-    const Eigen::Matrix3d to_second = rotation(b).transpose();
-    const Eigen::Vector3d center = to_second * (middle(a) - middle(b));
-    const Eigen::Matrix3d relative = to_second * rotation(a);
-    const double moved = (center - last_center_[row]).norm() +
-                         (relative - last_rotation_[row]).norm() * reach_[a];
-    if (last_distance_[row] - moved >= activation_(row)) continue;
-    last_center_[row] = center;
-    last_rotation_[row] = relative;
+    const int a = first_(row), b = second_(row), key = w.key(a, b);
+    const Eigen::Matrix3d to_second = w.rotation(b).transpose();
+    const Eigen::Vector3d center = to_second * (w.middle(a) - w.middle(b));
+    const Eigen::Matrix3d relative = to_second * w.rotation(a);
+    const double moved = (center - w.last_center_[key]).norm() +
+                         (relative - w.last_rotation_[key]).norm() * w.reach_[a];
+    if (w.last_distance_[key] - moved >= activation_(row)) continue;
+    w.last_center_[key] = center;
+    w.last_rotation_[key] = relative;
     // Oriented boxes: their gap is the next coherence bound's distance of a pair they drop.
-    const double gap = oriented_gap(static_cast<int>(row));
-    if (gap > activation_(row) + (is_self(static_cast<int>(row)) ? 0.0 : gap_guard_)) {
-      last_distance_[row] = gap;
+    const double gap = oriented_gap(row);
+    if (gap > activation_(row) + (is_self(row) ? 0.0 : gap_guard_)) {
+      w.last_distance_[key] = gap;
       continue;
     }
-    candidates.push_back(static_cast<int>(row));
+    candidates.push_back(row);
   }
   const Eigen::VectorXi rows = Eigen::Map<Eigen::VectorXi>(candidates.data(), candidates.size());
   Eigen::VectorXd within(rows.size());
   for (Eigen::Index i = 0; i < rows.size(); ++i) within(i) = activation_(rows(i));
   auto [near, distances] = narrow(rows, &within);
-  for (Eigen::Index i = 0; i < rows.size(); ++i) last_distance_[rows(i)] = distances(i);
+  for (Eigen::Index i = 0; i < rows.size(); ++i)
+    w.last_distance_[w.key(first_(rows(i)), second_(rows(i)))] = distances(i);
   return near;
 }
 
 Near CollisionPairs::pairs(const pinocchio::Data& data, const Eigen::VectorXi& rows) {
-  place(data);
+  world_->place(data);
   return narrow(rows, nullptr).first;
 }
 
 std::pair<Near, Eigen::VectorXd> CollisionPairs::narrow(const Eigen::VectorXi& rows,
                                                         const Eigen::VectorXd* within) {
-  const int count = static_cast<int>(pieces_.size());
+  CollisionWorld& w = *world_;
+  const int count = w.pieces();
   auto transform = [&](int body) {
-    if (body < count) return coal::Transform3s(rotation_[body], origin_[body]);
-    const SceneBody& scene = scene_[body - count];
+    if (body < count) return coal::Transform3s(w.rotation_[body], w.origin_[body]);
+    const SceneBody& scene = w.scene_[body - count];
     return coal::Transform3s(scene.rotation, scene.translation);
   };
   Eigen::VectorXd distances(rows.size());
@@ -153,14 +169,14 @@ std::pair<Near, Eigen::VectorXd> CollisionPairs::narrow(const Eigen::VectorXi& r
   std::vector<Eigen::RowVector3d> normals;
   for (Eigen::Index i = 0; i < rows.size(); ++i) {
     const int row = rows(i), a = first_(row), b = second_(row);
-    auto& functor = functors_[row];
-    if (!functor) {  // one per pair: it keeps GJK's guess between calls
+    auto& functor = w.functors_[w.key(a, b)];
+    if (!functor) {  // one per pair of bodies: it keeps GJK's guess between calls
       const coal::CollisionGeometry* other =
-          b < count ? pieces_[b].geometry : scene_[b - count].geometry;
-      functor = std::make_unique<coal::ComputeDistance>(pieces_[a].geometry, other);
+          b < count ? w.pieces_[b].geometry : w.scene_[b - count].geometry;
+      functor = std::make_unique<coal::ComputeDistance>(w.pieces_[a].geometry, other);
     }
     coal::DistanceResult result;
-    distances(i) = (*functor)(transform(a), transform(b), request_, result);
+    distances(i) = (*functor)(transform(a), transform(b), w.request_, result);
     if (within == nullptr || distances(i) < (*within)(i)) {
       kept.push_back(static_cast<int>(i));
       Eigen::Matrix<double, 1, 6> ends;
@@ -185,12 +201,12 @@ std::pair<Near, Eigen::VectorXd> CollisionPairs::narrow(const Eigen::VectorXi& r
 }
 
 Eigen::VectorXi CollisionPairs::boxed(const pinocchio::Data& data) {
-  place(data);
+  world_->place(data);
   std::vector<int> rows;
-  for (Eigen::Index row = 0; row < first_.size(); ++row) {
-    const int r = static_cast<int>(row);
-    if (box_near(r) && oriented_gap(r) <= activation_(r) + (is_self(r) ? 0.0 : gap_guard_))
-      rows.push_back(r);
+  for (Eigen::Index index = 0; index < first_.size(); ++index) {
+    const int row = static_cast<int>(index);
+    if (box_near(row) && oriented_gap(row) <= activation_(row) + (is_self(row) ? 0.0 : gap_guard_))
+      rows.push_back(row);
   }
   return Eigen::Map<Eigen::VectorXi>(rows.data(), rows.size());
 }
@@ -205,7 +221,8 @@ RowMatrix CollisionPairs::jacobian(const pinocchio::Data& data, const Near& near
                      const Eigen::Vector3d& normal) {
     Eigen::Matrix<double, 6, 1> w;
     w << normal, point.cross(normal);
-    for (int column : pieces_[piece].support) rows(k, column) += w.dot(data.J.col(column));
+    for (int column : world_->pieces_[piece].support)
+      rows(k, column) += w.dot(data.J.col(column));
   };
   for (Eigen::Index k = 0; k < near.rows.size(); ++k) {
     const int row = near.rows(k);

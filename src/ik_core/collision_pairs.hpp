@@ -47,13 +47,51 @@ struct Near {
   RowMatrix normal;
 };
 
+// A robot's pieces and a scene's bodies, and what a pair of them keeps between
+// calls, whichever constraint set it is in: coal's distance functor (its GJK guess)
+// and the coherence state (the pair's distance d_0 at its last narrow phase, -inf for
+// none yet, and the first body's box centre and rotation in the second's frame then).
+// Both are geometric facts of the pair, so the problems of one robot in one scene
+// share them and a new problem starts warm.
+class CollisionWorld {
+ public:
+  CollisionWorld(std::vector<Piece> pieces, std::vector<SceneBody> scene);
+  CollisionWorld(const CollisionWorld&) = delete;  // it owns coal's functors
+  CollisionWorld& operator=(const CollisionWorld&) = delete;
+
+  int pieces() const { return static_cast<int>(pieces_.size()); }
+  int bodies() const { return static_cast<int>(pieces_.size() + scene_.size()); }
+
+ private:
+  friend class CollisionPairs;
+  void place(const pinocchio::Data& data);
+  const Eigen::Matrix3d& rotation(int body) const;
+  const Eigen::Vector3d& middle(int body) const;
+  const Eigen::Vector3d& half(int body) const;
+  int key(int a, int b) const { return a * bodies() + b; }
+
+  std::vector<Piece> pieces_;
+  std::vector<SceneBody> scene_;
+  std::vector<double> reach_;  // half diagonals of the pieces' boxes
+  // The pieces' world placements and box centres at the last kinematics; world boxes
+  // of the pieces, then of the scene bodies.
+  std::vector<Eigen::Matrix3d> rotation_;
+  std::vector<Eigen::Vector3d> origin_, middle_, low_, high_;
+  // Per pair of bodies (key(a, b)).
+  std::vector<double> last_distance_;
+  std::vector<Eigen::Vector3d> last_center_;
+  std::vector<Eigen::Matrix3d> last_rotation_;
+  std::unordered_map<int, std::unique_ptr<coal::ComputeDistance>> functors_;
+  coal::DistanceRequest request_;
+};
+
+// The pairs of one constraint set: the first body a robot piece, the second an index
+// into [robot pieces; scene bodies], with their margins d_min and activations.
 class CollisionPairs {
  public:
-  CollisionPairs(std::vector<Piece> pieces, std::vector<SceneBody> scene,
-                 Eigen::VectorXi first, Eigen::VectorXi second, Eigen::VectorXd margin,
-                 Eigen::VectorXd activation, double gap_guard);
-  CollisionPairs(const CollisionPairs&) = delete;  // it owns coal's functors
-  CollisionPairs& operator=(const CollisionPairs&) = delete;
+  CollisionPairs(std::shared_ptr<CollisionWorld> world, Eigen::VectorXi first,
+                 Eigen::VectorXi second, Eigen::VectorXd margin, Eigen::VectorXd activation,
+                 double gap_guard);
 
   // The pairs within their activation (after kinematics), with the coherence bound.
   Near witnesses(const pinocchio::Data& data);
@@ -71,34 +109,18 @@ class CollisionPairs {
   void set_margin(const Eigen::VectorXd& margin);
 
  private:
-  void place(const pinocchio::Data& data);
   // coal's distances of the pairs `rows` (all of them) at the placements of place(),
   // and the witnesses of those closer than `within` (one bound per row; none: all).
   std::pair<Near, Eigen::VectorXd> narrow(const Eigen::VectorXi& rows,
                                           const Eigen::VectorXd* within);
   bool box_near(int row) const;
   double oriented_gap(int row) const;
-  bool is_self(int row) const { return second_(row) < static_cast<int>(pieces_.size()); }
-  const Eigen::Matrix3d& rotation(int body) const;
-  const Eigen::Vector3d& middle(int body) const;
-  const Eigen::Vector3d& half(int body) const;
+  bool is_self(int row) const { return second_(row) < world_->pieces(); }
 
-  std::vector<Piece> pieces_;
-  std::vector<SceneBody> scene_;
-  Eigen::VectorXi first_, second_;  // second: robot pieces, then scene bodies
+  std::shared_ptr<CollisionWorld> world_;
+  Eigen::VectorXi first_, second_;
   Eigen::VectorXd margin_, activation_;
   double gap_guard_;
-  std::vector<double> reach_;  // half diagonals of the pieces' boxes
-  // The pieces' world placements and box centres at the last kinematics.
-  std::vector<Eigen::Matrix3d> rotation_;
-  std::vector<Eigen::Vector3d> origin_, middle_;
-  std::vector<Eigen::Vector3d> low_, high_;  // world boxes: pieces, then scene bodies
-  // Each pair at its last narrow phase: d_0 (-inf: none yet) and (c_r, R_r).
-  std::vector<double> last_distance_;
-  std::vector<Eigen::Vector3d> last_center_;
-  std::vector<Eigen::Matrix3d> last_rotation_;
-  std::unordered_map<int, std::unique_ptr<coal::ComputeDistance>> functors_;
-  coal::DistanceRequest request_;
 };
 
 }  // namespace mc_gym

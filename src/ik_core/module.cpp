@@ -4,6 +4,7 @@
 // and are used in place: the compiled code and Python share one Data.
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
+#include <nanobind/stl/shared_ptr.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
@@ -77,18 +78,17 @@ NB_MODULE(_ik_core, m) {
           nb::arg("offsets"), nb::arg("points"), nb::arg("force_start"), nb::arg("wrench_map"),
           nb::arg("face"));
 
-  nb::class_<mc_gym::CollisionPairs>(m, "CollisionPairs")
+  nb::class_<mc_gym::CollisionWorld>(m, "CollisionWorld")
       .def(
           "__init__",
-          [](mc_gym::CollisionPairs* self, nb::list robot_geometries,
+          [](mc_gym::CollisionWorld* self, nb::list robot_geometries,
              const Eigen::VectorXi& joints, const mc_gym::RowMatrix& rotations,
              const mc_gym::RowMatrix& origins, const mc_gym::RowMatrix& box_centers,
              const mc_gym::RowMatrix& box_halves, std::vector<std::vector<int>> supports,
              nb::list scene_geometries, const mc_gym::RowMatrix& scene_rotations,
              const mc_gym::RowMatrix& scene_translations, const mc_gym::RowMatrix& scene_middles,
              const mc_gym::RowMatrix& scene_halves, const mc_gym::RowMatrix& scene_lows,
-             const mc_gym::RowMatrix& scene_highs, Eigen::VectorXi first, Eigen::VectorXi second,
-             Eigen::VectorXd margin, Eigen::VectorXd activation, double gap_guard) {
+             const mc_gym::RowMatrix& scene_highs) {
             std::vector<mc_gym::Piece> pieces(nb::len(robot_geometries));
             for (std::size_t i = 0; i < pieces.size(); ++i) {
               auto& piece = pieces[i];
@@ -111,18 +111,20 @@ NB_MODULE(_ik_core, m) {
               body.low = scene_lows.row(i).transpose();
               body.high = scene_highs.row(i).transpose();
             }
-            new (self) mc_gym::CollisionPairs(std::move(pieces), std::move(scene),
-                                              std::move(first), std::move(second),
-                                              std::move(margin), std::move(activation),
-                                              gap_guard);
+            new (self) mc_gym::CollisionWorld(std::move(pieces), std::move(scene));
           },
           nb::arg("robot_geometries"), nb::arg("joints"), nb::arg("rotations"),
           nb::arg("origins"), nb::arg("box_centers"), nb::arg("box_halves"),
           nb::arg("supports"), nb::arg("scene_geometries"), nb::arg("scene_rotations"),
           nb::arg("scene_translations"), nb::arg("scene_middles"), nb::arg("scene_halves"),
-          nb::arg("scene_lows"), nb::arg("scene_highs"), nb::arg("first"), nb::arg("second"),
-          nb::arg("margin"), nb::arg("activation"), nb::arg("gap_guard"),
-          nb::keep_alive<1, 2>(), nb::keep_alive<1, 9>())
+          nb::arg("scene_lows"), nb::arg("scene_highs"), nb::keep_alive<1, 2>(),
+          nb::keep_alive<1, 9>());
+
+  nb::class_<mc_gym::CollisionPairs>(m, "CollisionPairs")
+      .def(nb::init<std::shared_ptr<mc_gym::CollisionWorld>, Eigen::VectorXi, Eigen::VectorXi,
+                    Eigen::VectorXd, Eigen::VectorXd, double>(),
+           nb::arg("world"), nb::arg("first"), nb::arg("second"), nb::arg("margin"),
+           nb::arg("activation"), nb::arg("gap_guard"))
       .def_prop_rw(
           "margin", [](const mc_gym::CollisionPairs& self) { return self.margin(); },
           [](mc_gym::CollisionPairs& self, const Eigen::VectorXd& margin) {
