@@ -250,9 +250,8 @@ _WORLDS: weakref.WeakKeyDictionary[Scene, weakref.WeakKeyDictionary[Robot, Colli
 
 
 def _world(robot: Robot, scene: Scene) -> CollisionWorld:
-    """The robot's pieces and the scene's bodies in the compiled core, with what each
-    pair of bodies keeps between calls (coal's GJK guess, the coherence state): one per
-    robot and scene, so that a new set of pairs starts from the last one's."""
+    """The robot's pieces and the scene's bodies in the compiled core, built once per
+    robot and scene."""
     worlds = _WORLDS.setdefault(scene, weakref.WeakKeyDictionary())
     if robot not in worlds:
         pieces, scenery = _pieces(robot), _environment(scene)
@@ -312,9 +311,9 @@ class CollisionConstraints:
       activation is out.
 
     The bounds, the narrow phase and the distance Jacobians run in the compiled core
-    (``src/ik_core/collision_pairs.cpp``). The coherence bound holds for a pair of
-    bodies whatever set of pairs it is in, so its state (and coal's GJK guess) is kept
-    per robot and scene (:func:`_world`), and a new problem starts from the last one's.
+    (``src/ik_core/collision_pairs.cpp``), which keeps each pair's GJK guess and
+    coherence state between calls of this set (a guess shared with other problems
+    would change distances at round-off, and outcomes with the problems solved before).
 
     Args:
         robot: the robot (its convex collision model).
@@ -405,8 +404,8 @@ class CollisionConstraints:
             _GAP_GUARD,
         )
         """The compiled pairs (``src/ik_core/collision_pairs.cpp``): the bounds, the
-        narrow phase and the Jacobians; each pair's GJK guess and coherence state live in
-        the robot's and scene's :func:`_world`, shared by every set of pairs in it."""
+        narrow phase and the Jacobians, with each pair's GJK guess and coherence state;
+        the bodies are the robot's and scene's :func:`_world`."""
 
     @property
     def margins(self) -> np.ndarray:

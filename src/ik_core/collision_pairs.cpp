@@ -22,11 +22,6 @@ CollisionWorld::CollisionWorld(std::vector<Piece> pieces, std::vector<SceneBody>
     low_[pieces_.size() + i] = scene_[i].low;
     high_[pieces_.size() + i] = scene_[i].high;
   }
-  const std::size_t pairs = pieces_.size() * (pieces_.size() + scene_.size());
-  last_distance_.assign(pairs, -std::numeric_limits<double>::infinity());
-  last_center_.assign(pairs, Eigen::Vector3d::Zero());
-  last_rotation_.assign(pairs, Eigen::Matrix3d::Zero());
-  request_.enable_signed_distance = true;
 }
 
 const Eigen::Matrix3d& CollisionWorld::rotation(int body) const {
@@ -63,7 +58,11 @@ CollisionPairs::CollisionPairs(std::shared_ptr<CollisionWorld> world, Eigen::Vec
       second_(std::move(second)),
       margin_(std::move(margin)),
       activation_(std::move(activation)),
-      gap_guard_(gap_guard) {
+      gap_guard_(gap_guard),
+      last_distance_(first_.size(), -std::numeric_limits<double>::infinity()),
+      last_center_(first_.size(), Eigen::Vector3d::Zero()),
+      last_rotation_(first_.size(), Eigen::Matrix3d::Zero()) {
+  request_.enable_signed_distance = true;
   const Eigen::Index count = first_.size();
   if (second_.size() != count || activation_.size() != count)
     throw std::invalid_argument("first, second and activation: one entry per pair");
@@ -123,19 +122,19 @@ Near CollisionPairs::witnesses(const pinocchio::Data& data) {
     if (!box_near(row)) continue;
     // Coherence: d >= d_0 - (|Δc_r| + |ΔR_r|_F |h|), the first body's box centre and
     // rotation in the second body's frame.
-    const int a = first_(row), b = second_(row), key = w.key(a, b);
+    const int a = first_(row), b = second_(row);
     const Eigen::Matrix3d to_second = w.rotation(b).transpose();
     const Eigen::Vector3d center = to_second * (w.middle(a) - w.middle(b));
     const Eigen::Matrix3d relative = to_second * w.rotation(a);
-    const double moved = (center - w.last_center_[key]).norm() +
-                         (relative - w.last_rotation_[key]).norm() * w.reach_[a];
-    if (w.last_distance_[key] - moved >= activation_(row)) continue;
-    w.last_center_[key] = center;
-    w.last_rotation_[key] = relative;
+    const double moved = (center - last_center_[row]).norm() +
+                         (relative - last_rotation_[row]).norm() * w.reach_[a];
+    if (last_distance_[row] - moved >= activation_(row)) continue;
+    last_center_[row] = center;
+    last_rotation_[row] = relative;
     // Oriented boxes: their gap is the next coherence bound's distance of a pair they drop.
     const double gap = oriented_gap(row);
     if (gap > activation_(row) + (is_self(row) ? 0.0 : gap_guard_)) {
-      w.last_distance_[key] = gap;
+      last_distance_[row] = gap;
       continue;
     }
     candidates.push_back(row);
@@ -144,8 +143,7 @@ Near CollisionPairs::witnesses(const pinocchio::Data& data) {
   Eigen::VectorXd within(rows.size());
   for (Eigen::Index i = 0; i < rows.size(); ++i) within(i) = activation_(rows(i));
   auto [near, distances] = narrow(rows, &within);
-  for (Eigen::Index i = 0; i < rows.size(); ++i)
-    w.last_distance_[w.key(first_(rows(i)), second_(rows(i)))] = distances(i);
+  for (Eigen::Index i = 0; i < rows.size(); ++i) last_distance_[rows(i)] = distances(i);
   return near;
 }
 
@@ -169,14 +167,14 @@ std::pair<Near, Eigen::VectorXd> CollisionPairs::narrow(const Eigen::VectorXi& r
   std::vector<Eigen::RowVector3d> normals;
   for (Eigen::Index i = 0; i < rows.size(); ++i) {
     const int row = rows(i), a = first_(row), b = second_(row);
-    auto& functor = w.functors_[w.key(a, b)];
-    if (!functor) {  // one per pair of bodies: it keeps GJK's guess between calls
+    auto& functor = functors_[row];
+    if (!functor) {  // one per pair: it keeps GJK's guess between calls
       const coal::CollisionGeometry* other =
           b < count ? w.pieces_[b].geometry : w.scene_[b - count].geometry;
       functor = std::make_unique<coal::ComputeDistance>(w.pieces_[a].geometry, other);
     }
     coal::DistanceResult result;
-    distances(i) = (*functor)(transform(a), transform(b), w.request_, result);
+    distances(i) = (*functor)(transform(a), transform(b), request_, result);
     if (within == nullptr || distances(i) < (*within)(i)) {
       kept.push_back(static_cast<int>(i));
       Eigen::Matrix<double, 1, 6> ends;

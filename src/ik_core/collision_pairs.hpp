@@ -47,18 +47,11 @@ struct Near {
   RowMatrix normal;
 };
 
-// A robot's pieces and a scene's bodies, and what a pair of them keeps between
-// calls, whichever constraint set it is in: coal's distance functor (its GJK guess)
-// and the coherence state (the pair's distance d_0 at its last narrow phase, -inf for
-// none yet, and the first body's box centre and rotation in the second's frame then).
-// Both are geometric facts of the pair, so the problems of one robot in one scene
-// share them and a new problem starts warm.
+// A robot's pieces and a scene's bodies, and their placements at the last kinematics:
+// one per robot and scene, shared by the sets of pairs in it.
 class CollisionWorld {
  public:
   CollisionWorld(std::vector<Piece> pieces, std::vector<SceneBody> scene);
-  CollisionWorld(const CollisionWorld&) = delete;  // it owns coal's functors
-  CollisionWorld& operator=(const CollisionWorld&) = delete;
-
   int pieces() const { return static_cast<int>(pieces_.size()); }
   int bodies() const { return static_cast<int>(pieces_.size() + scene_.size()); }
 
@@ -68,7 +61,6 @@ class CollisionWorld {
   const Eigen::Matrix3d& rotation(int body) const;
   const Eigen::Vector3d& middle(int body) const;
   const Eigen::Vector3d& half(int body) const;
-  int key(int a, int b) const { return a * bodies() + b; }
 
   std::vector<Piece> pieces_;
   std::vector<SceneBody> scene_;
@@ -77,21 +69,22 @@ class CollisionWorld {
   // of the pieces, then of the scene bodies.
   std::vector<Eigen::Matrix3d> rotation_;
   std::vector<Eigen::Vector3d> origin_, middle_, low_, high_;
-  // Per pair of bodies (key(a, b)).
-  std::vector<double> last_distance_;
-  std::vector<Eigen::Vector3d> last_center_;
-  std::vector<Eigen::Matrix3d> last_rotation_;
-  std::unordered_map<int, std::unique_ptr<coal::ComputeDistance>> functors_;
-  coal::DistanceRequest request_;
 };
 
 // The pairs of one constraint set: the first body a robot piece, the second an index
-// into [robot pieces; scene bodies], with their margins d_min and activations.
+// into [robot pieces; scene bodies], with their margins d_min and activations, and what
+// each pair keeps between calls: coal's distance functor (its GJK guess) and the
+// coherence state (its distance d_0 at its last narrow phase, -inf for none yet, and
+// the first body's box centre and rotation in the second's frame then). Kept per set,
+// not per robot and scene: a warm GJK guess changes distances at round-off, and a
+// problem's outcome would then depend on the problems solved before it.
 class CollisionPairs {
  public:
   CollisionPairs(std::shared_ptr<CollisionWorld> world, Eigen::VectorXi first,
                  Eigen::VectorXi second, Eigen::VectorXd margin, Eigen::VectorXd activation,
                  double gap_guard);
+  CollisionPairs(const CollisionPairs&) = delete;  // it owns coal's functors
+  CollisionPairs& operator=(const CollisionPairs&) = delete;
 
   // The pairs within their activation (after kinematics), with the coherence bound.
   Near witnesses(const pinocchio::Data& data);
@@ -121,6 +114,11 @@ class CollisionPairs {
   Eigen::VectorXi first_, second_;
   Eigen::VectorXd margin_, activation_;
   double gap_guard_;
+  std::vector<double> last_distance_;
+  std::vector<Eigen::Vector3d> last_center_;
+  std::vector<Eigen::Matrix3d> last_rotation_;
+  std::unordered_map<int, std::unique_ptr<coal::ComputeDistance>> functors_;
+  coal::DistanceRequest request_;
 };
 
 }  // namespace mc_gym
