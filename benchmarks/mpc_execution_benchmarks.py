@@ -6,7 +6,6 @@ import numpy as np
 
 from benchmarks.timing import Row
 from mc_gym.controllers import execute_plan
-from mc_gym.demo import DEMO_REACH
 from mc_gym.planning import StanceSearch
 from mc_gym.robots import load_robot
 from mc_gym.scenes import load_scene
@@ -27,7 +26,7 @@ def mpc_execution_rows(walk_seeds: int = 3, stairs_seeds: int = 2) -> list[Row]:
         for seed in range(seeds):
             scene = load_scene(name, seed=seed, **params)
             robot = load_robot(scene.robot)
-            plan = StanceSearch(robot, scene, reach=DEMO_REACH).plan(time_limit=60.0)
+            plan = StanceSearch(robot, scene).plan(time_limit=60.0)  # the defaults, as the demo
             if plan is not None:
                 plans.append((robot, scene, plan))
         for mode in MODES:
