@@ -27,10 +27,14 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --no-deps pypoman==2.0.0
 	touch $(STAMP) $(CORE)
 
-# The compiled core again when its sources change (a C++ edit needs no new .venv).
+# The compiled core again when its sources change (a C++ edit needs no new .venv); not
+# right after the set-up above, which built it.
 $(CORE): $(STAMP) CMakeLists.txt $(wildcard src/ik_core/*)
-	$(PY) -m pip install --no-build-isolation --no-deps -e .
-	touch $(CORE)
+	@if [ -e $(CORE) ] && [ -z "$$(find CMakeLists.txt src/ik_core -newer $(CORE))" ]; then \
+		touch $(CORE); \
+	else \
+		$(PY) -m pip install --no-build-isolation --no-deps -e . && touch $(CORE); \
+	fi
 
 # Mesa's EGL for headless MuJoCo rendering; Chromium for the viewer's browser test; a
 # C++ compiler and CMake for the compiled IK-and-statics core.
