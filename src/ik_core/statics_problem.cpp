@@ -137,7 +137,7 @@ Evaluation StaticsProblem::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
     ineq_jac.push_back(std::move(rows));
   }
   out.violations.emplace_back("friction", friction);
-  const Eigen::VectorXd joints = q.tail(nv_ - 6);
+  const Eigen::VectorXd joints = q.tail(model_.nq - 7);  // the actuated joints, as the box
   const double beyond = std::max(
       0.0, std::max((joint_lower_ - joints).maxCoeff(), (joints - joint_upper_).maxCoeff()));
   out.violations.emplace_back("joint limits", beyond);
