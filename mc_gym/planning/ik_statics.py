@@ -28,6 +28,10 @@ step, its penalty raised above the QP's multipliers as they come
 is judged on the true nonlinear constraints, collision avoidance (constraint 5,
 :mod:`mc_gym.planning.collision_constraints`) included.
 
+The evaluation of the constraints, their Jacobians and the objective is compiled C++
+(:mod:`mc_gym.planning.ik_statics_problem`); the iterations, the QP steps (DAQP through
+its Python binding) and the line search are here.
+
 Before the SQP, a necessary condition: two contacts farther apart than the kinematic
 chain between their surfaces can ever span (:mod:`mc_gym.planning.reach_bound`)
 fail at once, with no iteration.

@@ -1,7 +1,11 @@
 r"""The nonlinear program of the IK-and-statics solver: constraints, Jacobians, objective.
 
-See :mod:`mc_gym.planning.ik_statics` for the equations; this module evaluates them
-at a point (q, φ), with φ the vertex forces in units of the weight m g.
+See :mod:`mc_gym.planning.ik_statics` for the equations; this module sets up one
+request and evaluates them at a point (q, φ), with φ the vertex forces in units of the
+weight m g, through the compiled core (``src/ik_core/statics_problem.cpp``, bound as
+``mc_gym._ik_core``): every row, its Jacobian and the objective come from there, in
+place on the robot's pinocchio ``Data``; the finite-difference and verifier tests check
+them.
 """
 
 from __future__ import annotations
