@@ -52,3 +52,5 @@ target_link_libraries(_ik_core PRIVATE "${PINOCCHIO_LIBRARY}" "${COAL_LIBRARY}" 
 # site-packages/mc_gym/_ik_core.so beside site-packages/cmeel.prefix/lib
 set_target_properties(_ik_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
 install(TARGETS _ik_core LIBRARY DESTINATION mc_gym)
+# The scene, robot and agent configurations, for a wheel (a checkout reads configs/).
+install(DIRECTORY configs/ DESTINATION mc_gym/configs PATTERN "README.md" EXCLUDE)

@@ -21,6 +21,7 @@ import gymnasium as gym
 import yaml
 
 from mc_gym.agents.demonstrations import make_task
+from mc_gym.config_files import config_dir
 from mc_gym.exceptions import AgentError
 
 __all__ = [
@@ -33,7 +34,7 @@ __all__ = [
     "wrap",
 ]
 
-CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs" / "agents"
+CONFIG_DIR = config_dir("agents")
 
 # name -> (module, class)
 ALGORITHMS = {

@@ -12,6 +12,7 @@ import numpy as np
 import pinocchio as pin
 import yaml
 
+from mc_gym.config_files import config_dir
 from mc_gym.exceptions import InvalidConfigurationError, RobotError
 from mc_gym.robots.robot_surface import RobotSurface
 
@@ -37,7 +38,7 @@ ROBOT_SURFACE_NAMES = (
     "left_foot_arch",
     "right_foot_arch",
 )
-CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs" / "robots"
+CONFIG_DIR = config_dir("robots")
 
 
 def robots_data_dir() -> Path:

@@ -18,6 +18,7 @@ import pinocchio as pin
 import yaml
 from scipy.spatial.transform import Rotation
 
+from mc_gym.config_files import config_dir
 from mc_gym.exceptions import McGymError, SceneError
 from mc_gym.robots import Robot, list_robots, load_robot
 from mc_gym.robots.robot_surface import newell_normal
@@ -29,7 +30,7 @@ from mc_gym.schema import EXTENT, LENGTH, POSITIVE, FieldReader, NonNegativeInt,
 
 __all__ = ["SCENES_DIR", "list_scenes", "load_scene"]
 
-SCENES_DIR = Path(__file__).resolve().parents[2] / "configs" / "scenes"
+SCENES_DIR = config_dir("scenes")
 
 
 def scene_reference(scene: Scene) -> str:
