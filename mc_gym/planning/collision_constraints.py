@@ -349,9 +349,9 @@ class CollisionConstraints:
     ) -> None:
         self.model, self.margin, self.activation = robot.model, margin, activation
         self.self_activation = activation if self_activation is None else self_activation
-        self._pieces, self._scenery = _pieces(robot), _environment(scene)
-        self.robot_bodies, self.env_bodies = self._pieces.bodies, self._scenery.bodies
-        self.joint = self._pieces.joint
+        pieces = _pieces(robot)
+        self.robot_bodies, self.env_bodies = pieces.bodies, _environment(scene).bodies
+        self.joint = pieces.joint
         # Robot-scene pairs, but a contact's pad with its surface, and held links with
         # anything; the rest of the contact's link and of the one before it (a wrist
         # behind a palm, an ankle above a sole) keep off the surface but the sink.
