@@ -7,7 +7,7 @@ target, guide, config) with the outcome of the code that recorded it, so that a 
 solver is judged on the same requests, not on a rollout that drifts with its results.
 
     python -m benchmarks.ik_requests record benchmarks/data/ik_requests.npz
-    python -m benchmarks.ik_requests replay benchmarks/data/ik_requests.npz
+    python -m benchmarks.ik_requests replay benchmarks/data/ik_requests.npz  # the table
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ import gymnasium as gym
 import numpy as np
 
 import mc_gym  # noqa: F401  (registers the tasks)
-from benchmarks.timing import Row
+from benchmarks.timing import Row, print_table
 from mc_gym.envs import TASK_IDS
 from mc_gym.planning import IKStaticsConfig, StaticsResult, solve_ik_statics
 from mc_gym.planning import transition as transition_module
@@ -228,15 +228,7 @@ def main() -> None:
     if args.command == "record":
         print(f"{record(args.path)} requests recorded in {args.path}")
         return
-    requests = load(args.path)
-    for task in TASK_IDS:
-        subset = [r for r in requests if r.task == task]
-        solved, recorded, changed, elapsed, then = replay(subset)
-        print(
-            f"{task:28s} {len(subset):4d} requests: solved {solved} (recorded {recorded}), "
-            f"{changed} changed, {elapsed:.2f} s of solves (recorded {then:.2f} s, "
-            f"{then / elapsed:.2f}×)"
-        )
+    print_table(replay_rows(args.path))
 
 
 if __name__ == "__main__":

@@ -78,8 +78,6 @@ class CollisionWorld:
         scene_translations: np.ndarray,
         scene_middles: np.ndarray,
         scene_halves: np.ndarray,
-        scene_lows: np.ndarray,
-        scene_highs: np.ndarray,
     ) -> None: ...
 
 class CollisionPairs:

@@ -46,7 +46,7 @@ from mc_gym.robots.robot import pad_name
 from mc_gym.scenes import Scene
 from mc_gym.stance import Contact, ContactKind
 
-__all__ = ["CollisionConstraints", "Witnesses", "local_box", "world_boxes"]
+__all__ = ["CollisionConstraints", "Witnesses", "local_box"]
 
 
 @dataclass(frozen=True)
@@ -145,14 +145,6 @@ def local_box(geometry: coal.CollisionGeometry) -> tuple[np.ndarray, np.ndarray]
     return 0.5 * (low + high), 0.5 * (high - low)
 
 
-def world_boxes(rotation: np.ndarray, middle: np.ndarray, half: np.ndarray) -> np.ndarray:
-    r"""World AABBs ``[low; high]`` (N, 6) of oriented boxes (rotations (N, 3, 3), world
-    centres (N, 3), half extents (N, 3)): :math:`m \pm |R|\,h`, exactly the bounds of
-    the rotated corners."""
-    reach = np.einsum("nij,nj->ni", np.abs(rotation), half)
-    return np.hstack([middle - reach, middle + reach])
-
-
 class _Pieces(NamedTuple):
     """A robot's convex pieces as arrays: joints, placements in the joint frames, local
     boxes (centre, half extents), and the velocity coordinates that move each piece
@@ -196,16 +188,14 @@ def _pieces(robot: Robot) -> _Pieces:
 
 class _Scenery(NamedTuple):
     """A scene's bodies, their placements (rotations, which are their boxes' too, and
-    translations), and their oriented boxes (world centres, half extents) and world
-    boxes (low and high bounds), one row per body."""
+    translations), and their oriented boxes (world centres, half extents), one row per
+    body."""
 
     bodies: list[_Body]
     rotation: np.ndarray
     translation: np.ndarray
     middle: np.ndarray
     half: np.ndarray
-    low: np.ndarray
-    high: np.ndarray
 
 
 _ENVIRONMENTS: weakref.WeakKeyDictionary[Scene, _Scenery] = weakref.WeakKeyDictionary()
@@ -220,11 +210,8 @@ def _environment(scene: Scene) -> _Scenery:
         rotation = np.array([M.rotation for M, _, _ in env]).reshape(-1, 3, 3)
         middle = np.array([M.act(c) for M, c, _ in env]).reshape(-1, 3)
         half = np.array([h for _, _, h in env]).reshape(-1, 3)
-        boxes = world_boxes(rotation, middle, half)
         translation = np.array([b.placement.translation for b in bodies]).reshape(-1, 3)
-        _ENVIRONMENTS[scene] = _Scenery(
-            bodies, rotation, translation, middle, half, boxes[:, :3], boxes[:, 3:]
-        )
+        _ENVIRONMENTS[scene] = _Scenery(bodies, rotation, translation, middle, half)
     return _ENVIRONMENTS[scene]
 
 
@@ -268,8 +255,6 @@ def _world(robot: Robot, scene: Scene) -> CollisionWorld:
             scenery.translation,
             scenery.middle,
             scenery.half,
-            scenery.low,
-            scenery.high,
         )
     return worlds[robot]
 

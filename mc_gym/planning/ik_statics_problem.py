@@ -199,18 +199,9 @@ class IKStaticsProblem:
         eq, eq_jac, ineq, ineq_jac, cost, grad, hess, violations, merit, mirrored, in_merit = (
             self._core.evaluate(q, phi, with_jacobians)
         )
+        # Without Jacobians the gradient and Hessian come back empty.
         return Evaluation(
-            eq,
-            eq_jac,
-            ineq,
-            ineq_jac,
-            cost,
-            grad if with_jacobians else np.zeros(0),
-            hess if with_jacobians else np.zeros((0, 0)),
-            violations,
-            merit,
-            mirrored,
-            in_merit,
+            eq, eq_jac, ineq, ineq_jac, cost, grad, hess, violations, merit, mirrored, in_merit
         )
 
     def pose_on_surface(self, with_jacobian: bool = True) -> tuple[np.ndarray, np.ndarray | None]:

@@ -18,9 +18,11 @@ CollisionWorld::CollisionWorld(std::vector<Piece> pieces, std::vector<SceneBody>
       low_(pieces_.size() + scene_.size()),
       high_(pieces_.size() + scene_.size()) {
   for (const auto& piece : pieces_) reach_.push_back(piece.box_half.norm());
-  for (std::size_t i = 0; i < scene_.size(); ++i) {
-    low_[pieces_.size() + i] = scene_[i].low;
-    high_[pieces_.size() + i] = scene_[i].high;
+  for (std::size_t i = 0; i < scene_.size(); ++i) {  // fixed: their world boxes once
+    const SceneBody& body = scene_[i];
+    const Eigen::Vector3d reach = body.rotation.cwiseAbs() * body.half;
+    low_[pieces_.size() + i] = body.middle - reach;
+    high_[pieces_.size() + i] = body.middle + reach;
   }
 }
 

@@ -28,14 +28,13 @@ struct Piece {
   std::vector<int> support;  // velocity indices
 };
 
-// A scene body, fixed in the world: placement, oriented box, world box.
+// A scene body, fixed in the world: placement and oriented box.
 struct SceneBody {
   const coal::CollisionGeometry* geometry = nullptr;
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // of the placement and box
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
   Eigen::Vector3d middle = Eigen::Vector3d::Zero();  // world box centre
   Eigen::Vector3d half = Eigen::Vector3d::Zero();
-  Eigen::Vector3d low = Eigen::Vector3d::Zero(), high = Eigen::Vector3d::Zero();
 };
 
 // Pairs closer than a bound: table rows, signed distances, nearest points on the

@@ -87,8 +87,7 @@ NB_MODULE(_ik_core, m) {
              const mc_gym::RowMatrix& box_halves, std::vector<std::vector<int>> supports,
              nb::list scene_geometries, const mc_gym::RowMatrix& scene_rotations,
              const mc_gym::RowMatrix& scene_translations, const mc_gym::RowMatrix& scene_middles,
-             const mc_gym::RowMatrix& scene_halves, const mc_gym::RowMatrix& scene_lows,
-             const mc_gym::RowMatrix& scene_highs) {
+             const mc_gym::RowMatrix& scene_halves) {
             std::vector<mc_gym::Piece> pieces(nb::len(robot_geometries));
             for (std::size_t i = 0; i < pieces.size(); ++i) {
               auto& piece = pieces[i];
@@ -108,8 +107,6 @@ NB_MODULE(_ik_core, m) {
               body.translation = scene_translations.row(i).transpose();
               body.middle = scene_middles.row(i).transpose();
               body.half = scene_halves.row(i).transpose();
-              body.low = scene_lows.row(i).transpose();
-              body.high = scene_highs.row(i).transpose();
             }
             new (self) mc_gym::CollisionWorld(std::move(pieces), std::move(scene));
           },
@@ -117,7 +114,7 @@ NB_MODULE(_ik_core, m) {
           nb::arg("origins"), nb::arg("box_centers"), nb::arg("box_halves"),
           nb::arg("supports"), nb::arg("scene_geometries"), nb::arg("scene_rotations"),
           nb::arg("scene_translations"), nb::arg("scene_middles"), nb::arg("scene_halves"),
-          nb::arg("scene_lows"), nb::arg("scene_highs"), nb::keep_alive<1, 2>(),
+          nb::keep_alive<1, 2>(),
           nb::keep_alive<1, 9>());
 
   nb::class_<mc_gym::CollisionPairs>(m, "CollisionPairs")
