@@ -49,6 +49,11 @@ class Request(NamedTuple):
     solve_time: float  # ... and its solve time [s] on the recording machine
 
 
+# Settings newer than a recording, at the value that keeps the recorded code's rules
+# (the feet-crossing row came after the recording of benchmarks/data/ik_requests.npz).
+_UNRECORDED = {"foot_separation": None}
+
+
 def _contact_json(contact: Contact) -> dict[str, Any]:
     pose = None if contact.pose is None else [float(v) for v in contact.pose]
     return {
@@ -129,6 +134,7 @@ def load(path: Path = DEFAULT_PATH) -> list[Request]:
     requests = []
     for i, row in enumerate(rows):
         config = {k: tuple(v) if isinstance(v, list) else v for k, v in row["config"].items()}
+        config = {**_UNRECORDED, **config}
         contacts = [
             Contact(
                 c["robot"], c["env"], None if c["pose"] is None else tuple(c["pose"]), c["kind"]

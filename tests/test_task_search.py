@@ -17,7 +17,7 @@ from mc_gym.stance import AddContact, RemoveContact
 REPLAYS = [
     ("mc_gym/Walk-v0", 31),
     ("mc_gym/Stairs-v0", 32),
-    ("mc_gym/SteppingStones-v0", 35),
+    ("mc_gym/SteppingStones-v0", 37),
     ("mc_gym/TiltedSpiral-v0", 34),
 ]
 

@@ -8,6 +8,7 @@ from typing import Annotated
 from mc_gym.exceptions import TaskConfigError
 from mc_gym.robots.capabilities import CAPABILITIES
 from mc_gym.schema import (
+    EXTENT,
     Bounds,
     NonNegativeFloat,
     OneOf,
@@ -86,6 +87,10 @@ class IKStaticsConfig:
             (:func:`mc_gym.sim.penetration.penetrations`, 5 mm; G1's wrist pitch link
             reaches 4.6 mm past a flat palm). None exempts them against that surface,
             as the controller's dampers do.
+        foot_separation: how far [m] the left sole's centre stays on the left of the
+            right one's, across the feet's mean heading, in a request with a foot among
+            its contacts (:mod:`~mc_gym.planning.foot_separation`; None: the feet may
+            cross).
         reach_check: refuse, before any iteration, a request with two contacts farther
             apart than the kinematic chain between them can span (a necessary
             condition: :mod:`mc_gym.planning.reach_bound`).
@@ -121,6 +126,7 @@ class IKStaticsConfig:
     self_collision_margin: NonNegativeFloat = 0.0
     contact_sink: NonNegativeFloat | None = 0.005
     reach_check: bool = True
+    foot_separation: Annotated[float, EXTENT] | None = CAPABILITIES.foot_separation
 
     def __post_init__(self) -> None:
         check_fields(self, TaskConfigError)

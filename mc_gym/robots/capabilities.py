@@ -22,14 +22,18 @@ room its constraints need:
   ankle moves the centre of pressure): those keep ``balance_margin`` from their limits
   (a stance ankle roll planned at the joint margin left the COM no way back on that
   side, and the robot tipped off its foot as the other swung);
-* the static torques leave ``torque_margin`` of each effort limit to the motion.
+* the static torques leave ``torque_margin`` of each effort limit to the motion;
+* the feet never cross: the left sole stays ``foot_separation`` on the left of the
+  right one across their mean heading, whenever a foot stands (a swing from a crossed
+  stance, or from a foot left hanging behind the stance leg, runs its sole into that
+  leg, where the collision dampers stop it short of its target: no touchdown).
 
 The defaults of the configurations read these values:
 
 * :class:`~mc_gym.planning.StanceSearch` and the tasks' ``ContactEnvConfig``:
   ``step_length``, ``reach``; the search: ``longest_step``;
 * :class:`~mc_gym.planning.IKStaticsConfig`: ``joint_margin``, ``balance_margin``,
-  ``collision_margin``, ``torque_margin``;
+  ``collision_margin``, ``torque_margin``, ``foot_separation``;
 * :class:`~mc_gym.controllers.ControllerConfig`: ``joint_security``,
   ``collision_security``;
 * :class:`~mc_gym.controllers.FSMConfig`: ``step_height`` (the swing's clearance over
@@ -68,6 +72,8 @@ class Capabilities:
         step_height: [m] a swing's lift over the highest of its start, its target and
             the surfaces under its path.
         torque_margin: fraction of each effort limit that static torques leave free.
+        foot_separation: [m] how far the left sole's centre stays on the left of the
+            right one's, across the feet's mean heading.
     """
 
     step_length: float = 0.25
@@ -80,6 +86,7 @@ class Capabilities:
     collision_slack: float = 0.005
     step_height: float = 0.06
     torque_margin: float = 0.25
+    foot_separation: float = 0.0
 
     @property
     def joint_margin(self) -> float:
