@@ -11,6 +11,7 @@ import pinocchio as pin
 import pytest
 
 from mc_gym.controllers import (
+    ContactFSM,
     ControlContact,
     ControllerConfig,
     ControlState,
@@ -391,3 +392,24 @@ def test_a_failure_names_its_step_its_move_and_what_went_wrong(walk, walk_plan: 
         r"step \d+ \((add \w+ on \w+|remove \w+)\): .*(slipped|fell|hit|no touchdown|stayed)",
         result.reason,
     ), result.reason
+
+
+def test_a_touchdown_counts_only_on_the_target_surface(walk, walk_plan: Plan) -> None:
+    """A sole pressing on its way (a nosing, a riser) has not landed: the FSM takes a
+    touchdown only with the body's polygon on its target surface's plane, its centre
+    over the polygon. At the start both soles lie on the floor; raised 5 cm, or checked
+    against another surface of the stairs, they do not."""
+    robot, scene = walk
+    controller = WholeBodyController(robot, scene)
+    fsm = ContactFSM(controller, scene, walk_plan)
+    v = np.zeros(robot.model.nv)
+    on_floor = Contact("right_foot", "floor", None, "free")
+    assert fsm._landed_on(controller.state(scene.q_start, v), on_floor)
+    raised = scene.q_start.copy()
+    raised[2] += 0.05
+    assert not fsm._landed_on(controller.state(raised, v), on_floor)
+    stairs = load_scene("stairs")
+    on_stairs = ContactFSM(controller, stairs, walk_plan)
+    state = controller.state(stairs.q_start, v)
+    assert on_stairs._landed_on(state, on_floor)
+    assert not on_stairs._landed_on(state, Contact("right_foot", "step_1", None, "free"))

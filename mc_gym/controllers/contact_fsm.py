@@ -230,11 +230,14 @@ class ContactFSM:
                     )
                     self._enter("go_to_contact", t)
                 return
-            normal = self.scene.surfaces[added.env_surface].normal
-            pressed = float(surface_forces[added.robot_surface] @ normal)
+            surface = self.scene.surfaces[added.env_surface]
+            pressed = float(surface_forces[added.robot_surface] @ surface.normal)
             grasp = self._bilateral(added)
             landed = (
-                self._at_grasp_pose(state) if grasp else pressed > cfg.touchdown_force * self.weight
+                self._at_grasp_pose(state)
+                if grasp
+                else pressed > cfg.touchdown_force * self.weight
+                and self._landed_on(state, added)
             )
             if landed:
                 self._held.append(self._control_contact(added))
@@ -246,9 +249,28 @@ class ContactFSM:
                     self.grasped.add(added.robot_surface)
                 self._enter("close_gripper" if grasp else "settle", t)
             elif self._timed_out(t, half):
-                self.failure = f"{self.describe()}: no touchdown (normal force {pressed:.1f} N)"
+                height = self._surface_pose(state, added.robot_surface).translation
+                off = float((height - surface.center) @ surface.normal)
+                self.failure = (
+                    f"{self.describe()}: no touchdown (normal force {pressed:.1f} N, the "
+                    f"body {off:+.3f} m off {added.env_surface}'s plane)"
+                )
         elif self.state == "close_gripper" and elapsed >= cfg.grip_duration:
             self._enter("settle", t)
+
+    def _landed_on(self, state: ControlState, added: Contact) -> bool:
+        """The landing body's polygon on its target surface: its vertices within
+        ``touchdown_height`` of the plane, its centre over the polygon. A sole pressed on another
+        surface on its way (a tread's nosing, the riser below its target) has not
+        landed: taken for a touchdown, it was held there, off its plan, and slid."""
+        surface = self.scene.surfaces[added.env_surface]
+        pose = self._surface_pose(state, added.robot_surface)
+        polygon = self.robot.surfaces[added.robot_surface].local_polygon()
+        points = np.column_stack([polygon, np.zeros(len(polygon))]) @ pose.rotation.T
+        points += pose.translation
+        heights = (points - surface.center) @ surface.normal
+        near = bool(np.all(np.abs(heights) <= self.config.touchdown_height))
+        return near and surface.contains(points.mean(axis=0))
 
     def _at_grasp_pose(self, state: ControlState) -> bool:
         """The swinging gripper within ``grasp_tolerance`` of its grasp pose (the landing,

@@ -33,6 +33,9 @@ class FSMConfig:
             (the held legs bend): a leg planned near full stretch lacks a centimetre
             or so of reach when the body is not exactly at the transition configuration.
         touchdown_force: normal force that detects a touchdown, relative to m g.
+        touchdown_height: how far [m] from its target surface's plane the vertices of a
+            landing body may be at a touchdown (over the surface's polygon): a body
+            pressed on another surface on its way has not landed.
         com_tolerance: COM error that ends a "move the COM" state [m].
         settle_duration: pause after each step [s].
         grasp_tolerance: a gripper this close [m] (and ten times this in [rad]) to its
@@ -52,6 +55,7 @@ class FSMConfig:
     descent_speed: PositiveFloat = 0.05
     landing_sink: NonNegativeFloat = 0.03
     touchdown_force: PositiveFloat = 0.05
+    touchdown_height: PositiveFloat = 0.02
     com_tolerance: PositiveFloat = 0.02
     settle_duration: NonNegativeFloat = 0.3
     grasp_tolerance: PositiveFloat = 0.015
