@@ -236,8 +236,7 @@ class ContactFSM:
             landed = (
                 self._at_grasp_pose(state)
                 if grasp
-                else pressed > cfg.touchdown_force * self.weight
-                and self._landed_on(state, added)
+                else pressed > cfg.touchdown_force * self.weight and self._landed_on(state, added)
             )
             if landed:
                 self._held.append(self._control_contact(added))
