@@ -59,6 +59,15 @@ class StaticsProblem:
         np.ndarray,
     ]: ...
     def use_collisions(self, pairs: CollisionPairs) -> None: ...
+    def use_foot_separation(
+        self,
+        left_joint: int,
+        left_centre: np.ndarray,
+        right_joint: int,
+        right_centre: np.ndarray,
+        base: int,
+        separation: float,
+    ) -> None: ...
     def pose_on_surface(
         self, term: int, with_jacobian: bool
     ) -> tuple[np.ndarray, np.ndarray | None]: ...

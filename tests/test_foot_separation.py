@@ -7,48 +7,58 @@ import pinocchio as pin
 import pytest
 
 from mc_gym.planning import Contact, IKStaticsConfig, solve_ik_statics
-from mc_gym.planning.foot_separation import FootSeparation
-from mc_gym.robots import load_robot
+from mc_gym.planning.ik_statics_problem import IKStaticsProblem
 from tests.test_ik_statics import _feet, verify, walk  # noqa: F401 (a fixture)
 
 
 def _separation(robot, q: np.ndarray) -> float:
-    """The left sole's centre on the left of the right one's, across their mean heading,
-    computed from the frames' placements alone (not the row's code)."""
+    """The left sole's centre on the left of the right one's, along the pelvis's lateral
+    axis, computed from the frames' placements alone (not the row's code)."""
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, q)
-    centres, axes = [], []
+    centres = []
     for name in ("left_foot", "right_foot"):
         surface = robot.surfaces[name]
         link = data.oMf[robot.model.getFrameId(surface.frame)]
         centres.append(link.act(surface.vertices.mean(axis=0)))
-        axes.append(link.rotation[:, 1])
-    mean = (axes[0] + axes[1]) / np.linalg.norm(axes[0] + axes[1])
-    return float((centres[0] - centres[1]) @ mean)
+    pelvis = data.oMf[robot.model.getFrameId("pelvis")]
+    return float((centres[0] - centres[1]) @ pelvis.rotation[:, 1])
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_row_jacobian_matches_finite_differences(seed: int) -> None:
-    robot = load_robot("g1")
-    model, data = robot.model, robot.model.createData()
+def test_row_and_jacobian_match_an_independent_computation_and_finite_differences(
+    walk,  # noqa: F811
+    seed: int,
+) -> None:
+    """The compiled core's row, the last inequality row of a request standing on a
+    foot: its value against the frames' placements, its Jacobian against central
+    differences of the value, at random configurations."""
+    robot, scene = walk
+    model = robot.model
+    contacts = [_feet(scene)["left_foot"], Contact("right_foot", "floor", None, "free")]
+    config = IKStaticsConfig(foot_separation=0.05, collisions=False)
+    problem = IKStaticsProblem(robot, scene, contacts, scene.q_start, None, config)
     rng = np.random.default_rng(seed)
     q = pin.neutral(model)
     q[7:] = rng.uniform(model.lowerPositionLimit[7:], model.upperPositionLimit[7:])
     q[3:7] = pin.Quaternion(pin.exp3(rng.normal(size=3))).coeffs()
-    row = FootSeparation(robot, 0.05)
-    pin.computeJointJacobians(model, data, q)
-    g, jacobian = row.rows(data, with_jacobian=True)
-    assert g[0] == pytest.approx(0.05 - _separation(robot, q), abs=1e-12)
-    eps, numeric = 1e-6, np.zeros_like(jacobian)
+    phi = np.zeros(problem.nf)
+    evaluation = problem.evaluate(q, phi)
+    assert evaluation.ineq[-1] == pytest.approx(0.05 - _separation(robot, q), abs=1e-12)
+    assert evaluation.violations["foot separation"] == pytest.approx(
+        max(0.0, evaluation.ineq[-1]), abs=1e-12
+    )
+    eps, numeric = 1e-6, np.zeros(model.nv)
     for i in range(model.nv):
         dq = np.zeros(model.nv)
         dq[i] = eps
-        values = []
-        for sign in (1, -1):
-            pin.forwardKinematics(model, data, pin.integrate(model, q, sign * dq))
-            values.append(row.rows(data, with_jacobian=False)[0])
-        numeric[:, i] = (values[0] - values[1]) / (2 * eps)
-    np.testing.assert_allclose(jacobian, numeric, atol=1e-7)
+        values = [
+            problem.evaluate(pin.integrate(model, q, s * dq), phi, with_jacobians=False).ineq[-1]
+            for s in (1, -1)
+        ]
+        numeric[i] = (values[0] - values[1]) / (2 * eps)
+    np.testing.assert_allclose(evaluation.ineq_jac[-1, : model.nv], numeric, atol=1e-7)
+    assert not evaluation.ineq_jac[-1, model.nv :].any()
 
 
 def test_a_sole_aimed_across_the_other_foot_stays_on_its_side(walk) -> None:  # noqa: F811

@@ -20,7 +20,7 @@ from mc_gym._ik_core import ContactRows, StaticsProblem, pinocchio_version
 from mc_gym.contact import friction_cone_face
 from mc_gym.planning.collision_constraints import CollisionConstraints
 from mc_gym.planning.contact_terms import ContactTerm
-from mc_gym.planning.foot_separation import FEET, FootSeparation
+from mc_gym.planning.foot_separation import FEET, use_foot_separation
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.robots import Robot
 from mc_gym.scenes import Scene
@@ -137,11 +137,8 @@ class IKStaticsProblem:
         if self.collisions is not None:
             self._core.use_collisions(self.collisions.core)
         standing = bool(set(FEET) & {c.robot_surface for c in contacts})
-        self.feet = (
-            FootSeparation(robot, config.foot_separation)
-            if standing and config.foot_separation is not None
-            else None
-        )
+        if standing and config.foot_separation is not None:
+            use_foot_separation(self._core, robot, config.foot_separation)
 
     def _core_rows(self, term: ContactTerm, face: np.ndarray) -> ContactRows:
         """A contact as the compiled core's rows: its frame, target or surface polygon,
@@ -201,22 +198,11 @@ class IKStaticsProblem:
         The compiled core (``src/ik_core``) evaluates every row: the contact geometry,
         the collision rows (at linearisation points only: the QP keeps the step out of
         collision, the success test checks the result, and line-search points skip the
-        narrow phase; they stay out of the merit), the statics, the friction pyramids
-        and the objective; the kinematics and joint Jacobians are left in :attr:`data`."""
+        narrow phase; they stay out of the merit), the statics, the friction pyramids, the
+        feet's separation (:mod:`~mc_gym.planning.foot_separation`) and the objective; the kinematics and joint Jacobians are left in :attr:`data`."""
         eq, eq_jac, ineq, ineq_jac, cost, grad, hess, violations, merit, mirrored, in_merit = (
             self._core.evaluate(q, phi, with_jacobians)
         )
-        if self.feet is not None:  # appended: the core's row indices stay as they are
-            g, jacobian = self.feet.rows(self.data, with_jacobians)
-            ineq = np.concatenate([ineq, g])
-            if jacobian is not None:
-                rows = np.zeros((len(g), ineq_jac.shape[1]))
-                rows[:, : self.nv] = jacobian
-                ineq_jac = np.vstack([ineq_jac, rows])
-            in_merit = np.concatenate([in_merit, np.ones(len(g), dtype=bool)])
-            violation = float(np.maximum(g, 0.0).max())
-            violations = {**violations, "foot separation": violation}
-            merit += float(np.maximum(g, 0.0).sum())
         # Without Jacobians the gradient and Hessian come back empty.
         return Evaluation(
             eq, eq_jac, ineq, ineq_jac, cost, grad, hess, violations, merit, mirrored, in_merit

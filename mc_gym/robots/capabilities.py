@@ -24,7 +24,7 @@ room its constraints need:
   side, and the robot tipped off its foot as the other swung);
 * the static torques leave ``torque_margin`` of each effort limit to the motion;
 * the feet never cross: the left sole stays ``foot_separation`` on the left of the
-  right one across their mean heading, whenever a foot stands (a swing from a crossed
+  right one along the pelvis's lateral axis, whenever a foot stands (a swing from a crossed
   stance, or from a foot left hanging behind the stance leg, runs its sole into that
   leg, where the collision dampers stop it short of its target: no touchdown).
 
@@ -73,7 +73,7 @@ class Capabilities:
             the surfaces under its path.
         torque_margin: fraction of each effort limit that static torques leave free.
         foot_separation: [m] how far the left sole's centre stays on the left of the
-            right one's, across the feet's mean heading.
+            right one's, along the pelvis's lateral axis.
     """
 
     step_length: float = 0.25

@@ -190,6 +190,21 @@ NB_MODULE(_ik_core, m) {
       .def("use_collisions", &mc_gym::StaticsProblem::use_collisions, nb::arg("pairs"),
            nb::keep_alive<1, 2>())
       .def(
+          "use_foot_separation",
+          [](mc_gym::StaticsProblem& self, int left_joint, const Eigen::Vector3d& left_centre,
+             int right_joint, const Eigen::Vector3d& right_centre, int base, double separation) {
+            mc_gym::FootSeparation feet;
+            feet.joints[0] = left_joint;
+            feet.joints[1] = right_joint;
+            feet.centres[0] = left_centre;
+            feet.centres[1] = right_centre;
+            feet.base = base;
+            feet.separation = separation;
+            self.use_foot_separation(feet);
+          },
+          nb::arg("left_joint"), nb::arg("left_centre"), nb::arg("right_joint"),
+          nb::arg("right_centre"), nb::arg("base"), nb::arg("separation"))
+      .def(
           "evaluate",
           [](mc_gym::StaticsProblem& self, const Eigen::Ref<const Eigen::VectorXd>& q,
              const Eigen::Ref<const Eigen::VectorXd>& phi, bool with_jacobians) {

@@ -137,6 +137,7 @@ Evaluation StaticsProblem::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
     ineq_jac.push_back(std::move(rows));
   }
   out.violations.emplace_back("friction", friction);
+  if (has_feet_) foot_separation(out, ineq, ineq_jac, with_jacobians);
   const Eigen::VectorXd joints = q.tail(model_.nq - 7);  // the actuated joints, as the box
   const double beyond = std::max(
       0.0, std::max((joint_lower_ - joints).maxCoeff(), (joints - joint_upper_).maxCoeff()));
@@ -147,6 +148,39 @@ Evaluation StaticsProblem::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
   out.in_merit.segment(outside_start, outside_size).setZero();
   objective(out, q, phi, with_jacobians);
   return out;
+}
+
+// g = w - (c_l - c_r).y_b <= 0, y_b the base's lateral axis; its gradient
+// -y_b^T (J_cl - J_cr) - (y_b x d)^T Jw_b (mc_gym/planning/foot_separation.py).
+void StaticsProblem::foot_separation(Evaluation& out, std::vector<Eigen::VectorXd>& ineq,
+                                     std::vector<Eigen::MatrixXd>& ineq_jac,
+                                     bool with_jacobians) {
+  Eigen::Vector3d centres[2];
+  for (int k = 0; k < 2; ++k) centres[k] = data_.oMi[feet_.joints[k]].act(feet_.centres[k]);
+  const Eigen::Vector3d offset = centres[0] - centres[1];
+  const Eigen::Vector3d lateral = data_.oMi[feet_.base].rotation().col(1);
+  Eigen::VectorXd value(1);
+  value(0) = feet_.separation - lateral.dot(offset);
+  out.violations.emplace_back("foot separation", positive_max(value));
+  out.merit_violation += positive_sum(value);
+  Eigen::MatrixXd row = Eigen::MatrixXd::Zero(with_jacobians ? 1 : 0, nv_ + nf_);
+  if (with_jacobians) {
+    for (int k = 0; k < 2; ++k) {
+      joint_jacobian_.setZero(6, nv_);
+      pinocchio::getJointJacobian(model_, data_, feet_.joints[k], pinocchio::LOCAL_WORLD_ALIGNED,
+                                  joint_jacobian_);
+      const Eigen::Vector3d arm = centres[k] - data_.oMi[feet_.joints[k]].translation();
+      const double sign = k == 0 ? -1.0 : 1.0;  // d = c_l - c_r
+      row.leftCols(nv_) += sign * lateral.transpose() *
+                           (joint_jacobian_.topRows<3>() - skew(arm) * joint_jacobian_.bottomRows<3>());
+    }
+    joint_jacobian_.setZero(6, nv_);
+    pinocchio::getJointJacobian(model_, data_, feet_.base, pinocchio::LOCAL_WORLD_ALIGNED,
+                                joint_jacobian_);
+    row.leftCols(nv_) -= lateral.cross(offset).transpose() * joint_jacobian_.bottomRows<3>();
+  }
+  ineq.push_back(std::move(value));
+  ineq_jac.push_back(std::move(row));
 }
 
 void StaticsProblem::geometry(Evaluation& out, std::vector<Eigen::VectorXd>& ineq,

@@ -35,6 +35,16 @@ struct ContactRows {
   Eigen::MatrixX3d face;     // friction faces (F, 3) in the contact frame, or empty
 };
 
+// The feet-crossing row (mc_gym.planning.foot_separation): the left and right soles'
+// joints and centres in their joint frames, the base joint (its y axis the lateral
+// one) and the separation w.
+struct FootSeparation {
+  int joints[2] = {0, 0};
+  Eigen::Vector3d centres[2];
+  int base = 1;
+  double separation = 0.0;
+};
+
 struct Evaluation {
   Eigen::VectorXd eq;
   RowMatrix eq_jac;
@@ -47,7 +57,8 @@ struct Evaluation {
   Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> mirrored;
   Eigen::Matrix<bool, Eigen::Dynamic, 1> in_merit;  // all inequality rows but collisions
   // contact geometry, contact area, [collisions,] [static equilibrium, torque limits,]
-  // friction, joint limits: collisions at linearisation points, two with statics.
+  // friction, [foot separation,] joint limits: collisions at linearisation points, two
+  // with statics, the feet's row where the problem has it (its row last).
   std::vector<std::pair<std::string, double>> violations;
 };
 
@@ -72,6 +83,12 @@ class StaticsProblem {
   // Jacobians, after the contact geometry's; `pairs` must outlive the problem.
   void use_collisions(CollisionPairs& pairs) { collisions_ = &pairs; }
 
+  // The feet-crossing row joins every evaluation, after the friction rows.
+  void use_foot_separation(const FootSeparation& feet) {
+    feet_ = feet;
+    has_feet_ = true;
+  }
+
   Evaluation evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
                       const Eigen::Ref<const Eigen::VectorXd>& phi, bool with_jacobians);
 
@@ -87,6 +104,8 @@ class StaticsProblem {
                std::vector<Eigen::MatrixXd>& ineq_jac,
                const Eigen::Ref<const Eigen::VectorXd>& q,
                const Eigen::Ref<const Eigen::VectorXd>& phi, bool with_jacobians);
+  void foot_separation(Evaluation& out, std::vector<Eigen::VectorXd>& ineq,
+                       std::vector<Eigen::MatrixXd>& ineq_jac, bool with_jacobians);
   void objective(Evaluation& out, const Eigen::Ref<const Eigen::VectorXd>& q,
                  const Eigen::Ref<const Eigen::VectorXd>& phi, bool with_jacobians);
 
@@ -100,6 +119,8 @@ class StaticsProblem {
   double area_floor_;
   ObjectiveTerms objective_;
   CollisionPairs* collisions_ = nullptr;
+  FootSeparation feet_;
+  bool has_feet_ = false;
   std::vector<int> loaded_joints_;
   std::vector<pinocchio::Force> fext_;
   Eigen::MatrixXd torque_dq_;
