@@ -2,15 +2,14 @@ r"""The feet never cross: an inequality row of the IK-and-statics problem.
 
 With :math:`c_l, c_r` the centres of the left and right soles and :math:`y_b` the
 lateral (y) axis of the base (the pelvis; REP 103: x forward, y to the left), a request
-with a foot among its contacts keeps, for a separation :math:`w`
+with both feet among its contacts keeps, for a separation :math:`w`
 (:attr:`IKStaticsConfig.foot_separation`),
 
 .. math::
 
     g(q) = w - (c_l - c_r)^\top y_b \leq 0,
 
-the left sole on the left of the right one as the pelvis sees it, whether the other
-foot stands or hangs. With the joint Jacobians :math:`J_k = [J_{v,k}; J_{\omega,k}]`
+the left sole on the left of the right one as the pelvis sees it. With the joint Jacobians :math:`J_k = [J_{v,k}; J_{\omega,k}]`
 (world-aligned, at the joint origin :math:`o_k`), a point :math:`c` of link k moves by
 :math:`J_{v,k} - [c - o_k]_\times J_{\omega,k}` and the base's axis by
 :math:`\dot y_b = \omega_b \times y_b`, so with :math:`d = c_l - c_r`
@@ -23,9 +22,8 @@ The compiled core (``src/ik_core/statics_problem.cpp``) evaluates it, the last o
 inequality rows. Why: a swing from a crossed stance runs its sole into the stance leg,
 where the collision dampers stop it short of its target (no touchdown); the solver had
 slid free soles across the other foot (one 40 cm off its target, on the far side of the
-stance foot), and a transition on one foot had left the other hanging behind the stance
-leg, where the controller carried it. Measured against the alternatives in the README
-(the soles' own axes, their mean heading).
+stance foot). Measured against the alternatives in the README (the soles' own axes,
+their mean heading, a foot in the air held to its side too).
 """
 
 from __future__ import annotations

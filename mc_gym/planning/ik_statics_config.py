@@ -88,8 +88,8 @@ class IKStaticsConfig:
             reaches 4.6 mm past a flat palm). None exempts them against that surface,
             as the controller's dampers do.
         foot_separation: how far [m] the left sole's centre stays on the left of the
-            right one's, along the pelvis's lateral axis, in a request with a foot among
-            its contacts (:mod:`~mc_gym.planning.foot_separation`; None: the feet may
+            right one's, along the pelvis's lateral axis, in a request with both feet
+            among its contacts (:mod:`~mc_gym.planning.foot_separation`; None: the feet may
             cross).
         reach_check: refuse, before any iteration, a request with two contacts farther
             apart than the kinematic chain between them can span (a necessary

@@ -136,8 +136,8 @@ class IKStaticsProblem:
         )
         if self.collisions is not None:
             self._core.use_collisions(self.collisions.core)
-        standing = bool(set(FEET) & {c.robot_surface for c in contacts})
-        if standing and config.foot_separation is not None:
+        both_feet = set(FEET) <= {c.robot_surface for c in contacts}
+        if both_feet and config.foot_separation is not None:
             use_foot_separation(self._core, robot, config.foot_separation)
 
     def _core_rows(self, term: ContactTerm, face: np.ndarray) -> ContactRows:

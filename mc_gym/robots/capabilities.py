@@ -24,9 +24,9 @@ room its constraints need:
   side, and the robot tipped off its foot as the other swung);
 * the static torques leave ``torque_margin`` of each effort limit to the motion;
 * the feet never cross: the left sole stays ``foot_separation`` on the left of the
-  right one along the pelvis's lateral axis, whenever a foot stands (a swing from a crossed
-  stance, or from a foot left hanging behind the stance leg, runs its sole into that
-  leg, where the collision dampers stop it short of its target: no touchdown).
+  right one along the pelvis's lateral axis, in every stance with both feet (a swing
+  from a crossed stance runs its sole into the stance leg, where the collision dampers
+  stop it short of its target: no touchdown).
 
 The defaults of the configurations read these values:
 
