@@ -28,6 +28,10 @@ their mean heading, a foot in the air held to its side too).
 
 from __future__ import annotations
 
+from functools import lru_cache
+
+import numpy as np
+
 from mc_gym._ik_core import StaticsProblem
 from mc_gym.robots import Robot
 
@@ -37,13 +41,19 @@ FEET = ("left_foot", "right_foot")
 _BASE = 1  # pinocchio's joint 1: the floating base
 
 
-def use_foot_separation(core: StaticsProblem, robot: Robot, separation: float) -> None:
-    """Add the row to a compiled problem: each sole's joint and centre (in that joint's
-    frame), the base joint and :math:`w`."""
-    joints, centres = [], []
+@lru_cache(maxsize=16)
+def _soles(robot: Robot) -> tuple[tuple[int, np.ndarray], ...]:
+    """Each sole's joint and centre in that joint's frame (left, right), once per robot."""
+    soles = []
     for name in FEET:
         surface = robot.surfaces[name]
         frame = robot.model.frames[robot.model.getFrameId(surface.frame)]
-        joints.append(frame.parentJoint)
-        centres.append(frame.placement.act(surface.vertices.mean(axis=0)))
-    core.use_foot_separation(joints[0], centres[0], joints[1], centres[1], _BASE, separation)
+        soles.append((frame.parentJoint, frame.placement.act(surface.vertices.mean(axis=0))))
+    return tuple(soles)
+
+
+def use_foot_separation(core: StaticsProblem, robot: Robot, separation: float) -> None:
+    """Add the row to a compiled problem: each sole's joint and centre (in that joint's
+    frame), the base joint and :math:`w`."""
+    (left, left_centre), (right, right_centre) = _soles(robot)
+    core.use_foot_separation(left, left_centre, right, right_centre, _BASE, separation)
