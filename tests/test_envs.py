@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import warnings
 
 import gymnasium as gym
@@ -156,24 +157,33 @@ def test_a_successful_move_changes_the_stance_as_planned() -> None:
     assert info["reward_terms"]["progress"] == pytest.approx(before - obs["goal"][3], abs=1e-5)
 
 
-def test_action_for_inverts_decode_action() -> None:
+@pytest.mark.parametrize("task", ["mc_gym/Stairs-v0", "mc_gym/TiltedSpiral-v0"])
+def test_action_for_inverts_decode_action(task: str) -> None:
     """`ContactEnv.action_for` gives back an action that makes the same move as the one
-    `decode_action` read (adds inside the reach window, removals)."""
-    env = _statics("mc_gym/Stairs-v0")
+    `decode_action` read: removals, and adds anywhere in the reach window, its corners
+    included (where the target is clamped onto the surface's margin, out of the
+    window's box on a narrow step), with a foot lifted."""
+    env = _statics(task)
     _, info = env.reset(seed=0)
     base = env.unwrapped
+    lift = base.moves.remove_index("right_foot")
+    _, _, _, _, info = env.step({"move": np.int64(lift), "where": np.zeros(3, np.float32)})
+    assert not info["failure"], info["reason"]
     rng = np.random.default_rng(2)
+    corners = [np.array(c, np.float32) for c in itertools.product((-1.0, 1.0), repeat=3)]
     adds = 0
     for move in np.flatnonzero(info["action_mask"]):
-        for _ in range(3):
-            action = {"move": np.int64(move), "where": rng.uniform(-0.9, 0.9, 3).astype(np.float32)}
-            decoded = base.decode_action(action)
+        for where in [*corners, *rng.uniform(-1, 1, (3, 3)).astype(np.float32)]:
+            decoded = base.decode_action({"move": np.int64(move), "where": where})
             again = base.decode_action(base.action_for(decoded))
             assert type(again) is type(decoded) and again.robot_surface == decoded.robot_surface
             if isinstance(decoded, AddContact):
                 adds += 1
                 assert again.env_surface == decoded.env_surface
                 np.testing.assert_allclose(again.target, decoded.target, atol=1e-5)  # type: ignore[arg-type]
+                far = AddContact(decoded.robot_surface, decoded.env_surface, (5.0, 5.0, 0.0))
+                with pytest.raises(InvalidActionError, match=r"^cannot aim .* beyond the reach"):
+                    base.action_for(far)
     assert adds > 0
 
 

@@ -13,6 +13,7 @@ from mc_gym.agents.guide import SearchGuide, guided_task
 from mc_gym.envs.task_search import action_index, task_search
 from mc_gym.exceptions import AgentError, InvalidActionError
 from mc_gym.planning import StanceSearch
+from mc_gym.planning.stance_search import RankedMoves
 from mc_gym.stance import AddContact
 from tests.test_stance_search import verify_plan
 
@@ -66,7 +67,7 @@ def test_the_guide_ranks_by_the_policy_and_proposes_its_where(short_walk_task) -
     """At the start, the guide's first move is the policy's best allowed move; after a
     foot is lifted, the add comes aimed at the policy's ``where`` before the moves
     without a target (the search's targets follow); top_k = 1 keeps one move."""
-    guide = SearchGuide.load(short_walk_task, MODELS / "Walk-v0.zip")
+    guide = SearchGuide.load(short_walk_task, MODELS / "Walk-v0.zip", top_k=None)
     base = short_walk_task.unwrapped
     search = task_search(base)
     stance, q = base.scene.start, base.scene.q_start
@@ -85,7 +86,7 @@ def test_the_guide_ranks_by_the_policy_and_proposes_its_where(short_walk_task) -
     assert aimed.target is not None and ranked.index(aimed) < ranked.index(add)
     with pytest.raises(InvalidActionError, match=r"^give both the stance and q of the node"):
         base.decode_action({"move": np.int64(index), "where": guide.policy.where}, removed)
-    top = SearchGuide.load(short_walk_task, MODELS / "Walk-v0.zip", top_k=1)
+    top = SearchGuide.load(short_walk_task, MODELS / "Walk-v0.zip", top_k=1, defer=False)
     assert len(top.move_prior(stance, q, candidates)) == 1
 
 
@@ -119,6 +120,30 @@ def test_a_prior_that_prunes_everything_gives_no_plan_and_stats(short_walk_task)
     search = StanceSearch(base.robot, base.scene, move_prior=lambda stance, q, moves: [])
     assert search.plan(time_limit=10.0) is None
     assert search.stats["ik_calls"] == 0 and search.stats["expanded"] == 1
+
+
+def test_moves_deferred_as_a_last_resort_are_still_tried(short_walk_task) -> None:
+    """A prior that ranks every move as a last resort: nothing is tried until the
+    queue runs dry, then everything is, so the search still plans the 1 m walk (the
+    verifier's checks pass); the guide with ``defer`` hands its moves beyond ``top_k``
+    over as that last resort, in its order, instead of pruning them."""
+    base = short_walk_task.unwrapped
+    search = StanceSearch(
+        base.robot, base.scene, move_prior=lambda stance, q, moves: RankedMoves([], list(moves))
+    )
+    plan = search.plan(time_limit=120.0)
+    assert plan is not None, search.stats
+    verify_plan(base.robot, base.scene, plan)
+    stance, q = base.scene.start, base.scene.q_start
+    candidates = list(task_search(base).move_prior(stance, q, [*_moves(base, stance)]))
+    ranked = SearchGuide.load(short_walk_task, MODELS / "Walk-v0.zip", top_k=None).move_prior(
+        stance, q, candidates
+    )
+    deferred = SearchGuide.load(short_walk_task, MODELS / "Walk-v0.zip", top_k=1)
+    split = deferred.move_prior(stance, q, candidates)
+    assert isinstance(split, RankedMoves)
+    assert split.first == list(ranked)[:1] and split.last_resort == list(ranked)[1:]
+    assert deferred.stats["deferred"] == len(candidates) - 1
 
 
 def test_models_of_another_task_or_robot_are_refused(short_walk_task) -> None:

@@ -10,7 +10,7 @@ import mc_gym  # noqa: F401 (registers the tasks)
 from mc_gym.envs.policies import SearchPolicy
 from mc_gym.envs.task_search import action_index, task_search
 from mc_gym.exceptions import McGymError, TaskConfigError
-from mc_gym.planning import Plan
+from mc_gym.planning import Plan, StanceSearch
 from mc_gym.stance import AddContact, RemoveContact
 
 # Seeds no other test uses.
@@ -69,6 +69,24 @@ def test_plans_keep_their_moves_through_json(tmp_path) -> None:
     wrong = [RemoveContact("left_hand"), *plan.moves[1:]]
     with pytest.raises(McGymError, match=r"moves\[0\]: RemoveContact"):
         Plan(plan.scene, plan.seed, plan.robot, plan.stances, plan.configurations, moves=wrong)
+
+
+def test_task_plans_are_no_longer_than_the_episode() -> None:
+    """The task's search takes the episode's length as its depth bound: with a bound of
+    one transition, only the start stance is expanded and no plan comes (the walk needs
+    dozens), the stats readable; a bound below one is refused."""
+    env = gym.make("mc_gym/Walk-v0", low_level="statics")
+    env.reset(seed=0)
+    base = env.unwrapped
+    assert task_search(base).max_depth == env.spec.max_episode_steps == 60  # type: ignore[union-attr]
+    search = task_search(base)
+    search.max_depth = 1
+    expanded_from = []
+    plan = search.plan(time_limit=60.0, on_transition=lambda s, q, t: expanded_from.append(s))
+    assert plan is None and search.stats["expanded"] == 1
+    assert expanded_from and all(s == base.scene.start for s in expanded_from)
+    with pytest.raises(McGymError, match="max_depth must be at least 1"):
+        StanceSearch(base.robot, base.scene, max_depth=0)
 
 
 def test_observe_a_node_leaves_the_env_as_it_was() -> None:

@@ -39,7 +39,7 @@ from mc_gym.agents.feasibility import FeasibilityModel
 from mc_gym.envs.contact_env import ContactEnv
 from mc_gym.envs.task_search import action_index
 from mc_gym.exceptions import AgentError
-from mc_gym.planning.stance_search import goal_distance
+from mc_gym.planning.stance_search import RankedMoves, goal_distance
 from mc_gym.stance import AddContact, Move, Stance
 
 __all__ = ["SearchGuide", "feasibility_path", "guided_task"]
@@ -58,14 +58,19 @@ class SearchGuide:
         env: the task the search plans in (its scene, observation and move table).
         policy: the trained policy acting in ``env`` (:class:`ModelPolicy`), or None.
         feasibility: the feasibility model of the task, or None.
-        top_k: keep only the k best-ranked moves of a node (None: all, reordered).
+        top_k: try the k best-ranked moves of a node first (None: all, reordered).
+        defer: keep the moves beyond ``top_k`` as the search's last resort, tried only
+            once its queue runs dry (:class:`~mc_gym.planning.stance_search.RankedMoves`),
+            instead of pruning them: the search stays complete. The defaults (3, True)
+            were chosen on the validation seeds (README).
         feasibility_weight: :math:`\\lambda_f`.
         value_weight: :math:`\\lambda_V` [m per unit of return].
         progress_margin: a child up to this much [m] worse than its stance still ends
             the stance's expansion (the search's ``progress_margin``, negated).
 
     Attributes:
-        stats: ``nodes`` ranked, ``pruned`` moves, ``proposed`` targets.
+        stats: ``nodes`` ranked, ``pruned`` and ``deferred`` moves, ``proposed``
+            targets.
     """
 
     def __init__(
@@ -73,7 +78,8 @@ class SearchGuide:
         env: ContactEnv,
         policy: ModelPolicy | None = None,
         feasibility: FeasibilityModel | None = None,
-        top_k: int | None = None,
+        top_k: int | None = 3,
+        defer: bool = True,
         feasibility_weight: float = 1.0,
         value_weight: float = 0.0,
         progress_margin: float = 0.1,
@@ -85,9 +91,9 @@ class SearchGuide:
         if feasibility is not None:
             _check_feasibility(feasibility, env)
         self.env, self.policy, self.feasibility = env, policy, feasibility
-        self.top_k, self.feasibility_weight = top_k, feasibility_weight
+        self.top_k, self.defer, self.feasibility_weight = top_k, defer, feasibility_weight
         self.value_weight, self.progress_margin = value_weight, progress_margin
-        self.stats = {"nodes": 0, "pruned": 0, "proposed": 0}
+        self.stats = {"nodes": 0, "pruned": 0, "deferred": 0, "proposed": 0}
 
     @classmethod
     def load(
@@ -128,10 +134,13 @@ class SearchGuide:
             "rank_by_pair": False,
         }
 
-    def move_prior(self, stance: Stance, q: np.ndarray, candidates: list[Move]) -> Sequence[Move]:
+    def move_prior(
+        self, stance: Stance, q: np.ndarray, candidates: list[Move]
+    ) -> Sequence[Move] | RankedMoves:
         """The candidates ranked by :math:`r(m)`, the ``top_k`` best: first each as
         the policy would take it (an add aimed at the policy's ``where``), then the adds
-        again without a target (the search's own targets), in the same order."""
+        again without a target (the search's own targets), in the same order; with
+        ``defer``, the others follow as the search's last resort."""
         if not candidates:
             return []
         env = self.env
@@ -155,17 +164,41 @@ class SearchGuide:
             chance = self.feasibility.predict(flat, moves, where)
             rank += self.feasibility_weight * np.log(chance + 1e-6)
         order = np.argsort(-rank, kind="stable")
-        if self.top_k is not None:
-            self.stats["pruned"] += max(0, len(order) - self.top_k)
-            order = order[: self.top_k]
         self.stats["nodes"] += 1
-        first: list[Move] = []  # each move once, as the policy would take it
-        then: list[Move] = []  # the adds again, at the search's own targets
+        if self.top_k is None:
+            return self._as_tried(stance, q, kept, where, order)
+        best, rest = order[: self.top_k], order[self.top_k :]
+        if not self.defer:
+            self.stats["pruned"] += len(rest)
+            return self._as_tried(stance, q, kept, where, best)
+        self.stats["deferred"] += len(rest)
+        return RankedMoves(
+            self._as_tried(stance, q, kept, where, best),
+            self._as_tried(stance, q, kept, where, rest),
+        )
+
+    def _as_tried(
+        self,
+        stance: Stance,
+        q: np.ndarray,
+        kept: list[tuple[Move, int]],
+        where: np.ndarray,
+        order: np.ndarray,
+    ) -> list[Move]:
+        """The moves ``kept[order]``: first each as the policy would take it (an add
+        aimed at its ``where``, as :meth:`ContactEnv.action_for` writes that target),
+        then the adds again at the search's own targets."""
+        first: list[Move] = []
+        then: list[Move] = []
         for j in order:
             move, index = kept[j]
             if isinstance(move, AddContact) and self.policy is not None and move.target is None:
                 action = {"move": np.int64(index), "where": where[j]}
-                first.append(env.decode_action(action, stance, q))
+                aimed = self.env.decode_action(action, stance, q)
+                # The target as the task's action of it decodes (a ``where`` clamped
+                # onto the surface's margin is not): the plan replays move for move.
+                again = self.env.action_for(aimed, stance, q)
+                first.append(self.env.decode_action(again, stance, q))
                 then.append(move)
                 self.stats["proposed"] += 1
             else:

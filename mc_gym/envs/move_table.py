@@ -28,6 +28,8 @@ from mc_gym.stance import AddContact, Move, Pose, RemoveContact, Stance
 
 __all__ = ["MoveTable"]
 
+_SAME_POSE = 1e-5  # [m, rad] a pose the action's target reproduces to this is its target
+
 
 @dataclass(frozen=True)
 class MoveTable:
@@ -129,17 +131,23 @@ class MoveTable:
         self, robot: Robot, scene: Scene, data: pin.Data, move: AddContact, pose: Pose
     ) -> np.ndarray:
         """The ``where`` (float32) that aims ``move`` at ``pose``: the inverse of
-        :meth:`move`.
+        :meth:`move`. A pose that :meth:`move` clamped onto the surface's margin may lie
+        outside the window's box (a narrow tread cut by the reach): its ``where`` is the
+        window's edge that :meth:`move` clamps to the same pose.
 
         Raises:
-            InvalidActionError: ``pose`` lies outside the window within reach.
+            InvalidActionError: ``pose`` is no target of an action (outside the window
+                within reach).
         """
         surface = scene.surfaces[move.env_surface]
-        where = self.placement.where(robot, data, surface, move.robot_surface, pose)
-        if np.any(np.abs(where) > 1.0 + 1e-6):
+        r = move.robot_surface
+        where = np.clip(self.placement.where(robot, data, surface, r, pose), -1.0, 1.0)
+        gap = np.subtract(self.placement.target(robot, data, surface, r, where), pose)
+        gap[2] = (gap[2] + np.pi) % (2 * np.pi) - np.pi
+        if np.any(np.abs(gap) > _SAME_POSE):
             raise InvalidActionError(
-                f"cannot aim {move.robot_surface} at {tuple(round(p, 4) for p in pose)} on "
+                f"cannot aim {r} at {tuple(round(p, 4) for p in pose)} on "
                 f"{surface.name}: beyond the reach of {self.placement.reach} m (or the yaw "
                 f"range of {self.placement.yaw_range:.3f} rad) of where it is now"
             )
-        return np.clip(where, -1.0, 1.0)
+        return where

@@ -31,7 +31,14 @@ from mc_gym.robots import CAPABILITIES, Robot
 from mc_gym.scenes import Scene, scene_reference
 from mc_gym.stance import AddContact, Move, Stance
 
-__all__ = ["SearchError", "StanceSearch", "goal_distance", "goal_point", "stance_key"]
+__all__ = [
+    "RankedMoves",
+    "SearchError",
+    "StanceSearch",
+    "goal_distance",
+    "goal_point",
+    "stance_key",
+]
 
 Heuristic = Callable[[Stance, np.ndarray], float]
 _SAME_TARGET = 1e-3  # [m] targets closer than this give one transition
@@ -39,7 +46,19 @@ _FAR = 0.1  # [m] a failed add whose body stays this far from the surface skips 
 _PROGRESS = 0.05  # [m] a child this much better than its stance ends a partial expansion
 _PLATEAU = 1e-3  # [m] a child whose priority exceeds its parent's by less does not worsen it
 _RARE = 0.05  # a pair that gives progress less often is tried once the queue runs dry
-MovePrior = Callable[[Stance, np.ndarray, list[Move]], Sequence[Move]]
+
+
+@dataclass
+class RankedMoves:
+    """What a ``move_prior`` may return instead of a plain sequence: the moves to try,
+    in order, and moves kept as a last resort, tried only once the queue runs dry (as
+    lunges are): ranked low, not pruned, so the search stays complete."""
+
+    first: list[Move]
+    last_resort: list[Move]
+
+
+MovePrior = Callable[[Stance, np.ndarray, list[Move]], Sequence[Move] | RankedMoves]
 
 
 class SearchError(McGymError, ValueError):
@@ -57,7 +76,9 @@ class _Node:
     milestone: int = field(compare=False, default=0)  # κ: the milestone aimed at
     move: Move | None = field(compare=False, default=None)  # the move that made it
     untried: list[Move] | None = field(compare=False, default=None)  # None: not expanded yet
-    lunges: list[Move] = field(compare=False, default_factory=list)  # beyond the longest step
+    # Tried once the queue runs dry: lunges (beyond the longest step), and the moves a
+    # prior ranked as a last resort.
+    last_resort: list[Move] = field(compare=False, default_factory=list)
     distance: float = field(compare=False, default=0.0)  # the heuristic's value
 
 
@@ -180,6 +201,9 @@ class StanceSearch:
         rank_by_pair: with partial expansion, try the moves in order of their pair's
             record (above); False keeps the ``move_prior``'s order (a learned guide's
             ranking) and sets no stance aside.
+        max_depth: the most transitions a plan may have (a task's episode length: a
+            plan must replay within it); a stance this deep is not expanded. None: no
+            bound.
 
     Attributes:
         stats: ``ik_calls``, ``expanded``, ``time`` [s], ``best_distance`` [m], readable
@@ -203,7 +227,10 @@ class StanceSearch:
         partial_expansion: bool = False,
         progress_margin: float = _PROGRESS,
         rank_by_pair: bool = True,
+        max_depth: int | None = None,
     ) -> None:
+        if max_depth is not None and max_depth < 1:
+            raise SearchError(f"max_depth must be at least 1, got {max_depth}")
         self.robot, self.scene, self.config = robot, scene, config or IKStaticsConfig()
         self.heuristic = heuristic or (lambda stance, q: goal_distance(robot, scene, stance, q))
         self.move_prior = move_prior
@@ -212,6 +239,7 @@ class StanceSearch:
         self.placement = AddPlacement(reach, yaw_range)
         self.partial_expansion = partial_expansion
         self.progress_margin, self.rank_by_pair = progress_margin, rank_by_pair
+        self.max_depth = max_depth
         self.stats: dict[str, float] = {
             "ik_calls": 0,
             "expanded": 0,
@@ -337,8 +365,8 @@ class StanceSearch:
         while (queue or set_aside or lunging) and time.perf_counter() - started < time_limit:
             if not queue and not set_aside:
                 for waiting in lunging:
-                    waiting.untried = [*(waiting.untried or []), *waiting.lunges]
-                    waiting.lunges = []
+                    waiting.untried = [*(waiting.untried or []), *waiting.last_resort]
+                    waiting.last_resort = []
                 set_aside, lunging = lunging, []
             if not queue:
                 for waiting in set_aside:
@@ -351,12 +379,14 @@ class StanceSearch:
                 if scene.goal_reached(node.stance, node.q):
                     self.stats["time"] = time.perf_counter() - started
                     return self._plan(node)
+                if self.max_depth is not None and node.depth >= self.max_depth:
+                    continue  # a plan through it would be longer than allowed
                 self.stats["expanded"] += 1
                 self.stats["time"] = time.perf_counter() - started
                 if progress is not None:
                     progress(self.stats)
                 node.untried = self._expansion(node)
-                if node.lunges:
+                if node.last_resort:
                     lunging.append(node)
                 if rank:
                     node.untried.sort(key=lambda m: -_rate(record, m))
@@ -430,19 +460,25 @@ class StanceSearch:
         return self.scene.surfaces[move.env_surface].distance(position) > _FAR
 
     def _expansion(self, node: _Node) -> list[Move]:
-        """The moves of a stance, each add once per target; the lunges go to
-        ``node.lunges``."""
-        candidates = moves(node.stance, self.scene)
+        """The moves of a stance, each add once per target; the lunges and the prior's
+        last resort go to ``node.last_resort``."""
+        candidates: Sequence[Move] = moves(node.stance, self.scene)
+        last: Sequence[Move] = []
         if self.move_prior is not None:
-            candidates = list(self.move_prior(node.stance, node.q, candidates))
+            ranked = self.move_prior(node.stance, node.q, list(candidates))
+            if isinstance(ranked, RankedMoves):
+                candidates, last = ranked.first, ranked.last_resort
+            else:
+                candidates = ranked
         expanded: list[Move] = []
-        for move in candidates:
+        tagged = [(m, True) for m in candidates] + [(m, False) for m in last]
+        for move, first in tagged:
             if isinstance(move, AddContact) and move.target is None:
                 for target, lunge in self._targets(node.q, move, node.milestone):
                     add = AddContact(move.robot_surface, move.env_surface, target)
-                    (node.lunges if lunge else expanded).append(add)
+                    (node.last_resort if lunge or not first else expanded).append(add)
             else:
-                expanded.append(move)
+                (expanded if first else node.last_resort).append(move)
         return expanded
 
     def _plan(self, node: _Node) -> Plan:
