@@ -38,7 +38,7 @@ from mc_gym.agents.evaluation import ModelPolicy
 from mc_gym.agents.feasibility import FeasibilityModel
 from mc_gym.envs.contact_env import ContactEnv
 from mc_gym.envs.task_search import action_index
-from mc_gym.exceptions import AgentError
+from mc_gym.exceptions import AgentError, InvalidActionError
 from mc_gym.planning.stance_search import RankedMoves, goal_distance
 from mc_gym.stance import AddContact, Move, Stance
 
@@ -193,17 +193,26 @@ class SearchGuide:
         for j in order:
             move, index = kept[j]
             if isinstance(move, AddContact) and self.policy is not None and move.target is None:
-                action = {"move": np.int64(index), "where": where[j]}
-                aimed = self.env.decode_action(action, stance, q)
-                # The target as the task's action of it decodes (a ``where`` clamped
-                # onto the surface's margin is not): the plan replays move for move.
-                again = self.env.action_for(aimed, stance, q)
-                first.append(self.env.decode_action(again, stance, q))
+                first.append(self._aimed(stance, q, index, where[j]))
                 then.append(move)
                 self.stats["proposed"] += 1
             else:
                 first.append(move)
         return first + then
+
+    def _aimed(self, stance: Stance, q: np.ndarray, index: int, where: np.ndarray) -> Move:
+        """The add ``index`` aimed at the policy's ``where``, its target as the task's
+        action of it decodes, so that a plan replays move for move (a ``where`` whose
+        target the surface's margin clamps out of the window's box decodes to a target
+        :meth:`ContactEnv.action_for` writes at the window's edge); where no action
+        reproduces the target (a stone narrower than its margins clamps every
+        ``where`` to about its centre), the add as decoded."""
+        aimed = self.env.decode_action({"move": np.int64(index), "where": where}, stance, q)
+        try:
+            action = self.env.action_for(aimed, stance, q)
+        except InvalidActionError:
+            return aimed
+        return self.env.decode_action(action, stance, q)
 
     def heuristic(self, stance: Stance, q: np.ndarray) -> float:
         """The search's goal distance [m], minus :math:`\\lambda_V V(s)` when weighted."""
