@@ -146,6 +146,32 @@ def test_moves_deferred_as_a_last_resort_are_still_tried(short_walk_task) -> Non
     assert deferred.stats["deferred"] == len(candidates) - 1
 
 
+def test_an_aimed_target_no_action_reproduces_is_tried_as_decoded(
+    short_walk_task, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The guide writes an aimed add's target as the task's action of it decodes; where
+    the task has no such action (``action_for`` refuses: a stone narrower than its
+    margins), the add is tried as decoded from the policy's ``where``, not an error."""
+    guide = SearchGuide.load(short_walk_task, MODELS / "Walk-v0.zip", top_k=None)
+    base = short_walk_task.unwrapped
+    removed, q = base.scene.start.removed("left_foot"), base.scene.q_start
+    lifted = list(task_search(base).move_prior(removed, q, [*_moves(base, removed)]))
+    written = list(guide.move_prior(removed, q, lifted))
+
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise InvalidActionError("no action makes this target")
+
+    monkeypatch.setattr(base, "action_for", refuse)
+    decoded = list(guide.move_prior(removed, q, lifted))
+    assert len(decoded) == len(written)
+    aimed = [m for m in decoded if isinstance(m, AddContact) and m.target is not None]
+    assert aimed
+    for got, want in zip(decoded, written, strict=True):
+        assert type(got) is type(want) and got.robot_surface == want.robot_surface
+        if isinstance(got, AddContact) and got.target is not None:
+            np.testing.assert_allclose(got.target, want.target, atol=1e-5)  # type: ignore[union-attr, arg-type]
+
+
 def test_models_of_another_task_or_robot_are_refused(short_walk_task) -> None:
     """A policy or a feasibility model of another task, another robot, or another scene
     for mc-gym plan: refused, the mismatch named."""
