@@ -12,6 +12,7 @@ from mc_gym.contact import ContactPatch, StaticEquilibriumRegion
 from mc_gym.exceptions import InvalidStanceError
 from mc_gym.planning import (
     AddContact,
+    IKStaticsConfig,
     Plan,
     RemoveContact,
     SearchError,
@@ -19,6 +20,7 @@ from mc_gym.planning import (
     apply_move,
     moves,
 )
+from mc_gym.planning.transition import hanging_feet
 from mc_gym.robots import load_robot
 from mc_gym.scenes import load_scene
 
@@ -58,6 +60,49 @@ def test_apply_move_removes_then_adds(short_walk) -> None:
         apply_move(robot, scene, scene.start, scene.q_start, AddContact("left_foot", "floor"))
     with pytest.raises(InvalidStanceError, match=r"^the last contact cannot be removed$"):
         apply_move(robot, scene, removed.stance, removed.q, RemoveContact("right_foot"))
+
+
+def test_a_hanging_foot_is_not_swung_by_a_hand_move() -> None:
+    """From one foot on the stairs, the IK places a hand on the rail by swinging the
+    hanging foot 0.4 m (a counterweight): without ``hanging_foot_travel`` (the default)
+    the move succeeds and the foot's travel (from the frames, here) is over 0.25 m;
+    bounded at 0.25 m the move fails, the foot and its travel named. A foot on its arch
+    or with its knee down does not hang; a lone sole leaves the other foot hanging."""
+    robot, scene = load_robot("g1"), load_scene("stairs", seed=44)
+    lifted = apply_move(robot, scene, scene.start, scene.q_start, RemoveContact("right_foot"))
+    assert lifted.success, lifted.reason
+    grasp = AddContact("left_hand", "handrail")
+    free = apply_move(
+        robot,
+        scene,
+        lifted.stance,
+        lifted.q,
+        grasp,
+        config=IKStaticsConfig(hanging_foot_travel=None),
+    )
+    assert free.success, free.reason
+    data = robot.model.createData()
+    ends = []
+    for q in (lifted.q, free.q):
+        pin.framesForwardKinematics(robot.model, data, q)
+        ends.append(robot.surface_placement(data, "right_foot").translation.copy())
+    travel = float(np.linalg.norm(ends[1] - ends[0]))
+    assert travel > 0.25
+    bounded = apply_move(
+        robot,
+        scene,
+        lifted.stance,
+        lifted.q,
+        grasp,
+        config=IKStaticsConfig(hanging_foot_travel=0.25),
+    )
+    assert not bounded.success and bounded.stance == lifted.stance
+    assert bounded.reason.startswith(
+        f"hanging foot: right_foot moved {travel:.3f} m, more than hanging_foot_travel (0.250 m)"
+    )
+    assert hanging_feet(robot, {"left_foot"}) == ["right_foot"]
+    assert hanging_feet(robot, {"left_foot_arch", "right_knee"}) == []
+    assert hanging_feet(robot, {"left_hand", "right_hand"}) == ["left_foot", "right_foot"]
 
 
 def test_a_foot_arch_stands_on_a_ladder_rung() -> None:

@@ -91,6 +91,15 @@ class IKStaticsConfig:
             right one's, along the pelvis's lateral axis, in a request with both feet
             among its contacts (:mod:`~mc_gym.planning.foot_separation`; None: the feet may
             cross).
+        hanging_foot_travel: the farthest [m] a transition of
+            :func:`~mc_gym.planning.apply_move` may move a foot whose leg touches
+            nothing in both its stances (a check after the solve, not a row of it;
+            None, the default: no bound). The IK swings a hanging foot as a
+            counterweight (0.4 m as a hand takes the stairs' rail), and the next swing
+            from there can stick against the stance leg; with 0.25 m, 7 of 10 stairs
+            plans executed against 5 (seeds 200-209), the stepping stones and the
+            spiral as without, but the demo's stairs plan stopped at its last step
+            (README).
         reach_check: refuse, before any iteration, a request with two contacts farther
             apart than the kinematic chain between them can span (a necessary
             condition: :mod:`mc_gym.planning.reach_bound`).
@@ -127,6 +136,7 @@ class IKStaticsConfig:
     contact_sink: NonNegativeFloat | None = 0.005
     reach_check: bool = True
     foot_separation: Annotated[float, EXTENT] | None = CAPABILITIES.foot_separation
+    hanging_foot_travel: NonNegativeFloat | None = None
 
     def __post_init__(self) -> None:
         check_fields(self, TaskConfigError)

@@ -15,13 +15,21 @@ import pinocchio as pin
 
 from mc_gym.exceptions import InvalidStanceError
 from mc_gym.planning.add_placement import placement_margin
+from mc_gym.planning.foot_separation import FEET
 from mc_gym.planning.ik_statics import solve_ik_statics
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.robots import Robot
 from mc_gym.scenes import Scene
 from mc_gym.stance import AddContact, Contact, ContactKind, Move, RemoveContact, Stance
 
-__all__ = ["Transition", "apply_move", "moves", "placement_margin"]
+__all__ = [
+    "Transition",
+    "apply_move",
+    "farthest_travel",
+    "hanging_feet",
+    "moves",
+    "placement_margin",
+]
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,7 +95,9 @@ def apply_move(
         config: IK-and-statics settings.
 
     Returns:
-        The transition; a failed one keeps the old stance and carries the reason.
+        The transition; a failed one keeps the old stance and carries the reason. A
+        solved one fails too when it moves a foot whose leg touches nothing in both
+        stances farther than ``config.hanging_foot_travel`` (when set).
 
     Raises:
         InvalidStanceError: a move that makes no sense in this stance (adding a contact
@@ -134,9 +144,60 @@ def apply_move(
         new = stance.added(_placed_contact(robot, scene, result.q, move))
     else:
         new = stance.removed(move.robot_surface)
+    limit = (config or IKStaticsConfig()).hanging_foot_travel
+    if limit is not None:
+        held = {*stance.robot_surfaces, *new.robot_surfaces}
+        foot, travel = farthest_travel(robot, hanging_feet(robot, held), q, result.q)
+        if travel > limit:
+            return Transition(
+                move,
+                False,
+                stance,
+                result.q,
+                result.forces,
+                result.cost,
+                result.iterations,
+                result.solve_time,
+                f"hanging foot: {foot} moved {travel:.3f} m, more than hanging_foot_travel "
+                f"({limit:.3f} m): off contact, it moves by the posture task alone",
+            )
     return Transition(
         move, True, new, result.q, result.forces, result.cost, result.iterations, result.solve_time
     )
+
+
+def hanging_feet(robot: Robot, held: set[str]) -> list[str]:
+    """The feet whose legs touch nothing: no surface of ``held`` lies on the chain of
+    joints from the pelvis to the foot (a sole or its arch down, a knee on a panel: the
+    foot moves with that contact, not by itself)."""
+    model, joints = robot.model, robot.surface_joints
+    touching = {joints[name] for name in held}
+    hanging = []
+    for foot in FEET:
+        if foot in joints:
+            chain = set(model.supports[joints[foot]]) - {0, 1}  # not the universe, the base
+            if not chain & touching:
+                hanging.append(foot)
+    return hanging
+
+
+def farthest_travel(
+    robot: Robot, surfaces: list[str], q_from: np.ndarray, q_to: np.ndarray
+) -> tuple[str, float]:
+    """The robot surface of ``surfaces`` whose frame moves the farthest [m] from
+    ``q_from`` to ``q_to``, and how far (``("", 0.0)`` for none)."""
+    if not surfaces:
+        return "", 0.0
+    data = robot.scratch_data
+    pin.framesForwardKinematics(robot.model, data, q_from)
+    before = [robot.surface_placement(data, name).translation.copy() for name in surfaces]
+    pin.framesForwardKinematics(robot.model, data, q_to)
+    moved = [
+        float(np.linalg.norm(robot.surface_placement(data, name).translation - start))
+        for name, start in zip(surfaces, before, strict=True)
+    ]
+    k = int(np.argmax(moved))
+    return surfaces[k], moved[k]
 
 
 def _placed_contact(robot: Robot, scene: Scene, q: np.ndarray, move: AddContact) -> Contact:
