@@ -18,6 +18,7 @@ from mc_gym.planning.add_placement import placement_margin
 from mc_gym.planning.foot_separation import FEET
 from mc_gym.planning.ik_statics import solve_ik_statics
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
+from mc_gym.planning.statics_result import StaticsResult
 from mc_gym.robots import Robot
 from mc_gym.scenes import Scene
 from mc_gym.stance import AddContact, Contact, ContactKind, Move, RemoveContact, Stance
@@ -129,40 +130,40 @@ def apply_move(
         robot, scene, contacts, q, target=target, q_guide=q_guide, config=config
     )
     if not result.success:
-        return Transition(
-            move,
-            False,
-            stance,
-            result.q,
-            result.forces,
-            result.cost,
-            result.iterations,
-            result.solve_time,
-            result.reason,
-        )
+        return _failed(move, stance, result, result.reason)
     if isinstance(move, AddContact):
         new = stance.added(_placed_contact(robot, scene, result.q, move))
     else:
         new = stance.removed(move.robot_surface)
-    limit = (config or IKStaticsConfig()).hanging_foot_travel
+    limit = None if config is None else config.hanging_foot_travel
     if limit is not None:
         held = {*stance.robot_surfaces, *new.robot_surfaces}
         foot, travel = farthest_travel(robot, hanging_feet(robot, held), q, result.q)
         if travel > limit:
-            return Transition(
+            return _failed(
                 move,
-                False,
                 stance,
-                result.q,
-                result.forces,
-                result.cost,
-                result.iterations,
-                result.solve_time,
+                result,
                 f"hanging foot: {foot} moved {travel:.3f} m, more than hanging_foot_travel "
                 f"({limit:.3f} m): off contact, it moves by the posture task alone",
             )
     return Transition(
         move, True, new, result.q, result.forces, result.cost, result.iterations, result.solve_time
+    )
+
+
+def _failed(move: Move, stance: Stance, result: StaticsResult, reason: str) -> Transition:
+    """A failed transition: the old stance kept, the solver's configuration and forces."""
+    return Transition(
+        move,
+        False,
+        stance,
+        result.q,
+        result.forces,
+        result.cost,
+        result.iterations,
+        result.solve_time,
+        reason,
     )
 
 
