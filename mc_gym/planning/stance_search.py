@@ -361,7 +361,7 @@ class StanceSearch:
         set_aside: list[_Node] = []  # stances whose moves left are all rare
         rank = self.partial_expansion and self.rank_by_pair
         rare = _RARE if rank else 0.0
-        lunging: list[_Node] = []  # expanded stances with lunges to try as a last resort
+        lunging: list[_Node] = []  # expanded stances with last-resort moves (lunges, deferred)
         while (queue or set_aside or lunging) and time.perf_counter() - started < time_limit:
             if not queue and not set_aside:
                 for waiting in lunging:
