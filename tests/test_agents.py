@@ -76,7 +76,7 @@ def test_behaviour_cloning_imitates_the_search(collection: Path, tmp_path: Path,
     opens with its algorithm's `load`."""
     demos = demonstrations_from(load_demonstrations(TASK, collection))
     config = load_agent_config(algo, TASK)
-    model, history = behaviour_cloning(demos, config, tmp_path / "bc.zip", epochs=30)
+    model, history = behaviour_cloning(demos, config, tmp_path / "bc.zip", epochs=60)
     assert history[-1]["loss"] < 0.5 * history[0]["loss"]
     assert history[-1]["accuracy"] > 0.8
     loaded, card = load_model(tmp_path / "bc.zip", TASK)

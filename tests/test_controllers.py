@@ -280,6 +280,34 @@ def test_executes_a_weight_shift_and_steps(walk, walk_plan: Plan) -> None:
     assert sum(final.values()) == pytest.approx(robot.mass * 9.81, rel=0.1)
 
 
+def _swing_times(log: dict) -> list[float]:
+    """Durations [s] of the swings (the ticks in go_to_waypoint or go_to_contact)."""
+    times, start, t_prev = [], None, 0.0
+    for t, state in zip(log["t"], log["state"], strict=True):
+        swinging = state in ("go_to_waypoint", "go_to_contact")
+        if swinging and start is None:
+            start = t
+        elif not swinging and start is not None:
+            times.append(t_prev - start)
+            start = None
+        t_prev = t
+    return times
+
+
+def test_a_swing_is_timed_by_its_path(walk, walk_plan: Plan) -> None:
+    """A swing lasts its path's length over ``swing_speed``, or ``swing_duration`` when
+    that is longer: at 0.05 m/s the walk's swings take several times their default time
+    (their 1.4 s floor), and the plan still executes."""
+    robot, scene = walk
+    default = execute_plan(MujocoSim(robot, scene), walk_plan)
+    slow = execute_plan(MujocoSim(robot, scene), walk_plan, fsm_config=FSMConfig(swing_speed=0.05))
+    assert default.success and slow.success, (default.reason, slow.reason)
+    fast, slowed = _swing_times(default.log), _swing_times(slow.log)
+    assert len(fast) == len(slowed) > 0
+    assert all(1.4 <= t < 1.8 for t in fast), fast
+    assert all(t > 2.5 * f for t, f in zip(slowed, fast, strict=True)), (fast, slowed)
+
+
 def test_a_qp_that_cannot_hold_is_relaxed_and_reported(walk, walk_plan: Plan) -> None:
     """Constraints that cannot hold together (every contact must push ten times the
     weight) are relaxed tick by tick, named in the log, and the execution goes on

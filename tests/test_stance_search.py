@@ -64,7 +64,7 @@ def test_apply_move_removes_then_adds(short_walk) -> None:
 
 def test_a_hanging_foot_is_not_swung_by_a_hand_move() -> None:
     """From one foot on the stairs, the IK places a hand on the rail by swinging the
-    hanging foot 0.4 m (a counterweight): without ``hanging_foot_travel`` (the default)
+    hanging foot 0.4 m (a counterweight): without ``hanging_foot_travel`` (None)
     the move succeeds and the foot's travel (from the frames, here) is over 0.25 m;
     bounded at 0.25 m the move fails, the foot and its travel named. A foot on its arch
     or with its knee down does not hang; a lone sole leaves the other foot hanging."""
@@ -198,6 +198,29 @@ def test_lunges_are_tried_once_nothing_shorter_is_left(short_walk, partial: bool
     plan = search.plan(time_limit=60.0)
     assert plan is not None, search.stats
     verify_plan(robot, scene, plan)
+
+
+def test_a_target_the_body_would_travel_far_to_is_a_lunge(short_walk) -> None:
+    """An add's targets (a full step, half a step, none) are lunges exactly where the
+    body would travel farther than ``longest_swing`` from where it is."""
+    from mc_gym.stance import AddContact
+
+    robot, scene = short_walk
+    q = scene.q_start
+    search = StanceSearch(robot, scene, longest_swing=0.2)
+    targets = search._targets(q, AddContact("left_foot", "floor"))
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    here = robot.surface_placement(data, "left_foot").translation
+    floor = scene.surfaces["floor"]
+    travel = [
+        float(np.linalg.norm(floor.center + floor.rotation[:, :2] @ t[:2] - here))
+        for t, _ in targets
+    ]
+    assert [lunge for _, lunge in targets] == [d > 0.2 for d in travel]
+    assert max(travel) > 0.2 > min(travel)  # the full step goes 0.25 m, the others less
+    unbounded = StanceSearch(robot, scene, longest_swing=10.0)
+    assert not any(lunge for _, lunge in unbounded._targets(q, AddContact("left_foot", "floor")))
 
 
 def test_a_lifted_goal_surface_costs_its_distance_to_the_goal_surface() -> None:

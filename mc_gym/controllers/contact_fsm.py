@@ -213,10 +213,10 @@ class ContactFSM:
                 self._enter("settle", t)
         elif self.state in ("go_to_waypoint", "go_to_contact"):
             assert added is not None and self.body_task is not None
-            half = 0.5 * cfg.swing_duration
+            half = 0.5 * self._swing_time
             self._track_body(elapsed, half)
             swung = t - self._swing_started  # the COM and the posture move through both legs
-            self._track_com(swung, cfg.swing_duration, state)
+            self._track_com(swung, self._swing_time, state)
             landing_down = self._landing_normal[2] > 0.5 and not self._bilateral(added)
             if self.state == "go_to_contact" and elapsed > half and landing_down:
                 self._sink_com(elapsed - half)  # a body coming down onto a support
@@ -345,16 +345,20 @@ class ContactFSM:
         self._landing = pin.SE3(target.rotation, target.translation - depth * surface.normal)
         self._landing_normal = surface.normal
         self._set_leg(start, waypoint)
+        path = np.linalg.norm(waypoint.translation - start.translation) + np.linalg.norm(
+            self._landing.translation - waypoint.translation
+        )
+        self._swing_time = max(self.config.swing_duration, float(path) / self.config.swing_speed)
         self.body_task = BodyTask(self.robot, added.robot_surface, start)
         # The COM goes on to c(q_i) with the limb, balanced on the held contacts.
         self._com_start, self._com_goal = self.com_task.target.copy(), self.robot.com(self._q_i)
         if self.com_reference is not None:
             held = Stance(c for c in self.plan.stances[self.step - 1])
-            phases = [(self._patches(held, state), self.config.swing_duration)]
+            phases = [(self._patches(held, state), self._swing_time)]
             self.com_reference.start(phases, self._com_goal, *self._com_state(state))
         self._resting.pop(added.robot_surface, None)
         self._start_posture(self.posture_task.target, self._q_i)
-        self._posture_time = self.config.swing_duration
+        self._posture_time = self._swing_time
         self._tasks()
         self._swing_started = t
         self._enter("go_to_waypoint", t)

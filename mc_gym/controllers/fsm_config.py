@@ -20,7 +20,11 @@ class FSMConfig:
         com_acceleration: bound on the COM reference's acceleration [m/s²]: COM motions
             are quasi-static, their centre of pressure near the COM's projection
             (an acceleration a moves it by a h / g).
-        swing_duration: time of a contact body's motion, waypoint included [s].
+        swing_duration: shortest time of a contact body's motion, waypoint included [s].
+        swing_speed: mean speed [m/s] of a body along its swing's path (start, waypoint,
+            landing): a longer path takes longer than ``swing_duration`` (a sole swung
+            0.9 m and 0.4 m up in 1.4 s lifts at 14 m/s², which tips the robot off the
+            stance sole's edge).
         step_height: lift of a waypoint over the higher of start and target [m].
         approach_depth: how far past the surface the landing reference ends [m],
             so that the body touches down even a little off its plan.
@@ -48,6 +52,7 @@ class FSMConfig:
     com_duration: PositiveFloat = 1.2
     com_acceleration: PositiveFloat = 0.3
     swing_duration: PositiveFloat = 1.4
+    swing_speed: PositiveFloat = 0.3
     step_height: NonNegativeFloat = CAPABILITIES.step_height
     approach_depth: NonNegativeFloat = 0.01
     release_force: PositiveFloat = 0.02

@@ -66,6 +66,10 @@ class IKStaticsConfig:
         support_scale: force-bearing polygons shrunk about their vertex mean by this
             factor for the balance (constraint 1): the centre of pressure, and the COM of
             a stance, keep a margin from the edges that a controller needs.
+        single_support_scale: the same for a stance's only force-bearing contact (a
+            swing's stance sole): its centre of pressure and the COM keep farther from
+            the edges, the room the controller balances the swing in (None:
+            ``support_scale``).
         torque_margin: fraction of each joint's effort limit held in reserve: static
             torques stay below ``(1 - torque_margin)`` times the limit.
         friction_edges: sides of the linearized friction pyramid.
@@ -94,12 +98,10 @@ class IKStaticsConfig:
         hanging_foot_travel: the farthest [m] a transition of
             :func:`~mc_gym.planning.apply_move` may move a foot whose leg touches
             nothing in both its stances (a check after the solve, not a row of it;
-            None, the default: no bound). The IK swings a hanging foot as a
-            counterweight (0.4 m as a hand takes the stairs' rail), and the next swing
-            from there can stick against the stance leg; with 0.25 m, 7 of 10 stairs
-            plans executed against 5 (seeds 200-209), the stepping stones and the
-            spiral as without, but the demo's stairs plan stopped at its last step
-            (README).
+            None: no bound). The IK swings a hanging foot as a counterweight (0.4 m as
+            a hand takes the stairs' rail), and the next swing from there can stick
+            against the stance leg (stairs, seeds 200-209: 8 of 10 plans executed
+            with 0.25 m, 7 without; README).
         reach_check: refuse, before any iteration, a request with two contacts farther
             apart than the kinematic chain between them can span (a necessary
             condition: :mod:`mc_gym.planning.reach_bound`).
@@ -125,6 +127,7 @@ class IKStaticsConfig:
     step_tol: NonNegativeFloat = 1e-6
     cost_tol: NonNegativeFloat = 1e-6
     support_scale: Annotated[float, SHRINK] = 0.6
+    single_support_scale: Annotated[float, SHRINK] | None = 0.4
     torque_margin: Annotated[float, Bounds(0.0, 1.0)] = CAPABILITIES.torque_margin
     friction_edges: FrictionEdges = 4
     inner_friction: bool = True
@@ -136,7 +139,7 @@ class IKStaticsConfig:
     contact_sink: NonNegativeFloat | None = 0.005
     reach_check: bool = True
     foot_separation: Annotated[float, EXTENT] | None = CAPABILITIES.foot_separation
-    hanging_foot_travel: NonNegativeFloat | None = None
+    hanging_foot_travel: NonNegativeFloat | None = 0.25
 
     def __post_init__(self) -> None:
         check_fields(self, TaskConfigError)

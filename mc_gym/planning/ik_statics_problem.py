@@ -76,10 +76,12 @@ class IKStaticsProblem:
         self.joint_lower, self.joint_upper = joint_box(robot.model, config.joint_margin)
         self.data = robot.scratch_data
         self.weight = robot.mass * GRAVITY
+        bearing_count = sum(config.statics and c.kind is ContactKind.FIXED for c in contacts)
+        scale = config.support_scale
+        if bearing_count == 1 and config.single_support_scale is not None:
+            scale = config.single_support_scale
         self.terms = [
-            ContactTerm.build(
-                robot, scene.surfaces[c.env_surface], c, config.statics, config.support_scale
-            )
+            ContactTerm.build(robot, scene.surfaces[c.env_surface], c, config.statics, scale)
             for c in contacts
         ]
         start = 0

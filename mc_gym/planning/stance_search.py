@@ -176,6 +176,8 @@ class StanceSearch:
             target may lie, once clamped onto its surface, to be tried with the other
             moves; a target farther on (the nearest placement on the stone after next)
             waits until the queue runs dry, tried only where nothing shorter gets on.
+        longest_swing: how far [m] an added contact's body may travel to its target to be
+            tried with the other moves; a farther one waits the same way.
         reach: moves onto surfaces farther than this [m] from the robot surface are
             not tried; ρ of the targets' window (:class:`AddPlacement`, the task's
             ``reach``).
@@ -219,6 +221,7 @@ class StanceSearch:
         config: IKStaticsConfig | None = None,
         step_length: float = CAPABILITIES.step_length,
         longest_step: float = CAPABILITIES.longest_step,
+        longest_swing: float = CAPABILITIES.longest_swing,
         reach: float = CAPABILITIES.reach,
         yaw_range: float = math.pi / 4,
         pose_grid: tuple[float, float] = (0.05, 0.3),
@@ -235,7 +238,7 @@ class StanceSearch:
         self.heuristic = heuristic or (lambda stance, q: goal_distance(robot, scene, stance, q))
         self.move_prior = move_prior
         self.step_length, self.reach, self.pose_grid = step_length, reach, pose_grid
-        self.longest_step = longest_step
+        self.longest_step, self.longest_swing = longest_step, longest_swing
         self.placement = AddPlacement(reach, yaw_range)
         self.partial_expansion = partial_expansion
         self.progress_margin, self.rank_by_pair = progress_margin, rank_by_pair
@@ -288,7 +291,8 @@ class StanceSearch:
     ) -> list[tuple[tuple[float, float, float], bool]]:
         """Where to aim an added contact: steps of decreasing length towards the current
         milestone (then the goal), on its surface (the first the longest), each with
-        whether its surface moves it more than ``longest_step`` ahead (a lunge); a target
+        whether its surface moves it more than ``longest_step`` ahead, or the body
+        farther than ``longest_swing`` (a lunge); a target
         an earlier one repeats (within 1 mm: on a narrow surface such as a rung the
         steps clamp to one point) is left out, its transition being the same."""
         data = self.robot.scratch_data
@@ -326,7 +330,9 @@ class StanceSearch:
             if all(
                 np.linalg.norm(np.subtract(target[:2], t[:2])) > _SAME_TARGET for t, _ in targets
             ):
-                targets.append((target, advance > self.longest_step))
+                swing = np.linalg.norm(surface.center + E @ target[:2] - placement.translation)
+                lunge = advance > self.longest_step or swing > self.longest_swing
+                targets.append((target, bool(lunge)))
         return targets
 
     def plan(

@@ -32,6 +32,8 @@ __all__ = [
     "placement_margin",
 ]
 
+_DEFAULTS = IKStaticsConfig()  # the settings of a call that gives none
+
 
 @dataclass(frozen=True, eq=False)
 class Transition:
@@ -98,7 +100,7 @@ def apply_move(
     Returns:
         The transition; a failed one keeps the old stance and carries the reason. A
         solved one fails too when it moves a foot whose leg touches nothing in both
-        stances farther than ``config.hanging_foot_travel`` (when set).
+        stances farther than ``config.hanging_foot_travel`` (0.25 m by default).
 
     Raises:
         InvalidStanceError: a move that makes no sense in this stance (adding a contact
@@ -135,7 +137,7 @@ def apply_move(
         new = stance.added(_placed_contact(robot, scene, result.q, move))
     else:
         new = stance.removed(move.robot_surface)
-    limit = None if config is None else config.hanging_foot_travel
+    limit = (config or _DEFAULTS).hanging_foot_travel
     if limit is not None:
         held = {*stance.robot_surfaces, *new.robot_surfaces}
         foot, travel = farthest_travel(robot, hanging_feet(robot, held), q, result.q)

@@ -31,7 +31,7 @@ room its constraints need:
 The defaults of the configurations read these values:
 
 * :class:`~mc_gym.planning.StanceSearch` and the tasks' ``ContactEnvConfig``:
-  ``step_length``, ``reach``; the search: ``longest_step``;
+  ``step_length``, ``reach``; the search: ``longest_step``, ``longest_swing``;
 * :class:`~mc_gym.planning.IKStaticsConfig`: ``joint_margin``, ``balance_margin``,
   ``collision_margin``, ``torque_margin``, ``foot_separation``;
 * :class:`~mc_gym.controllers.ControllerConfig`: ``joint_security``,
@@ -61,6 +61,10 @@ class Capabilities:
             moves farther on (the nearest placement on the stone beyond the next, the
             tread beyond the next) is not tried (a sole set 0.6 m ahead lunges: the
             weight shift onto it meets the joint limits).
+        longest_swing: how far [m] an added contact's body may travel, from where it is
+            to its target: a farther target is not tried until nothing else gets on (a
+            sole swung 0.9 m and 0.37 m up two treads of the spiral at once, the COM
+            rising 0.27 m over the one stance sole, tipped the robot over).
         reach: ρ [m]: adds onto surfaces farther than this are not tried, and an
             action's ``where`` spans this much of a surface either side of the body.
         joint_security: [rad] the joint-limit dampers' security distance.
@@ -78,6 +82,7 @@ class Capabilities:
 
     step_length: float = 0.25
     longest_step: float = 0.4
+    longest_swing: float = 0.6
     reach: float = 0.8
     joint_security: float = 0.01
     joint_slack: float = 0.005
