@@ -192,6 +192,43 @@ def test_a_single_support_keeps_its_leg_off_the_joint_limits(walk) -> None:
         assert inside >= (config.balance_margin if leg else config.joint_margin) - 1e-8, name
 
 
+def _inside_scaled_sole(robot, q: np.ndarray, sole: str, point: np.ndarray, scale: float) -> bool:
+    """Whether a horizontal point lies in the sole's polygon (at q, seen from above)
+    shrunk about its vertex mean by ``scale``."""
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    rs = robot.surfaces[sole]
+    frame = data.oMf[robot.model.getFrameId(rs.frame)]
+    corners = np.array([frame.act(v) for v in rs.vertices])[:, :2]
+    corners = scale * corners + (1.0 - scale) * corners.mean(axis=0)
+    centre = corners.mean(axis=0)
+    order = np.argsort(np.arctan2(*(corners - centre).T[::-1]))
+    ring = corners[order]
+    edges = np.roll(ring, -1, axis=0) - ring
+    cross = edges[:, 0] * (point[1] - ring[:, 1]) - edges[:, 1] * (point[0] - ring[:, 0])
+    return bool(np.all(cross >= -1e-6))
+
+
+def test_a_single_support_keeps_its_com_nearer_the_sole_centre(walk) -> None:
+    """Shifting the weight onto the right foot (the left one unloaded), the COM comes
+    over the right sole shrunk to ``single_support_scale`` (0.4), the swing's balancing
+    room; with the two-contact ``support_scale`` (0.6) alone it stops just inside that
+    one, outside the 0.4 sole (the minimal shift from the start posture)."""
+    robot, scene = walk
+    feet = _feet(scene)
+    unloaded = replace(feet["left_foot"], kind=ContactKind.ZERO_FORCE)
+    contacts = [unloaded, feet["right_foot"]]
+    for scale, inside, outside in ((0.4, 0.4, None), (None, 0.6, 0.4)):
+        config = IKStaticsConfig(single_support_scale=scale)
+        result = solve_ik_statics(robot, scene, contacts, scene.q_start, config=config)
+        assert result.success, result.reason
+        verify(robot, scene, contacts, result)
+        com = robot.com(result.q)[:2]
+        assert _inside_scaled_sole(robot, result.q, "right_foot", com, inside + 1e-3)
+        if outside is not None:
+            assert not _inside_scaled_sole(robot, result.q, "right_foot", com, outside)
+
+
 @pytest.mark.parametrize(("beta", "ahead"), [(1e4, 0.6), (1e4, 1.0), (1e5, 1.0)])
 def test_a_strong_target_pull_keeps_the_foot_on_the_floor(walk, beta: float, ahead: float) -> None:
     """A target far ahead pulled hard (β = 1e4-1e5 /m²): the ℓ1 merit's penalty rises
