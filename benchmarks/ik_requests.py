@@ -50,8 +50,9 @@ class Request(NamedTuple):
 
 
 # Settings newer than a recording, at the value that keeps the recorded code's rules
-# (the feet-crossing row came after the recording of benchmarks/data/ik_requests.npz).
-_UNRECORDED = {"foot_separation": None}
+# (the feet-crossing row and the single support's own polygon scale came after the
+# recording of benchmarks/data/ik_requests.npz).
+_UNRECORDED = {"foot_separation": None, "single_support_scale": None}
 
 
 def _contact_json(contact: Contact) -> dict[str, Any]:
