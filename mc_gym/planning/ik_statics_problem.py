@@ -76,9 +76,12 @@ class IKStaticsProblem:
         self.joint_lower, self.joint_upper = joint_box(robot.model, config.joint_margin)
         self.data = robot.scratch_data
         self.weight = robot.mass * GRAVITY
-        bearing_count = sum(config.statics and c.kind is ContactKind.FIXED for c in contacts)
+        # The force-bearing contacts (ContactTerm.bears_force): one alone is a single
+        # support, with its own polygon scale and its limb's balance margin.
+        bearing = [c for c in contacts if config.statics and c.kind is ContactKind.FIXED]
+        single = len(bearing) == 1
         scale = config.support_scale
-        if bearing_count == 1 and config.single_support_scale is not None:
+        if single and config.single_support_scale is not None:
             scale = config.single_support_scale
         self.terms = [
             ContactTerm.build(robot, scene.surfaces[c.env_surface], c, config.statics, scale)
@@ -89,9 +92,8 @@ class IKStaticsProblem:
             term.force_start = start
             start += term.force_size
         self.nf = start
-        bearing = [t for t in self.terms if t.bears_force]
-        if len(bearing) == 1:  # a single support
-            self._balance_room(robot, bearing[0].contact.robot_surface, config.balance_margin)
+        if single:
+            self._balance_room(robot, bearing[0].robot_surface, config.balance_margin)
         self.nv = robot.model.nv
         self.q_guide = q_guide
         free = [t for t in self.terms if t.contact.kind is ContactKind.FREE]
