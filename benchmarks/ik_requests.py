@@ -53,6 +53,8 @@ class Request(NamedTuple):
 # (the feet-crossing row and the single support's own polygon scale came after the
 # recording of benchmarks/data/ik_requests.npz).
 _UNRECORDED = {"foot_separation": None, "single_support_scale": None}
+# The solver's own give-up rule, not the request's: a replay runs the installed one.
+_SOLVER_SETTINGS = ("stall_iterations", "stall_ratio")
 
 
 def _contact_json(contact: Contact) -> dict[str, Any]:
@@ -131,7 +133,7 @@ def load(path: Path = DEFAULT_PATH) -> list[Request]:
         q_init, q_guide, target, q, times = (
             stored[k] for k in ("q_init", "q_guide", "target", "q", "time")
         )
-    fields = {f.name for f in dataclasses.fields(IKStaticsConfig)}
+    fields = {f.name for f in dataclasses.fields(IKStaticsConfig)} - set(_SOLVER_SETTINGS)
     requests = []
     for i, row in enumerate(rows):
         config = {k: tuple(v) if isinstance(v, list) else v for k, v in row["config"].items()}

@@ -607,3 +607,56 @@ def test_the_compiled_core_refuses_objects_that_are_not_pinocchio_s() -> None:
             np.zeros(3),
             np.eye(model.nv),
         )
+
+
+def test_a_warm_started_elastic_step_is_the_cold_one() -> None:
+    """The elastic QP started from the active set of another QP of the same rows (here
+    the same request in a larger trust region) has the cold start's solution: the warm
+    start saves iterations, not accuracy."""
+    from mc_gym.planning.ik_statics import _qp_step, _step_bounds, _WarmStart
+
+    scene = load_scene("ladder")
+    robot = load_robot(scene.robot)
+    contacts = [c for c in scene.start if c.robot_surface != "right_hand"]
+    contacts.append(Contact("right_hand", "rung_6", None, "free"))
+    problem = IKStaticsProblem(robot, scene, contacts, scene.q_start, None, IKStaticsConfig())
+    evaluation = problem.evaluate(scene.q_start, problem.initial_forces())
+    small = _step_bounds(problem, scene.q_start, 0.01)
+    cold, _ = _qp_step(evaluation, small, "daqp")
+    warm = _WarmStart()
+    _qp_step(evaluation, _step_bounds(problem, scene.q_start, 0.05), "daqp", warm)
+    assert warm.dual is not None and warm.start(len(warm.dual)) is not None
+    assert np.count_nonzero(warm.dual) > 0  # a working set to start from
+    warmed, multipliers = _qp_step(evaluation, small, "daqp", warm)
+    assert multipliers is None and cold is not None and warmed is not None
+    np.testing.assert_allclose(warmed, cold, atol=1e-6)
+
+
+def test_after_an_infeasible_plain_qp_the_next_step_is_elastic() -> None:
+    """A plain QP found infeasible is not tried again at the next iteration (consecutive
+    linearisations are alike): that step is the elastic one, which on a feasible QP is
+    the plain step up to the slacks' λ / w; the iteration after tries the plain QP
+    again, multipliers and all."""
+    from mc_gym.planning.ik_statics import _qp_step, _step_bounds, _WarmStart
+
+    ladder = load_scene("ladder")
+    robot = load_robot(ladder.robot)
+    contacts = [c for c in ladder.start if c.robot_surface != "right_hand"]
+    contacts.append(Contact("right_hand", "rung_6", None, "free"))
+    far = IKStaticsProblem(robot, ladder, contacts, ladder.q_start, None, IKStaticsConfig())
+    infeasible = far.evaluate(ladder.q_start, far.initial_forces())
+    walk = load_scene("walk")
+    near = IKStaticsProblem(robot, walk, list(walk.start), walk.q_start, None, IKStaticsConfig())
+    feasible = near.evaluate(walk.q_start, near.initial_forces())
+    bounds = _step_bounds(near, walk.q_start, 0.1)
+    plain, multipliers = _qp_step(feasible, bounds, "daqp")
+    assert plain is not None and multipliers is not None
+
+    warm = _WarmStart()
+    assert _qp_step(infeasible, _step_bounds(far, ladder.q_start, 0.1), "daqp", warm)[1] is None
+    elastic, none = _qp_step(feasible, bounds, "daqp", warm)
+    assert none is None and elastic is not None
+    np.testing.assert_allclose(elastic, plain, atol=1e-6)  # a step of 0.035 here
+    again, multipliers_again = _qp_step(feasible, bounds, "daqp", warm)
+    assert multipliers_again is not None
+    np.testing.assert_allclose(again, plain, atol=1e-9)

@@ -84,7 +84,10 @@ def _check_contacts(robot: Robot, scene: Scene, contacts: Iterable[Contact]) -> 
 
 
 def _qp_step(
-    evaluation: Evaluation, bounds: tuple[np.ndarray, np.ndarray], solver: str
+    evaluation: Evaluation,
+    bounds: tuple[np.ndarray, np.ndarray],
+    solver: str,
+    warm: _WarmStart | None = None,
 ) -> tuple[np.ndarray | None, np.ndarray | None]:
     r"""The SQP step and the multipliers of the linearised constraints (inequality rows,
     then equalities); when those are inconsistent, an elastic step (no multipliers).
@@ -103,14 +106,24 @@ def _qp_step(
     same problem in :math:`d`, with one slack fewer per joint.
 
     With DAQP both QPs are one call on the same rows (:class:`_DaqpRows`), the elastic
-    one as DAQP's soft constraints, without slack variables.
+    one as DAQP's soft constraints, without slack variables. ``warm`` carries from one
+    QP of a solve to the next the active set and whether the plain QP was infeasible:
+    consecutive linearisations are alike, so the step after an infeasible plain QP is
+    the elastic one at once, and the plain QP is tried again the step after that. On
+    the recorded requests (``benchmarks/ik_requests.py``) 5 % of the plain QPs so
+    skipped would have been feasible; the elastic step is then the plain one up to its
+    slacks :math:`\lambda / w`, and the penalty waits a step for the multipliers.
     """
     if solver == "daqp":
         rows = _DaqpRows(evaluation, bounds)
-        solved = rows.solve(soft=False)
-        if solved is not None:
-            return solved
-        solved = rows.solve(soft=True)
+        warm = warm or _WarmStart()
+        skip, warm.plain_infeasible = warm.plain_infeasible, False
+        if not skip:
+            solved = rows.solve(soft=False, warm=warm)
+            if solved is not None:
+                return solved
+            warm.plain_infeasible = True
+        solved = rows.solve(soft=True, warm=warm)
         if solved is not None:
             return solved[0], None
         return _elastic_step(evaluation, bounds, solver), None
@@ -126,6 +139,27 @@ def _qp_step(
         duals.append(np.zeros(len(b)) if solution.y is None else solution.y)
         return np.asarray(solution.x), np.concatenate(duals)
     return _elastic_step(evaluation, bounds, solver), None
+
+
+class _WarmStart:
+    r"""What a solve's QPs pass on: the last one's multipliers, DAQP's warm start for
+    the next, and whether the last plain QP was infeasible (:func:`_qp_step`).
+
+    DAQP sets its initial working set from the signs of ``dual_start``. The QPs of an
+    SQP differ little from one iteration to the next, and so do their active sets:
+    started from the last one, the active-set method takes a few iterations instead of
+    building the set from scratch (on the recorded requests, an elastic QP took 80
+    iterations cold and 19 warm). The QPs are strictly convex, so the step is the same
+    from any start (up to DAQP's tolerances). A QP of another size (the collision
+    rows change) starts cold.
+    """
+
+    def __init__(self) -> None:
+        self.dual: np.ndarray | None = None
+        self.plain_infeasible = False
+
+    def start(self, rows: int) -> np.ndarray | None:
+        return self.dual if self.dual is not None and len(self.dual) == rows else None
 
 
 def _elastic_step(
@@ -196,10 +230,15 @@ class _DaqpRows:
         self.upper = np.concatenate([upper, -evaluation.ineq, -evaluation.eq])
         self.lower = np.concatenate([lower, np.full(m_in, -_NO_BOUND), -evaluation.eq])
 
-    def solve(self, soft: bool) -> tuple[np.ndarray, np.ndarray] | None:
+    def solve(self, soft: bool, warm: _WarmStart) -> tuple[np.ndarray, np.ndarray] | None:
         """The step and the multipliers of the rows (inequalities, then equalities), or
         None: the plain QP infeasible, or DAQP failing on the soft one (the caller
-        then solves the explicit elastic form)."""
+        then solves the explicit elastic form).
+
+        The soft QP starts from ``warm``; the plain one cold, for its multipliers
+        raise the merit's penalty and a degenerate QP's are not unique (warm-started,
+        they changed the outcome of 115 of the 1 800 recorded requests, 75 fewer
+        solved). Either's multipliers become ``warm``'s."""
         n, m_in = self.n, self.m_in
         sense = np.zeros(len(self.upper), dtype=np.intc)
         sense[n + m_in :] = _DAQP_EQUALITY
@@ -207,16 +246,20 @@ class _DaqpRows:
         H, g = self.evaluation.cost_hess.copy(), self.evaluation.cost_grad.copy()
         if not soft:
             step, _, exitflag, info = daqp.solve(H, g, self.rows, self.upper, self.lower, sense)
-            return (np.asarray(step), info["lam"][n:]) if exitflag > 0 else None
-        sense[n:] |= _DAQP_SOFT
-        rho = np.zeros(len(self.upper))
-        rho[n:] = 1.0 / _ELASTIC_WEIGHT
-        model = daqp.Model()
-        if model.setup(H, g, self.rows, self.upper, self.lower, sense)[0] < 0:
+        else:
+            sense[n:] |= _DAQP_SOFT
+            rho = np.zeros(len(self.upper))
+            rho[n:] = 1.0 / _ELASTIC_WEIGHT
+            model = daqp.Model()
+            start = warm.start(len(self.upper))
+            if model.setup(H, g, self.rows, self.upper, self.lower, sense, dual_start=start)[0] < 0:
+                return None
+            model.soft_weights(rho_l=rho, rho_u=rho)
+            step, _, exitflag, info = model.solve()
+        if exitflag <= 0:
             return None
-        model.soft_weights(rho_l=rho, rho_u=rho)
-        step, _, exitflag, info = model.solve()
-        return (np.asarray(step), info["lam"][n:]) if exitflag > 0 else None
+        warm.dual = np.asarray(info["lam"])
+        return np.asarray(step), warm.dual[n:]
 
 
 def _restoration(
@@ -226,12 +269,13 @@ def _restoration(
     phi: np.ndarray,
     bounds: tuple[np.ndarray, np.ndarray],
     solver: str,
+    warm: _WarmStart,
 ) -> tuple[np.ndarray, np.ndarray, Evaluation] | None:
     """The least-norm step onto the linearised constraints (the objective dropped),
     kept when it lowers the constraint violation: the way out when the objective's
     pull stalls the merit a hair from feasibility."""
     restoring = evaluation._replace(cost_grad=np.zeros_like(evaluation.cost_grad))
-    step, _ = _qp_step(restoring, bounds, solver)
+    step, _ = _qp_step(restoring, bounds, solver, warm)
     if step is None:
         return None
     nv = problem.nv
@@ -346,6 +390,7 @@ def solve_ik_statics(
     reason = f"no convergence in {config.max_iterations} iterations"
     iterations = 0
     violation_history: list[float] = []
+    warm = _WarmStart()
     while iterations < config.max_iterations:
         iterations += 1
         violation_history.append(evaluation.merit_violation)
@@ -356,14 +401,14 @@ def solve_ik_statics(
                 if not problem.feasible(evaluation.violations):
                     break
                 bounds = _step_bounds(problem, q, config.trust_radius)
-                restored = _restoration(problem, evaluation, q, phi, bounds, config.solver)
+                restored = _restoration(problem, evaluation, q, phi, bounds, config.solver, warm)
                 if restored is None:
                     break
                 q, phi, evaluation = restored
             reason = "stalled: " + (problem.feasible(evaluation.violations) or "no progress")
             break
         bounds = _step_bounds(problem, q, radius)
-        step, multipliers = _qp_step(evaluation, bounds, config.solver)
+        step, multipliers = _qp_step(evaluation, bounds, config.solver, warm)
         if step is None:
             reason = "the QP subproblem failed: " + (
                 problem.feasible(evaluation.violations) or "unknown"
@@ -383,7 +428,7 @@ def solve_ik_statics(
             if problem.merit(trial) < merit:
                 break
         else:
-            restored = _restoration(problem, evaluation, q, phi, bounds, config.solver)
+            restored = _restoration(problem, evaluation, q, phi, bounds, config.solver, warm)
             if restored is not None:  # the cost blocked the merit: a pure feasibility step
                 q, phi, evaluation = restored
                 continue

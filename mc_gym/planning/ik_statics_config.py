@@ -44,7 +44,9 @@ class IKStaticsConfig:
         stall_iterations: an infeasible solve whose constraint violation did not fall
             below ``stall_ratio`` times its best of before over this many iterations
             has stalled: it gives up (most failures stall this way, far from
-            ``max_iterations``).
+            ``max_iterations``). 4 rather than 6: on the recorded requests
+            (``benchmarks/ik_requests.py``) 21 % less solve time, 6 of 944 solves
+            lost.
         stall_ratio: see ``stall_iterations``.
         trust_radius: largest configuration step per iteration [rad or m].
         geometry_tol: contact position and orientation tolerance [m, rad].
@@ -113,7 +115,7 @@ class IKStaticsConfig:
     base_weight: NonNegativeFloat = 0.1
     damping: NonNegativeFloat = 1e-4
     max_iterations: PositiveInt = 150
-    stall_iterations: PositiveInt = 6
+    stall_iterations: PositiveInt = 4
     stall_ratio: Annotated[float, SHRINK] = 0.9
     trust_radius: PositiveFloat = 0.3
     geometry_tol: PositiveFloat = 1e-4
