@@ -22,8 +22,10 @@ The compiled core (``src/ik_core/statics_problem.cpp``) evaluates it, the last o
 inequality rows. Why: a swing from a crossed stance runs its sole into the stance leg,
 where the collision dampers stop it short of its target (no touchdown); the solver had
 slid free soles across the other foot (one 40 cm off its target, on the far side of the
-stance foot). Measured against the alternatives in the README (the soles' own axes,
-their mean heading, a foot in the air held to its side too).
+stance foot), and with the soles in line (w = 0) a swing along a row of stones passed
+the stance ankle and stopped against it. Measured against the alternatives in the
+README (the soles' own axes, their mean heading, a foot in the air held to its side
+too, a check of each swing's path after the solve, w = 0.15).
 """
 
 from __future__ import annotations

@@ -23,10 +23,13 @@ room its constraints need:
   (a stance ankle roll planned at the joint margin left the COM no way back on that
   side, and the robot tipped off its foot as the other swung);
 * the static torques leave ``torque_margin`` of each effort limit to the motion;
-* the feet never cross: the left sole stays ``foot_separation`` on the left of the
-  right one along the pelvis's lateral axis, in every stance with both feet (a swing
-  from a crossed stance runs its sole into the stance leg, where the collision dampers
-  stop it short of its target: no touchdown).
+* the feet never cross, and keep room between them: the left sole's centre stays
+  ``foot_separation`` on the left of the right one's along the pelvis's lateral axis,
+  in every stance with both feet (a swing from a crossed stance runs its sole into the
+  stance leg, where the collision dampers stop it short of its target: no touchdown;
+  with soles in line, the swing passes the stance ankle along that line and stops
+  against it). 0.12 m: G1's soles are 7.6 cm wide, so 4.4 cm lie between their edges
+  (stepping stones, seeds 200-219: 19 of 20 plans executed, against 10 with 0 m).
 
 The defaults of the configurations read these values:
 
@@ -91,7 +94,7 @@ class Capabilities:
     collision_slack: float = 0.005
     step_height: float = 0.06
     torque_margin: float = 0.25
-    foot_separation: float = 0.0
+    foot_separation: float = 0.12
 
     @property
     def joint_margin(self) -> float:
