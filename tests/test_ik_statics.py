@@ -11,9 +11,9 @@ import pytest
 from mc_gym.contact import in_friction_cone
 from mc_gym.exceptions import InvalidConfigurationError, InvalidStanceError
 from mc_gym.planning import Contact, ContactKind, IKStaticsConfig, StaticsResult, solve_ik_statics
-from mc_gym.planning.ik_statics_problem import IKStaticsProblem
-from mc_gym.robots import load_robot
-from mc_gym.scenes import load_scene
+from mc_gym.planning.ik_statics_problem import Evaluation, IKStaticsProblem
+from mc_gym.robots import Robot, load_robot
+from mc_gym.scenes import Scene, load_scene
 from mc_gym.sim import MujocoSim
 
 _SIMS: dict[tuple[str, int | None, str], MujocoSim] = {}
@@ -526,6 +526,18 @@ def _elastic_reference(evaluation, lower, upper) -> np.ndarray:
     return np.asarray(x)[:n]
 
 
+def _far_rung() -> tuple[Robot, Scene, IKStaticsProblem, Evaluation]:
+    """The ladder's start with the right hand free for a far rung (rung_6): the robot,
+    the scene, the problem and its evaluation at the start, whose linearised
+    constraints cannot all hold in any trust region."""
+    scene = load_scene("ladder")
+    robot = load_robot(scene.robot)
+    contacts = [c for c in scene.start if c.robot_surface != "right_hand"]
+    contacts.append(Contact("right_hand", "rung_6", None, "free"))
+    problem = IKStaticsProblem(robot, scene, contacts, scene.q_start, None, IKStaticsConfig())
+    return robot, scene, problem, problem.evaluate(scene.q_start, problem.initial_forces())
+
+
 @pytest.mark.parametrize("form", ["soft", "slacks"])
 def test_elastic_step_matches_the_written_out_elastic_qp(form: str) -> None:
     """A step whose linearised constraints cannot all hold (a far rung for the hand,
@@ -534,12 +546,7 @@ def test_elastic_step_matches_the_written_out_elastic_qp(form: str) -> None:
     elastic QP's solution written out with one slack per row."""
     from mc_gym.planning.ik_statics import _elastic_step, _qp_step, _step_bounds
 
-    scene = load_scene("ladder")
-    robot = load_robot(scene.robot)
-    contacts = [c for c in scene.start if c.robot_surface != "right_hand"]
-    contacts.append(Contact("right_hand", "rung_6", None, "free"))
-    problem = IKStaticsProblem(robot, scene, contacts, scene.q_start, None, IKStaticsConfig())
-    evaluation = problem.evaluate(scene.q_start, problem.initial_forces())
+    robot, scene, problem, evaluation = _far_rung()
     assert len(evaluation.mirrored) == robot.model.nv - 6  # one pair per joint torque
     lower, upper = _step_bounds(problem, scene.q_start, 0.01)
     import qpsolvers
@@ -615,12 +622,7 @@ def test_a_warm_started_elastic_step_is_the_cold_one() -> None:
     start saves iterations, not accuracy."""
     from mc_gym.planning.ik_statics import _qp_step, _step_bounds, _WarmStart
 
-    scene = load_scene("ladder")
-    robot = load_robot(scene.robot)
-    contacts = [c for c in scene.start if c.robot_surface != "right_hand"]
-    contacts.append(Contact("right_hand", "rung_6", None, "free"))
-    problem = IKStaticsProblem(robot, scene, contacts, scene.q_start, None, IKStaticsConfig())
-    evaluation = problem.evaluate(scene.q_start, problem.initial_forces())
+    _, scene, problem, evaluation = _far_rung()
     small = _step_bounds(problem, scene.q_start, 0.01)
     cold, _ = _qp_step(evaluation, small, "daqp")
     warm = _WarmStart()
@@ -639,12 +641,7 @@ def test_after_an_infeasible_plain_qp_the_next_step_is_elastic() -> None:
     again, multipliers and all."""
     from mc_gym.planning.ik_statics import _qp_step, _step_bounds, _WarmStart
 
-    ladder = load_scene("ladder")
-    robot = load_robot(ladder.robot)
-    contacts = [c for c in ladder.start if c.robot_surface != "right_hand"]
-    contacts.append(Contact("right_hand", "rung_6", None, "free"))
-    far = IKStaticsProblem(robot, ladder, contacts, ladder.q_start, None, IKStaticsConfig())
-    infeasible = far.evaluate(ladder.q_start, far.initial_forces())
+    robot, ladder, far, infeasible = _far_rung()
     walk = load_scene("walk")
     near = IKStaticsProblem(robot, walk, list(walk.start), walk.q_start, None, IKStaticsConfig())
     feasible = near.evaluate(walk.q_start, near.initial_forces())
