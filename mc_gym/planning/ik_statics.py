@@ -149,9 +149,11 @@ class _WarmStart:
     SQP differ little from one iteration to the next, and so do their active sets:
     started from the last one, the active-set method takes a few iterations instead of
     building the set from scratch (on the recorded requests, an elastic QP took 80
-    iterations cold and 19 warm). The QPs are strictly convex, so the step is the same
-    from any start (up to DAQP's tolerances). A QP of another size (the collision
-    rows change) starts cold.
+    iterations cold and 19 warm; the plain QPs, quick cold, gained nothing). The QPs
+    are strictly convex, so the step is the same from any start (up to DAQP's
+    tolerances; a degenerate QP's multipliers may differ, and they raise the merit's
+    penalty, but warm-starting the plain QPs changed none of the 1 800 outcomes). A QP
+    of another size (the collision rows change) starts cold.
     """
 
     def __init__(self) -> None:
@@ -235,23 +237,22 @@ class _DaqpRows:
         None: the plain QP infeasible, or DAQP failing on the soft one (the caller
         then solves the explicit elastic form).
 
-        The soft QP starts from ``warm``; the plain one cold, for its multipliers
-        raise the merit's penalty and a degenerate QP's are not unique (warm-started,
-        they changed the outcome of 115 of the 1 800 recorded requests, 75 fewer
-        solved). Either's multipliers become ``warm``'s."""
+        Both start from ``warm``'s multipliers, and their own become ``warm``'s."""
         n, m_in = self.n, self.m_in
         sense = np.zeros(len(self.upper), dtype=np.intc)
         sense[n + m_in :] = _DAQP_EQUALITY
         # DAQP may write into its matrices: hand it copies.
         H, g = self.evaluation.cost_hess.copy(), self.evaluation.cost_grad.copy()
+        start = warm.start(len(self.upper))
         if not soft:
-            step, _, exitflag, info = daqp.solve(H, g, self.rows, self.upper, self.lower, sense)
+            step, _, exitflag, info = daqp.solve(
+                H, g, self.rows, self.upper, self.lower, sense, dual_start=start
+            )
         else:
             sense[n:] |= _DAQP_SOFT
             rho = np.zeros(len(self.upper))
             rho[n:] = 1.0 / _ELASTIC_WEIGHT
             model = daqp.Model()
-            start = warm.start(len(self.upper))
             if model.setup(H, g, self.rows, self.upper, self.lower, sense, dual_start=start)[0] < 0:
                 return None
             model.soft_weights(rho_l=rho, rho_u=rho)
