@@ -34,9 +34,15 @@ from mc_gym.robots import Robot
 from mc_gym.scenes import EnvSurface
 from mc_gym.stance import Contact, ContactKind
 
-__all__ = ["FLIP", "ContactTerm", "RobotSide", "robot_side"]
+__all__ = ["FLIP", "ContactTerm", "RobotSide", "bears_force", "robot_side"]
 
 FLIP = np.diag([1.0, -1.0, -1.0])  # robot surface frame -> contact frame
+
+
+def bears_force(contact: Contact, statics: bool) -> bool:
+    """Whether the contact carries force: a fixed one, in a problem with statics (c̄,
+    free, and ĉ, zero_force, are placed without force; §3.2, Fig. 9)."""
+    return statics and contact.kind is ContactKind.FIXED
 
 
 @dataclass
@@ -93,8 +99,7 @@ class ContactTerm:
 
     @property
     def bears_force(self) -> bool:
-        # c̄ (free) and ĉ (zero_force) are placed without force (§3.2, Fig. 9).
-        return self.statics and self.contact.kind is ContactKind.FIXED
+        return bears_force(self.contact, self.statics)
 
     @property
     def force_size(self) -> int:

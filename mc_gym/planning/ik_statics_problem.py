@@ -19,7 +19,7 @@ import pinocchio as pin
 from mc_gym._ik_core import ContactRows, StaticsProblem, pinocchio_version
 from mc_gym.contact import friction_cone_face
 from mc_gym.planning.collision_constraints import CollisionConstraints
-from mc_gym.planning.contact_terms import ContactTerm
+from mc_gym.planning.contact_terms import ContactTerm, bears_force
 from mc_gym.planning.foot_separation import FEET, use_foot_separation
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.robots import Robot
@@ -76,9 +76,9 @@ class IKStaticsProblem:
         self.joint_lower, self.joint_upper = joint_box(robot.model, config.joint_margin)
         self.data = robot.scratch_data
         self.weight = robot.mass * GRAVITY
-        # The force-bearing contacts (ContactTerm.bears_force): one alone is a single
-        # support, with its own polygon scale and its limb's balance margin.
-        bearing = [c for c in contacts if config.statics and c.kind is ContactKind.FIXED]
+        # One force-bearing contact alone is a single support, with its own polygon
+        # scale and its limb's balance margin.
+        bearing = [c for c in contacts if bears_force(c, config.statics)]
         single = len(bearing) == 1
         scale = config.support_scale
         if single and config.single_support_scale is not None:
