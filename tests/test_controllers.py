@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -20,6 +21,8 @@ from mc_gym.controllers import (
     execute_plan,
 )
 from mc_gym.controllers.collision_witnesses import CollisionWitnesses
+from mc_gym.controllers.control_state import Constraint
+from mc_gym.controllers.dense_qp import DenseQP, solve_dense_qp
 from mc_gym.controllers.min_jerk import min_jerk
 from mc_gym.controllers.tasks import AngularMomentumTask, BodyTask, ComTask, PostureTask
 from mc_gym.exceptions import InvalidConfigurationError, InvalidStanceError
@@ -441,3 +444,21 @@ def test_a_touchdown_counts_only_on_the_target_surface(walk, walk_plan: Plan) ->
     state = controller.state(stairs.q_start, v)
     assert on_stairs._landed_on(state, on_floor)
     assert not on_stairs._landed_on(state, Contact("right_foot", "step_1", None, "free"))
+
+
+def test_a_relaxed_qp_the_first_solvers_fail_is_solved() -> None:
+    """A relaxed QP recorded mid-execution (stairs seed 219, step 21, a hand on the
+    handrail) that DAQP and ProxQP fail: the fallback solves it, on its hard rows (the
+    equations of motion, the fixed contacts, friction), instead of ending the execution."""
+    scene = load_scene("walk")
+    controller = WholeBodyController(load_robot(scene.robot), scene)
+    with np.load(Path(__file__).parent / "data" / "relaxed_qp.npz") as data:
+        problem = DenseQP(*(data[k] for k in DenseQP._fields))
+        names = [str(name) for name in data["families"]]
+        families = {k: Constraint(data[f"G{i}"], data[f"h{i}"]) for i, k in enumerate(names)}
+        nv = int(data["nv"])
+    assert solve_dense_qp(problem, "daqp") is None
+    x, relaxed = controller._least_violation(problem, families, nv)
+    assert x is not None and relaxed
+    np.testing.assert_allclose(problem.A @ x, problem.b, atol=1e-6)
+    assert np.all(families["friction"].G @ x <= families["friction"].h + 1e-6)

@@ -77,6 +77,7 @@ class ControlContact:
     normal_row: np.ndarray = field(init=False)  # s with s z the summed normal force [N]
     in_joint: pin.SE3 = field(init=False)
     vertices: np.ndarray = field(init=False)  # (N, 3) in the joint frame
+    support_scale: float = field(init=False)  # the vertices' shrink about their mean
     levers: np.ndarray = field(
         init=False
     )  # (6, N, 3): [I; [p_i]x] by row, p_i in the surface frame
@@ -95,6 +96,7 @@ class ControlContact:
         vertices = rs.vertices @ frame.placement.rotation.T + frame.placement.translation
         mean = vertices.mean(axis=0)
         self.vertices = support_scale * vertices + (1.0 - support_scale) * mean
+        self.support_scale = support_scale
         self.to_surface = self.in_joint.inverse().action
         in_surface = (self.vertices - self.in_joint.translation) @ self.in_joint.rotation
         identity = np.broadcast_to(np.eye(3), (self.vertex_count, 3, 3))

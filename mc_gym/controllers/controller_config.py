@@ -42,6 +42,11 @@ class ControllerConfig:
         support_scale: contact polygons shrunk about their vertex mean by this factor:
             a centre-of-pressure margin (contacts in the simulator are soft).
         min_normal_force: smallest summed normal force per fixed unilateral contact [N].
+        capture_point: in single support, the capture point kept over the sole
+            (:mod:`~mc_gym.controllers.capture_point`).
+        capture_scale: the polygon it is kept in: the sole shrunk to this, below
+            ``support_scale``.
+        capture_horizon: its approach to the polygon's edges, distance over speed [s].
     """
 
     period: PositiveFloat = 0.002
@@ -63,9 +68,17 @@ class ControllerConfig:
     collision_refresh: PositiveInt = 4
     support_scale: Annotated[float, Bounds(0.0, 1.0, strict=True)] = 0.8
     min_normal_force: NonNegativeFloat = 0.0
+    capture_point: bool = True
+    capture_scale: Annotated[float, Bounds(0.0, 1.0, strict=True)] = 0.6
+    capture_horizon: PositiveFloat = 0.1
 
     def __post_init__(self) -> None:
         check_fields(self, TaskConfigError)
+        if self.capture_scale > self.support_scale:
+            raise TaskConfigError(
+                "capture_scale: the capture point's polygon must lie in the force polygon, "
+                f"got capture_scale {self.capture_scale} > support_scale {self.support_scale}"
+            )
         if (
             not min(self.collision_influence, self.self_collision_influence)
             > (self.collision_security)

@@ -46,6 +46,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mc_gym.controllers.capture_point import capture_point_rows
 from mc_gym.controllers.collision_damper import CollisionDamper
 from mc_gym.controllers.control_contact import ContactRows, ControlContact
 from mc_gym.controllers.control_state import Constraint, ControlState, Objective
@@ -69,7 +70,11 @@ _TORQUE_TOLERANCE = 1e-6  # [N m] a torque limit met to DAQP's primal tolerance
 _HARD = ("friction",)  # the inequality families never relaxed (the others are soft)
 _SLACK_WEIGHT = 1e6  # w of a soft row's violation, the row at unit norm over (q̈, z)
 _SLACK_TOLERANCE = 1e-6  # a slack below this is no relaxation
-_FALLBACK_SOLVER = "proxqp"  # the relaxed QP's, when the configured solver fails it
+# The relaxed QP's solvers, in turn, when the configured one fails it: DAQP (active set)
+# and ProxQP (augmented Lagrangian) both fail a few of these larger, stiffer QPs (their
+# slacks weigh 10⁶ against a 10⁻⁶ regularisation) that CVXOPT's interior point solves in
+# ~25 ms (tilted spiral seed 209, step 15; stairs seed 219, step 21).
+_FALLBACK_SOLVERS = ("proxqp", "cvxopt")
 
 
 @dataclass(frozen=True)
@@ -279,9 +284,9 @@ class WholeBodyController:
             np.concatenate([upper, np.full(m, np.inf)]),
         )
         y = self._qp(relaxed)
-        if y is None and self.config.solver != _FALLBACK_SOLVER:
-            # DAQP, an active-set method, stalls on some of these larger, stiffer QPs
-            y = solve_dense_qp(relaxed, _FALLBACK_SOLVER)
+        for solver in _FALLBACK_SOLVERS:
+            if y is None and solver != self.config.solver:
+                y = solve_dense_qp(relaxed, solver)
         if y is None:
             return None, ()
         x, slack = y[:n], y[n:]
@@ -349,8 +354,9 @@ class WholeBodyController:
         return Constraint(G, np.concatenate([self._tau_max - nle[6:], self._tau_max + nle[6:]]))
 
     def _inequalities(self, state: ControlState, JtT: np.ndarray) -> dict[str, Constraint]:
-        """Friction (31), normal-force bounds and the collision dampers (the torque limits,
-        :meth:`_torque_limits`, join when they bind)."""
+        """Friction (31), normal-force bounds, the collision dampers and, in single
+        support, the capture-point bound (the torque limits, :meth:`_torque_limits`,
+        join when they bind)."""
         cfg, n = self.config, state.nv + JtT.shape[1]
         forces = []
         for contact, normal in zip(self.contacts, self._normal_rows, strict=True):
@@ -365,6 +371,13 @@ class WholeBodyController:
             G = np.zeros((len(damper.G), n))
             G[:, : state.nv] = damper.G
             families["collision dampers"] = Constraint(G, damper.h)
+        if cfg.capture_point and len(self.contacts) == 1:
+            rows = capture_point_rows(
+                state, self.contacts[0], cfg.capture_scale, cfg.capture_horizon
+            )
+            G = np.zeros((len(rows.h), n))
+            G[:, : state.nv] = rows.G
+            families["capture point"] = Constraint(G, rows.h)
         return families
 
     def _contact_rows(self) -> tuple[Constraint, list[np.ndarray]]:
