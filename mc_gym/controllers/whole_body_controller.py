@@ -75,6 +75,10 @@ _SLACK_TOLERANCE = 1e-6  # a slack below this is no relaxation
 # slacks weigh 10⁶ against a 10⁻⁶ regularisation) that CVXOPT's interior point solves in
 # ~25 ms (tilted spiral seed 209, step 15; stairs seed 219, step 21).
 _FALLBACK_SOLVERS = ("proxqp", "cvxopt")
+# DAQP on the relaxed QP: the 2 212 of one execution (tilted spiral seed 200) took a
+# median 127 active-set iterations, at most 2 691; one it fails spends its default
+# 10 000 (~0.4 s) before the fallbacks.
+_RELAXED_SETTINGS = {"daqp": {"iter_limit": 4000}}
 
 
 @dataclass(frozen=True)
@@ -283,7 +287,9 @@ class WholeBodyController:
             np.concatenate([lower, np.zeros(m)]),
             np.concatenate([upper, np.full(m, np.inf)]),
         )
-        y = self._qp(relaxed)
+        y = solve_dense_qp(
+            relaxed, self.config.solver, **_RELAXED_SETTINGS.get(self.config.solver, {})
+        )
         for solver in _FALLBACK_SOLVERS:
             if y is None and solver != self.config.solver:
                 y = solve_dense_qp(relaxed, solver)
