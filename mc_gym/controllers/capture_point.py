@@ -3,7 +3,7 @@ r"""A capture-point bound for a single support: the QP may not let the robot tip
 In single support the whole-body QP trades the COM task against the swinging body's;
 when the swing needs more moment than the sole gives, the centre of pressure sits on an
 edge and the COM walks off the sole (tilted spiral, seed 200: the COM 4 cm off its
-target within a second of lift-off, then a fall). Weights only move that trade; a
+target 1.5 s after lift-off, then a fall). Weights only move that trade; a
 balance bound removes it. Of the linear inverted pendulum of height :math:`h` over the
 support, :math:`\omega = \sqrt{g / h}`, the divergent component of motion (the capture
 point; the chapter's ref. [50], Hopkins et al., and Englsberger et al.)
