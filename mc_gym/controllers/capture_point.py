@@ -43,6 +43,7 @@ __all__ = ["capture_point_rows"]
 _GRAVITY = 9.81
 _LEAST_HEIGHT = 0.05  # [m] a COM this low over its support is no inverted pendulum
 _LEAST_SLOPE_COSINE = 0.5  # a support steeper than 60° has no polygon under the COM
+_QUARTER_TURN = np.array([[0.0, -1.0], [1.0, 0.0]])  # (x, y) ↦ (y, -x), row vectors
 
 
 def capture_point_rows(
@@ -73,12 +74,15 @@ def capture_point_rows(
 
 
 def _halfplanes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(A, b) with :math:`A x \\leq b` the convex hull of a few 2D points (a sole's
-    corners seen from above: already convex), ordered about their centre."""
-    centre = points.mean(axis=0)
-    angles = np.arctan2(*(points - centre).T[::-1])
-    ring = points[np.argsort(angles)]  # counter-clockwise
-    edges = np.roll(ring, -1, axis=0) - ring
-    A = np.column_stack([edges[:, 1], -edges[:, 0]])  # outward normals
-    A /= np.linalg.norm(A, axis=1, keepdims=True)
-    return A, np.einsum("ij,ij->i", A, ring)
+    r"""(A, b) with :math:`A x \leq b` the convex polygon of 2D points in their ring's
+    order, either way round (a sole's corners seen from above: the robot file lists
+    them counter-clockwise about the outward normal, which points down). With
+    :math:`a_k = (e_{k,y}, -e_{k,x})` for the edge :math:`e_k = p_{k+1} - p_k`,
+    :math:`a_k^\top p_k = p_k \times p_{k+1}`, whose sum is twice the signed area."""
+    edges = np.concatenate((points[1:], points[:1])) - points
+    A = edges @ _QUARTER_TURN
+    b = np.sum(A * points, axis=1)
+    if b.sum() < 0:  # clockwise: the normals point in
+        A, b = -A, -b
+    norms = np.sqrt(np.sum(A * A, axis=1))
+    return A / norms[:, None], b / norms
