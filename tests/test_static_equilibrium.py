@@ -17,7 +17,7 @@ from mc_gym.contact import (
     static_equilibrium_halfplanes,
     static_equilibrium_polygon,
 )
-from mc_gym.contact.polyhedra import polygon_from_halfplanes
+from mc_gym.contact.polyhedra import halfplanes_from_polygon, polygon_from_halfplanes
 from mc_gym.exceptions import UnboundedRegionError
 from tests.conftest import equilibrium_wrench, random_stance, vertex_force_lp
 
@@ -213,3 +213,18 @@ def test_polar_polygon_reports_unbounded_regions() -> None:
             UnboundedRegionError, match=r"^the half-planes leave the region unbounded$"
         ):
             polygon_from_halfplanes(A, b, interior)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(min_value=0, max_value=10_000), st.booleans())
+def test_halfplanes_of_a_polygon_hold_exactly_inside_it(seed: int, clockwise: bool) -> None:
+    """The half-planes of a convex ring, either way round: unit rows, and a random point
+    meets them all exactly when Qhull's hull of the ring contains it."""
+    rng = np.random.default_rng(seed)
+    hull = ConvexHull(rng.normal(size=(12, 2)))
+    ring = hull.points[hull.vertices]  # counter-clockwise
+    A, b = halfplanes_from_polygon(ring[::-1] if clockwise else ring)
+    np.testing.assert_allclose(np.linalg.norm(A, axis=1), 1.0)
+    for point in rng.normal(scale=1.5, size=(50, 2)):
+        inside = np.all(hull.equations[:, :2] @ point + hull.equations[:, 2] <= 0)
+        assert np.all(A @ point <= b) == inside

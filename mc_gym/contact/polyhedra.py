@@ -18,7 +18,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 from mc_gym.exceptions import PolyhedronError, UnboundedRegionError
 
-__all__ = ["cone_face_from_span", "polygon_from_halfplanes"]
+__all__ = ["cone_face_from_span", "halfplanes_from_polygon", "polygon_from_halfplanes"]
 
 _TOL = 1e-7
 _TIGHT_TOL = 1e-8  # |a . g| for unit facet a and unit generator g on it
@@ -237,6 +237,21 @@ def _null_spaces(stacked: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarra
         small[doubt] = singular[:, dim - 1] <= _TIGHT_TOL
         null[doubt] = vt[:, dim - 1]
     return spanning, small, null
+
+
+def halfplanes_from_polygon(polygon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r"""(A, b) with :math:`A x \leq b` the convex polygon of 2-D vertices in ring order,
+    either way round, the rows of unit norm. With :math:`a_k = (e_{k,y}, -e_{k,x})` for
+    the edge :math:`e_k = p_{k+1} - p_k`, :math:`a_k^\top p_k = p_k \times p_{k+1}`, whose
+    sum is twice the signed area: negative, the ring is clockwise and the normals point in."""
+    polygon = np.asarray(polygon, dtype=float)
+    edges = np.concatenate((polygon[1:], polygon[:1])) - polygon
+    A = np.column_stack((edges[:, 1], -edges[:, 0]))
+    b = np.sum(A * polygon, axis=1)
+    if b.sum() < 0:
+        A, b = -A, -b
+    norms = np.sqrt(np.sum(A * A, axis=1))
+    return A / norms[:, None], b / norms
 
 
 def polygon_from_halfplanes(

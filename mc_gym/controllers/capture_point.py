@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mc_gym.contact.polyhedra import halfplanes_from_polygon
 from mc_gym.controllers.control_contact import ControlContact
 from mc_gym.controllers.control_state import Constraint, ControlState
 
@@ -43,7 +44,6 @@ __all__ = ["capture_point_rows"]
 _GRAVITY = 9.81
 _LEAST_HEIGHT = 0.05  # [m] a COM this low over its support is no inverted pendulum
 _LEAST_SLOPE_COSINE = 0.5  # a support steeper than 60° has no polygon under the COM
-_QUARTER_TURN = np.array([[0.0, -1.0], [1.0, 0.0]])  # (x, y) ↦ (y, -x), row vectors
 
 
 def capture_point_rows(
@@ -67,22 +67,7 @@ def capture_point_rows(
     omega = np.sqrt(_GRAVITY / height)
     velocity = J[:2] @ state.v
     xi = com[:2] + velocity / omega
-    A, b = _halfplanes(vertices[:, :2])
+    A, b = halfplanes_from_polygon(vertices[:, :2])  # the sole's ring, seen from above
     G = (horizon / omega) * (A @ J[:2])
     h = b - A @ (xi + horizon * velocity + (horizon / omega) * state.com_drift[:2])
     return Constraint(G, h)
-
-
-def _halfplanes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    r"""(A, b) with :math:`A x \leq b` the convex polygon of 2D points in their ring's
-    order, either way round (a sole's corners seen from above: the robot file lists
-    them counter-clockwise about the outward normal, which points down). With
-    :math:`a_k = (e_{k,y}, -e_{k,x})` for the edge :math:`e_k = p_{k+1} - p_k`,
-    :math:`a_k^\top p_k = p_k \times p_{k+1}`, whose sum is twice the signed area."""
-    edges = np.concatenate((points[1:], points[:1])) - points
-    A = edges @ _QUARTER_TURN
-    b = np.sum(A * points, axis=1)
-    if b.sum() < 0:  # clockwise: the normals point in
-        A, b = -A, -b
-    norms = np.sqrt(np.sum(A * A, axis=1))
-    return A / norms[:, None], b / norms

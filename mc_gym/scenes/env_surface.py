@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mc_gym.contact import ContactPatch
+from mc_gym.contact.polyhedra import halfplanes_from_polygon
 from mc_gym.stance import Pose
 
 __all__ = ["Box", "EnvSurface", "contact_rotation"]
@@ -95,11 +96,7 @@ class EnvSurface:
     @cached_property
     def halfplanes(self) -> tuple[np.ndarray, np.ndarray]:
         """The polygon as ``outward @ xy <= offsets`` in the surface frame: (K, 2), (K,)."""
-        polygon = self.patch.local_vertices()
-        edges = np.roll(polygon, -1, axis=0) - polygon
-        outward = np.column_stack([edges[:, 1], -edges[:, 0]])
-        outward /= np.linalg.norm(outward, axis=1, keepdims=True)
-        return outward, np.einsum("ij,ij->i", outward, polygon)
+        return halfplanes_from_polygon(self.patch.local_vertices())
 
     def contains(self, points: ArrayLike, margin: float = 0.0) -> bool:
         """Whether points (M, 3) project inside the polygon, ``margin`` [m] from its edges."""
