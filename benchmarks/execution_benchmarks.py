@@ -35,11 +35,16 @@ def plan_and_execute(robot_name: str, name: str, seed: int) -> dict[str, object]
     try:
         scene = load_scene(name, seed=seed, robot=robot_name)
         robot = load_robot(scene.robot)
-        plan = StanceSearch(robot, scene).plan(time_limit=limit)
+        search = StanceSearch(robot, scene)
+        plan = search.plan(time_limit=limit)
     except McGymError as error:
         return {**row, "reason": f"not planned: {error}"}
     if plan is None:
-        return {**row, "reason": f"no plan in {limit:.0f} s"}
+        spent, calls = search.stats["time"], int(search.stats["ik_calls"])
+        if spent < limit - 1.0:
+            why = f"no stance left to expand after {spent:.0f} s"
+            return {**row, "reason": f"no plan: {why} ({calls} IK calls)"}
+        return {**row, "reason": f"no plan in {limit:.0f} s ({calls} IK calls)"}
     result = execute_plan(MujocoSim(robot, scene), plan)
     return {
         **row,
