@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -152,3 +153,28 @@ def test_a_grippers_wrist_passes_through_the_bars_it_grasps_only() -> None:
     q[:3] += scene.surfaces["rung_3"].center - sim.data.body(hand).xpos
     sim.set_configuration(q)
     assert "surface_rung_3" in _body_contacts(sim, hand)
+
+
+@pytest.mark.parametrize("robot_name", ["g1", "talos"])
+def test_no_link_pushes_another_from_rest(robot_name: str) -> None:
+    """Links whose meshes overlap at the start (Talos' base and thighs, 8 cm deep)
+    are excluded from contact: lifted into the air at the walk's start with no torque,
+    the robot's joints barely accelerate (before: 3 400 rad/s² on Talos' hips, the
+    start of every Talos execution a kick), as pinocchio's forward dynamics have it."""
+    scene = load_scene("walk", seed=0, robot=robot_name)
+    robot = load_robot(robot_name)
+    sim = MujocoSim(robot, scene)
+    assert sim._overlapping_links(scene.q_start) == []
+    lifted = scene.q_start.copy()
+    lifted[2] += 2.0
+    sim.set_configuration(lifted)
+    mujoco.mj_forward(sim.model, sim.data)
+    expected = pin.aba(
+        robot.model,
+        robot.model.createData(),
+        lifted,
+        np.zeros(robot.model.nv),
+        np.zeros(robot.model.nv),
+    )
+    assert np.abs(sim.data.qacc[6:]).max() < 1.0
+    assert np.abs(expected[6:]).max() < 1.0

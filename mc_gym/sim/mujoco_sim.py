@@ -138,11 +138,38 @@ class MujocoSim:
         self.data = mujoco.MjData(self.model)
         self._index_joints()
         self._root_body = self.model.body(root.name).id
+        start = robot.q_home if scene is None else scene.q_start
+        overlapping = self._overlapping_links(start)
+        if overlapping:  # excluded, and the model built again
+            for first, second in overlapping:
+                spec.add_exclude(bodyname1=first, bodyname2=second)
+            self.model = spec.compile()
+            self.data = mujoco.MjData(self.model)
+            self._index_joints()
+            self._root_body = self.model.body(root.name).id
         self._renderer: Any = None
         if scene is not None:
             self.set_configuration(scene.q_start)
 
     # --- model assembly ------------------------------------------------------------
+
+    def _overlapping_links(self, q: np.ndarray) -> list[tuple[str, str]]:
+        """Pairs of robot links whose collision geometry interpenetrates at q, the start
+        configuration the planner certified free of collisions: neighbours whose meshes
+        overlap by design, which the planner's collision model does not pair (Talos'
+        base and thighs, 8 cm deep standing). MuJoCo excludes only a body and its parent
+        from contact and would push such a pair apart from rest (Talos, no torque: 665
+        N m on the hip pitch, joint accelerations of 3 400 rad/s²)."""
+        self.set_configuration(q)
+        mujoco.mj_forward(self.model, self.data)
+        model, pairs = self.model, set()
+        for contact in self.data.contact[: self.data.ncon]:
+            bodies = (model.geom_bodyid[contact.geom1], model.geom_bodyid[contact.geom2])
+            own = all(model.body_rootid[b] == self._root_body for b in bodies)
+            if own and contact.dist < 0:
+                first, second = sorted(model.body(b).name for b in bodies)
+                pairs.add((first, second))
+        return sorted(pairs)
 
     def _add_surface_sites(self, spec: mujoco.MjSpec) -> None:
         """A site per robot surface, at its frame, to read surface poses from MuJoCo,
