@@ -147,6 +147,7 @@ class MujocoSim:
             self.data = mujoco.MjData(self.model)
             self._index_joints()
             self._root_body = self.model.body(root.name).id
+        mujoco.mj_resetData(self.model, self.data)  # the check leaves no state behind
         self._renderer: Any = None
         if scene is not None:
             self.set_configuration(scene.q_start)
