@@ -8,7 +8,6 @@ solver is judged on the same requests, not on a rollout that drifts with its res
 
     python -m benchmarks.ik_requests record benchmarks/data/ik_requests.npz
     python -m benchmarks.ik_requests replay benchmarks/data/ik_requests.npz  # the table
-    python -m benchmarks.ik_requests rebase  # the installed code's outcomes, as recorded
 """
 
 from __future__ import annotations
@@ -127,27 +126,6 @@ def record(path: Path, decisions: int = 100) -> int:
     return len(rows)
 
 
-def rebase(path: Path = DEFAULT_PATH) -> int:
-    """Solve the recorded requests with the code installed and store its outcomes
-    (``success`` and ``q``) in their place, keeping the requests and the recorded solve
-    times: after a change of the problems themselves (the robot's surfaces, the collision
-    rule), the replay's "changed" then counts the solver's changes only. Returns how many
-    outcomes changed."""
-    requests = load(path)
-    with np.load(path) as stored:
-        arrays = {k: stored[k] for k in stored.files}
-    rows = json.loads(str(arrays["requests"]))
-    changed = 0
-    for i, request in enumerate(requests):
-        result = solve(request)
-        changed += bool(result.success) != rows[i]["success"]
-        rows[i]["success"] = bool(result.success)
-        arrays["q"][i] = result.q
-    arrays["requests"] = np.array(json.dumps(rows))
-    np.savez_compressed(path, **arrays)
-    return changed
-
-
 def load(path: Path = DEFAULT_PATH) -> list[Request]:
     """The recorded requests."""
     with np.load(path) as stored:
@@ -253,14 +231,11 @@ def replay_rows(path: Path = DEFAULT_PATH) -> list[Row]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("command", choices=["record", "replay", "rebase"])
+    parser.add_argument("command", choices=["record", "replay"])
     parser.add_argument("path", type=Path, nargs="?", default=DEFAULT_PATH)
     args = parser.parse_args()
     if args.command == "record":
         print(f"{record(args.path)} requests recorded in {args.path}")
-        return
-    if args.command == "rebase":
-        print(f"{rebase(args.path)} outcomes changed, stored in {args.path}")
         return
     print_table(replay_rows(args.path))
 

@@ -39,11 +39,6 @@ BAND, COM_GOAL = 0.005, 0.04  # face band [m]; COM margin aimed at by the fit [m
 # [m] how far a collision mesh of a surface's body may reach past its face (within the
 # IK-and-statics contact sink, IKStaticsConfig.contact_sink); farther, the face moves out
 HULL_SLACK = 0.001
-# [m] how far the collision meshes of the link before a surface's body must be able to
-# stay from its face, at some angle of the joint between them: MuJoCo's soft contact lets
-# a loaded pad sink about 1 mm, and a link before it that reaches the surface first holds
-# the pad off it (G1's wrist pitch link, 4.6 mm past the rubber hand's face at any yaw)
-BEFORE_CLEARANCE = 0.001
 AX = {"x": 0, "y": 1, "z": 2}
 ARCH_LENGTH = 0.03  # [m] of the sole strip under the ankle that stands on a ladder rung
 Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]] | None
@@ -359,47 +354,25 @@ class Robot:
     def clear_of_hull(self, frame: str, V: np.ndarray) -> np.ndarray:
         """The face pushed out along its normal to the collision meshes of its rigid body
         where they reach more than ``HULL_SLACK`` past it (G1's wrist, 11 mm thicker than
-        the rubber hand whose face the palm is), and to within ``BEFORE_CLEARANCE`` of the
-        link before it where that link reaches past it at every angle of the joint
-        between them (G1's wrist pitch link, 4.6 mm): a contact made with the face then
-        leaves no piece of either inside the surface (coal's and MuJoCo's), the link
-        before it kept out by IK-and-statics (``IKStaticsConfig.contact_sink``)."""
+        the rubber hand whose face the palm is): a contact made with the face then leaves
+        no piece of that body inside the surface (coal's and MuJoCo's). The link before
+        it moves; IK-and-statics keeps it out (``IKStaticsConfig.contact_sink``)."""
         n = np.cross(V[1] - V[0], V[2] - V[1])
         n /= np.linalg.norm(n)
-        model = self.model
-        fid = model.getFrameId(frame)
-        joint = model.frames[fid].parentJoint
-        reach = self.hull_reach(fid, joint, V[0], n, pin.neutral(model))
-        # The link before (none on the floating base): the joint between them swept
-        # over its range.
-        q = pin.neutral(model)
-        index = model.joints[joint].idx_q
-        before = -np.inf
-        if model.parents[joint] > 0:
-            low, high = model.lowerPositionLimit[index], model.upperPositionLimit[index]
-            before = np.inf
-            for angle in np.linspace(low, high, 65):
-                q[index] = angle
-                before = min(before, self.hull_reach(fid, model.parents[joint], V[0], n, q))
-        shift = max(reach if reach > HULL_SLACK else 0.0, before + BEFORE_CLEARANCE)
-        if shift <= 0.0:
-            return V
-        return V + np.ceil(shift * 1e4) / 1e4 * n
-
-    def hull_reach(
-        self, fid: int, joint: int, point: np.ndarray, n: np.ndarray, q: np.ndarray
-    ) -> float:
-        """How far [m] past the plane (``point``, outward ``n``, in frame ``fid``) the
-        collision meshes on ``joint`` reach at ``q`` (-inf with none)."""
+        q = pin.neutral(self.model)
         pin.framesForwardKinematics(self.model, self.data, q)
+        fid = self.model.getFrameId(frame)
+        joint = self.model.frames[fid].parentJoint
         reach = -np.inf
         for go in self.collision.geometryObjects:
             if go.parentJoint != joint or not isinstance(go.geometry, coal.BVHModelBase):
                 continue
             M = self.data.oMf[fid].inverse() * self.data.oMi[joint] * go.placement
             P = np.asarray(go.geometry.vertices()) @ M.rotation.T + M.translation
-            reach = max(reach, float((P @ n).max() - point @ n))
-        return reach
+            reach = max(reach, float((P @ n).max() - V[0] @ n))
+        if reach <= HULL_SLACK:
+            return V
+        return V + np.ceil(reach * 1e4) / 1e4 * n
 
     def link_points(self, frame: str, links: list[str]) -> np.ndarray:
         """Mesh vertices of ``links`` expressed in ``frame`` at the neutral configuration."""

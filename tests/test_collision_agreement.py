@@ -158,10 +158,9 @@ def test_wall_standup_hand_on_floor_keeps_the_wrist_out() -> None:
 
 def test_only_the_pad_is_exempt_against_its_surface() -> None:
     """With ``contact_sink``, a contact's pad has no pair with its surface, the other
-    pieces of its link do, each allowed the sink's depth into it, and those of the link
-    before it (which in MuJoCo would hold the pad off the surface) a margin of 0,
-    whatever the margin; a grasp's wrist stays exempt (as in MuJoCo); without it, both
-    links are exempt whole."""
+    pieces of its link and of the link before it do, each allowed the sink's depth
+    into it whatever the margin; a grasp's wrist stays exempt (as in MuJoCo); without
+    it, both links are exempt whole."""
     scene = load_scene("stairs", seed=0)
     robot = load_robot(scene.robot)
     foot = Contact("right_foot", "floor", None, ContactKind.FREE)
@@ -172,12 +171,9 @@ def test_only_the_pad_is_exempt_against_its_surface() -> None:
     pairs = dict(zip(constraints.env_pairs, constraints.margins[~constraints.is_self], strict=True))
     floor, rail = column["floor"], column["handrail"]
     assert (names.index(pad_name(robot.surfaces, "right_foot")), floor) not in pairs
-    sole = robot.surface_joints["right_foot"]
-    own = [i for i in np.flatnonzero(constraints.joint == sole) if (i, floor) in pairs]
-    assert own and all(pairs[(i, floor)] == pytest.approx(-0.003) for i in own)
-    ankle = robot.model.parents[sole]
+    ankle = robot.model.parents[robot.surface_joints["right_foot"]]
     sunk = [i for i in np.flatnonzero(constraints.joint == ankle)]
-    assert sunk and all(pairs[(i, floor)] == 0.0 for i in sunk)
+    assert sunk and all(pairs[(i, floor)] == pytest.approx(-0.003) for i in sunk)
     wrist = robot.model.parents[robot.surface_joints["right_hand"]]
     assert all((i, rail) not in pairs for i in np.flatnonzero(constraints.joint == wrist))
     elsewhere = names.index(pad_name(robot.surfaces, "left_foot"))

@@ -176,9 +176,7 @@ def test_damper_pairs_match_the_planner_narrow_phase_and_finite_differences(walk
     """Along a slow random motion (the coherence bound skipping pairs), the dampers'
     pairs within their influence distance are those of every pair through coal, with
     no bound, distance for distance; and each row's dd/dq, applied to
-    a velocity, is the time derivative of that pair's coal distance (to GJK's tolerance;
-    where the nearest features change within the stencil, between its one-sided
-    difference quotients)."""
+    a velocity, is the time derivative of that pair's coal distance (to GJK's tolerance)."""
     robot, scene = walk
     model = robot.model
     contacts = [Contact(c.robot_surface, c.env_surface, None, "free") for c in scene.start]
@@ -194,7 +192,6 @@ def test_damper_pairs_match_the_planner_narrow_phase_and_finite_differences(walk
     q = pin.integrate(model, scene.q_start, 0.1 * rng.normal(size=model.nv))
     step = 0.004 * rng.normal(size=model.nv)
     h = 1e-3  # coal's distances are exact to ~1e-6 m; the witness points slide
-    smooth = total = 0
     for _ in range(40):
         q = pin.integrate(model, q, step)
         v = rng.normal(size=model.nv)
@@ -209,19 +206,9 @@ def test_damper_pairs_match_the_planner_narrow_phase_and_finite_differences(walk
             )[0]
             for s in (1, -1)
         )
-        # g = -d: the rate of d is (behind - ahead) / 2h. Where the stencil crosses a
-        # change of the nearest features (a pad's box edge), d is not smooth there and
-        # the rate lies between the one-sided quotients instead.
-        rate, central = rows.jacobian @ v, (behind - ahead) / (2 * h)
-        d0 = -g[within]
-        forward, backward = (-ahead - d0) / h, (d0 + behind) / h
-        low, high = np.minimum(forward, backward), np.maximum(forward, backward)
-        close = np.abs(rate - central) <= 2e-3 + 5e-2 * np.abs(central)
-        between = (rate >= low - 2e-3) & (rate <= high + 2e-3)
-        assert np.all(close | between), (rate, central, forward, backward)
-        smooth += int(close.sum())
-        total += len(close)
-    assert smooth >= 0.9 * total  # a kink within the stencil is the exception
+        np.testing.assert_allclose(
+            rows.jacobian @ v, (behind - ahead) / (2 * h), rtol=5e-2, atol=2e-3
+        )
 
 
 def _kinematics(model: pin.Model, q: np.ndarray) -> pin.Data:

@@ -573,10 +573,9 @@ def test_elastic_step_matches_the_written_out_elastic_qp(form: str) -> None:
 
 
 def test_recorded_requests_solve_as_recorded() -> None:
-    """Every 45th of the tasks' recorded requests (benchmarks/data/ik_requests.npz,
-    recorded with the Python implementation before the compiled core, its outcomes
-    rebased when the hands' surfaces moved out past the wrists; 40 across the nine
-    tasks) solves as stored, and every success passes the independent verifier."""
+    """Every 45th of the tasks' recorded requests (benchmarks/data/ik_requests.npz, from
+    the Python implementation before the compiled core; 40 across the nine tasks) solves
+    as it did then, and every success passes the independent verifier."""
     from benchmarks import ik_requests
 
     requests = ik_requests.load()[::45]

@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import coal
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from mc_gym.contact import ContactPatch, in_static_equilibrium
 from mc_gym.exceptions import RobotError
-from mc_gym.planning import IKStaticsConfig
 from mc_gym.robots import ROBOT_SURFACE_NAMES, RobotSurface, list_robots, load_robot
 from mc_gym.robots.robot import padded_surfaces
 
@@ -103,56 +101,3 @@ def test_a_foot_arch_is_a_strip_of_its_sole_on_the_same_body(name: str) -> None:
         "left_foot_arch",
         "right_foot_arch",
     }
-
-
-def _clearance(geometry: pin.GeometryObject, data: pin.Data, slab: coal.Box, M: pin.SE3) -> float:
-    """Signed distance [m] (coal's) from a collision piece to the slab placed at ``M``."""
-    piece = data.oMi[geometry.parentJoint] * geometry.placement
-    result = coal.DistanceResult()
-    return coal.distance(
-        geometry.geometry,
-        coal.Transform3s(piece.rotation, piece.translation),
-        slab,
-        coal.Transform3s(M.rotation, M.translation),
-        coal.DistanceRequest(),
-        result,
-    )
-
-
-@pytest.mark.parametrize(("name", "hands"), [("g1", False), ("g1", True), ("talos", False)])
-def test_a_surface_laid_flat_is_the_first_to_touch(name: str, hands: bool) -> None:
-    """Laid on a plane, a robot surface touches it before any other piece of the robot:
-    its own link's pieces reach past the plane no deeper than IK-and-statics lets them
-    (``contact_sink``: a mesh face defines the plane), and the link before it clears the
-    plane by 1 mm (to the 0.1 mm the faces are rounded to) at some angle of the joint
-    between them (MuJoCo's loaded pads sink about 1 mm). Before, G1's wrist pitch link reached 4.6 mm
-    past the rubber hand's face at every wrist yaw: in MuJoCo it held the palm off the
-    cargo bay's panels, where 8 of 10 plans stopped. coal's distances to a slab, against
-    the mesh vertices ``scripts/fit_postures.py`` places the faces by."""
-    robot = load_robot(name, hands=hands)
-    model = robot.model
-    data = model.createData()
-    slab = coal.Box(4.0, 4.0, 0.2)
-    sink = IKStaticsConfig().contact_sink
-    assert sink is not None
-    for surface_name, surface in robot.surfaces.items():
-        joint = model.frames[model.getFrameId(surface.frame)].parentJoint
-        index = model.joints[joint].idx_q
-        pieces = robot.collision_model.geometryObjects
-        own = [g for g in pieces if g.parentJoint == joint and not g.name.startswith("pad_")]
-        before = [g for g in pieces if g.parentJoint == model.parents[joint] > 0]
-        best = np.inf
-        low, high = model.lowerPositionLimit[index], model.upperPositionLimit[index]
-        for angle in np.linspace(low, high, 33) if before else [None]:
-            q = pin.neutral(model)
-            if angle is not None:  # the joint between the two links
-                q[index] = angle
-            pin.framesForwardKinematics(model, data, q)
-            plane = robot.surface_placement(data, surface_name)
-            # the slab's top face on the surface's plane, the slab outside the robot
-            M = pin.SE3(plane.rotation, plane.translation + 0.1 * plane.rotation[:, 2])
-            for g in own:
-                assert _clearance(g, data, slab, M) > -sink, (surface_name, g.name)
-            if before:
-                best = min(best, max(-_clearance(g, data, slab, M) for g in before))
-        assert best < -1e-3 + 1e-4 or not before, (surface_name, best)

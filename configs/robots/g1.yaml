@@ -11,7 +11,7 @@ surfaces:
     bilateral: false
   left_hand:
     frame: left_rubber_hand
-    vertices: [[0.0000, -0.0325, -0.0321], [0.0590, -0.0325, -0.0321], [0.0590, -0.0325, 0.0431], [0.0000, -0.0325, 0.0431]]  # outward normal -y
+    vertices: [[0.0000, -0.0269, -0.0321], [0.0590, -0.0269, -0.0321], [0.0590, -0.0269, 0.0431], [0.0000, -0.0269, 0.0431]]  # outward normal -y
     bilateral: true
   left_knee:
     frame: left_knee_link
@@ -27,7 +27,7 @@ surfaces:
     bilateral: false
   right_hand:
     frame: right_rubber_hand
-    vertices: [[0.0000, 0.0325, -0.0305], [0.0000, 0.0325, 0.0431], [0.0596, 0.0325, 0.0431], [0.0596, 0.0325, -0.0305]]  # outward normal +y
+    vertices: [[0.0000, 0.0269, -0.0305], [0.0000, 0.0269, 0.0431], [0.0596, 0.0269, 0.0431], [0.0596, 0.0269, -0.0305]]  # outward normal +y
     bilateral: true
   right_knee:
     frame: right_knee_link
@@ -64,16 +64,13 @@ posture_contacts:
   all_fours: [left_knee, right_knee, left_forearm, right_forearm]
   crouch: [left_foot, right_foot]
 # The variant with dexterous hands (urdf_with_hands) has palm links instead of the
-# rubber hands: the palm's inner face, from the bounding box of its mesh, moved out
-# 12.1 mm to where the wrist yaw link (6.5 mm past the face) and, at some wrist yaw,
-# the wrist pitch link (11.1 mm at best) stay 1 mm behind it, as
-# scripts/fit_postures.py moves the rubber hands' faces (BEFORE_CLEARANCE).
+# rubber hands: the palm's inner face, from the bounding box of its mesh.
 hand_variant_surfaces:
   left_hand:
     frame: left_hand_palm_link
-    vertices: [[0.0100, -0.0325, -0.0350], [0.0800, -0.0325, -0.0350], [0.0800, -0.0325, 0.0350], [0.0100, -0.0325, 0.0350]]  # outward normal -y
+    vertices: [[0.0100, -0.0204, -0.0350], [0.0800, -0.0204, -0.0350], [0.0800, -0.0204, 0.0350], [0.0100, -0.0204, 0.0350]]  # outward normal -y
     bilateral: true
   right_hand:
     frame: right_hand_palm_link
-    vertices: [[0.0100, 0.0325, 0.0350], [0.0800, 0.0325, 0.0350], [0.0800, 0.0325, -0.0350], [0.0100, 0.0325, -0.0350]]  # outward normal +y
+    vertices: [[0.0100, 0.0204, 0.0350], [0.0800, 0.0204, 0.0350], [0.0800, 0.0204, -0.0350], [0.0100, 0.0204, -0.0350]]  # outward normal +y
     bilateral: true

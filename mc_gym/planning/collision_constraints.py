@@ -15,11 +15,9 @@ piece that makes it: :func:`~mc_gym.robots.robot.pad_name`) with the surface it
 touches; pairs of robot pieces on one limb (one unbranched chain: a leg, an arm, the
 waist), which joint limits hold apart; and pairs that already touch in the robot's
 standing posture (neighbours whose meshes overlap by design). The other pieces of a
-contact's link may reach ``contact_sink`` into its surface (1 mm: a mesh face defines
-the surface), and those of the link before it stay off it: exempting them, as MuJoCo
-does not, let a wrist sink 16 mm into the floor its palm was put on, and in MuJoCo a
-wrist that reaches the surface holds the palm off it (every robot surface lies where
-the link before it can clear it: ``scripts/fit_postures.py``). A grasp's wrist (the
+contact's link and of the link before it stay off its surface, but ``contact_sink``
+deep (a hull a little larger than the link's mesh): exempting them, as MuJoCo does
+not, let a wrist sink 16 mm into the floor its palm was put on. A grasp's wrist (the
 link before a gripper's, on a graspable surface) stays exempt, as it is in MuJoCo
 (:class:`~mc_gym.sim.MujocoSim`), which the grasp's weld holds. With
 ``contact_sink=None`` the two links are exempt against the surface whole (the
@@ -313,9 +311,9 @@ class CollisionConstraints:
         held: robot surfaces whose links a controller holds fixed (6-D contacts): their
             links keep no distance to the scene, which cannot change while they are
             held (a sole on a tread next to the landing's slab).
-        contact_sink: how deep [m] the pieces of a contact's link, other than its
-            pad, may reach into its surface (their margin is ``-contact_sink``; the
-            link before it keeps a margin of 0); None exempts both links.
+        contact_sink: how deep [m] the pieces of a contact's link and of the link
+            before it, other than its pad, may reach into its surface (their margin is
+            ``-contact_sink``); None exempts them.
         self_margin: :math:`d_{\min}` [m] between two robot pieces (default: ``margin``),
             but the pieces of a contact being placed (``free``), and of the link before
             it, which keep ``margin`` from the others.
@@ -340,10 +338,10 @@ class CollisionConstraints:
         self.robot_bodies, self.env_bodies = pieces.bodies, _environment(scene).bodies
         self.joint = pieces.joint
         # Robot-scene pairs, but a contact's pad with its surface, and held links with
-        # anything; the rest of the contact's link may sink into the surface, the one
-        # before it (a wrist behind a palm, an ankle above a sole) may touch it.
+        # anything; the rest of the contact's link and of the one before it (a wrist
+        # behind a palm, an ankle above a sole) keep off the surface but the sink.
         excluded = np.zeros((len(self.robot_bodies), len(self.env_bodies)), dtype=bool)
-        sunk, touching = np.zeros_like(excluded), np.zeros_like(excluded)
+        sunk = np.zeros_like(excluded)
         column = {b.name: j for j, b in enumerate(self.env_bodies)}
         names = [b.name for b in self.robot_bodies]
         moving: list[int] = []  # the links of the contacts being placed, and before them
@@ -357,8 +355,7 @@ class CollisionConstraints:
             if contact_sink is None:
                 excluded[near, surface] = True
                 continue
-            sunk[self.joint == joint, surface] = True
-            touching[self.joint == parent, surface] = True
+            sunk[near, surface] = True
             excluded[names.index(_pads(robot)[contact.robot_surface]), surface] = True
             if (
                 robot.surfaces[contact.robot_surface].bilateral
@@ -381,9 +378,7 @@ class CollisionConstraints:
         between_links = self.is_self & ~self._moving
         margins = np.where(between_links, margin if self_margin is None else self_margin, margin)
         if contact_sink is not None:
-            scene_margins = margins[: len(env_first)]
-            scene_margins[touching[env_first, env_second]] = 0.0
-            scene_margins[sunk[env_first, env_second]] = -contact_sink
+            margins[: len(env_first)][sunk[env_first, env_second]] = -contact_sink
         self.activations = np.where(self.is_self, self.self_activation, activation)
         self.core = CollisionPairs(
             _world(robot, scene),

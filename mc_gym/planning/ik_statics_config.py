@@ -87,14 +87,12 @@ class IKStaticsConfig:
             being placed, which keeps ``collision_margin`` from the others (0: with a
             margin, the SQP lost the way round a leg for an arm reaching from a seated
             start).
-        contact_sink: how deep [m] the pieces of a contact's link, other than the pad
-            that makes the contact, may reach into its surface (Talos' gripper motor
-            link reaches 0.64 mm past its face); those of the link before it stay off
-            the surface, as MuJoCo holds them: with 5 mm for both links, G1's wrist
-            pitch link held the palm 1.4 mm over the cargo bay's panels, where 8 of 10
-            plans stopped. Every robot surface lies where the link before it can stay
-            1 mm behind it (``scripts/fit_postures.py``). None exempts both links
-            against that surface, as the controller's dampers do.
+        contact_sink: how deep [m] the pieces of a contact's link and of the link
+            before it, other than the pad that makes the contact, may reach into its
+            surface: as deep as the simulator's check tolerates
+            (:func:`mc_gym.sim.penetration.penetrations`, 5 mm; G1's wrist pitch link
+            reaches 4.6 mm past a flat palm). None exempts them against that surface,
+            as the controller's dampers do.
         foot_separation: how far [m] the left sole's centre stays on the left of the
             right one's, along the pelvis's lateral axis, in a request with both feet
             among its contacts (:mod:`~mc_gym.planning.foot_separation`; None: the feet may
@@ -140,7 +138,7 @@ class IKStaticsConfig:
     collisions: bool = True
     collision_margin: NonNegativeFloat = CAPABILITIES.collision_margin
     self_collision_margin: NonNegativeFloat = 0.0
-    contact_sink: NonNegativeFloat | None = 0.001
+    contact_sink: NonNegativeFloat | None = 0.005
     reach_check: bool = True
     foot_separation: Annotated[float, EXTENT] | None = CAPABILITIES.foot_separation
     hanging_foot_travel: NonNegativeFloat | None = 0.25
