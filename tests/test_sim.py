@@ -178,3 +178,35 @@ def test_no_link_pushes_another_from_rest(robot_name: str) -> None:
     )
     assert np.abs(sim.data.qacc[6:]).max() < 1.0
     assert np.abs(expected[6:]).max() < 1.0
+
+
+# Cargo bay seed 7 at 704721a, step 14 (the left hand onto panel_1), where the hand
+# stopped: the palm's centre 1.4 mm over the panel, MuJoCo's contacts the wrist's.
+_PROPPED_PALM = np.array(
+    """
+    0.508252 0.00625 0.403665 -0.169616 0.658688 0.03668 0.73213 -1.128809
+    -0.355944 0.27502 2.150324 -0.801397 0.025912 -2.499329 -0.047433 -0.502042
+    1.936936 -0.862732 -0.147054 -0.223826 -0.272416 0.448587 -0.672103 -0.087496
+    1.277127 -0.411072 -0.636165 0.671671 1.339804 0.183003 -0.352522 -0.062043
+    1.206596 0.00403 -0.005086 -0.020766
+    """.split(),
+    dtype=float,
+)
+
+
+def test_a_palm_lands_on_its_wrist() -> None:
+    """G1's wrist pitch link reaches 4.6 mm past the palm's face: put on a panel, the
+    palm rests on the wrist's end cap, and the hand's surface force is the wrist's (the
+    rubber hand itself touches nothing); the foot's is its own link's, and the seat (on
+    the base, with no link before it) has none."""
+    scene = load_scene("cargo_bay", seed=7)
+    robot = load_robot(scene.robot)
+    sim = MujocoSim(robot, scene)
+    sim.set_configuration(_PROPPED_PALM)
+    mujoco.mj_forward(sim.model, sim.data)
+    touching = {robot.model.names[joint] for joint, _, _ in sim.scene_contacts()}
+    assert touching == {"left_wrist_pitch_joint", "right_ankle_roll_joint"}
+    normal = scene.surfaces["panel_1"].normal
+    forces = {name: float(force @ normal) for name, force in sim.surface_forces().items()}
+    assert forces["left_hand"] > 16.0  # the FSM's touchdown: 0.05 m g
+    assert forces["right_foot"] > 16.0 and forces["seat"] == forces["left_knee"] == 0.0

@@ -418,11 +418,19 @@ class MujocoSim:
 
     def surface_forces(self) -> dict[str, np.ndarray]:
         """Per robot surface: the summed world force [N] the scene exerts on the links
-        its frame's joint moves."""
+        its frame's joint moves and on the link before them (none before the base's
+        children): a body lands on its surface with either. G1's palm lands on its
+        wrist: the wrist pitch link's end cap, on the wrist yaw axis, reaches 4.6 mm past
+        the rubber hand's face at every yaw (IK-and-statics lets it sink 5 mm,
+        ``contact_sink``), and held the palm 1.4 mm over the cargo bay's panels."""
         joints, _, forces = self._robot_scene_contacts()
         by_joint = np.zeros((self.robot.model.njoints, 3))
         np.add.at(by_joint, joints, forces)
-        return {name: by_joint[joint] for name, joint in self.surface_joints.items()}
+        parents = self.robot.model.parents
+        return {
+            name: by_joint[joint] + (by_joint[parents[joint]] if parents[joint] > 1 else 0.0)
+            for name, joint in self.surface_joints.items()
+        }
 
     def _robot_scene_contacts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The robot-scene contacts as arrays: pinocchio joint (K,), scene geom (K,),
