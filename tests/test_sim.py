@@ -210,3 +210,28 @@ def test_a_palm_lands_on_its_wrist() -> None:
     forces = {name: float(force @ normal) for name, force in sim.surface_forces().items()}
     assert forces["left_hand"] > 16.0  # the FSM's touchdown: 0.05 m g
     assert forces["right_foot"] > 16.0 and forces["seat"] == forces["left_knee"] == 0.0
+
+
+def test_a_loaded_sole_holds_on_a_tilted_slab() -> None:
+    """With the simulation's contact settings, a sole-sized box of 16 kg (half G1's
+    weight) on a slab tilted 15° (tangential over normal 0.27, μ 0.8) creeps less than
+    0.2 mm/s: MuJoCo's soft friction cannot account for the executions' slides of 1 cm/s."""
+    opt = MujocoSim(load_robot("g1"), load_scene("tilted_spiral", seed=0)).model.opt
+    cone = "elliptic" if opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC else "pyramidal"
+    geom = 'friction="0.8 0.005 0.0001"'
+    xml = f"""
+    <mujoco>
+      <option timestep="{opt.timestep}" cone="{cone}" impratio="{opt.impratio}"
+              noslip_iterations="{opt.noslip_iterations}"/>
+      <worldbody>
+        <body euler="0 15 0"><geom type="box" size="1 1 0.05" pos="0 0 -0.05" {geom}/></body>
+        <body name="sole" pos="0 0 0.002" euler="0 15 0"><freejoint/>
+          <geom type="box" size="0.1 0.0377 0.001" mass="16" {geom}/></body>
+      </worldbody>
+    </mujoco>"""
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    mujoco.mj_step(model, data, nstep=int(1.0 / opt.timestep))  # settle
+    start = data.body("sole").xpos.copy()
+    mujoco.mj_step(model, data, nstep=int(5.0 / opt.timestep))
+    assert np.linalg.norm(data.body("sole").xpos - start) / 5.0 < 2e-4
