@@ -24,7 +24,7 @@ class ExecutionRecording:
         q: (F, nq) configurations in pinocchio's convention.
         force_names: the robot surfaces whose forces are recorded.
         forces: (F, S, 3) world force [N] the scene exerts on each of those surfaces'
-            links (:meth:`~mc_gym.sim.MujocoSim.surface_forces`).
+            links and the links before them (:meth:`~mc_gym.sim.MujocoSim.surface_forces`).
     """
 
     t: np.ndarray

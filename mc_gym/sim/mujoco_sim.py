@@ -426,7 +426,7 @@ class MujocoSim:
         joints, _, forces = self._robot_scene_contacts()
         by_joint = np.zeros((self.robot.model.njoints, 3))
         np.add.at(by_joint, joints, forces)
-        parents = self.robot.model.parents
+        parents = self.robot.model.parents  # joint 1 is the floating base's
         return {
             name: by_joint[joint] + (by_joint[parents[joint]] if parents[joint] > 1 else 0.0)
             for name, joint in self.surface_joints.items()
