@@ -134,25 +134,26 @@ class MujocoSim:
             pos=[1.8, -2.6, 1.2],
             xyaxes=[0.82, 0.57, 0, -0.2, 0.29, 0.94],
         )
-        self.model = spec.compile()
-        self.data = mujoco.MjData(self.model)
-        self._index_joints()
-        self._root_body = self.model.body(root.name).id
+        self._compile(spec, root.name)
         start = robot.q_home if scene is None else scene.q_start
         overlapping = self._overlapping_links(start)
         if overlapping:  # excluded, and the model built again
             for first, second in overlapping:
                 spec.add_exclude(bodyname1=first, bodyname2=second)
-            self.model = spec.compile()
-            self.data = mujoco.MjData(self.model)
-            self._index_joints()
-            self._root_body = self.model.body(root.name).id
+            self._compile(spec, root.name)
         mujoco.mj_resetData(self.model, self.data)  # the check leaves no state behind
         self._renderer: Any = None
         if scene is not None:
             self.set_configuration(scene.q_start)
 
     # --- model assembly ------------------------------------------------------------
+
+    def _compile(self, spec: mujoco.MjSpec, root: str) -> None:
+        """The model and data of ``spec``, and the indices read from them."""
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        self._index_joints()
+        self._root_body = self.model.body(root).id
 
     def _overlapping_links(self, q: np.ndarray) -> list[tuple[str, str]]:
         """Pairs of robot links whose collision geometry interpenetrates at q, the start
@@ -330,6 +331,13 @@ class MujocoSim:
         # The pinocchio joint of each robot surface's link (public: judges use it), and
         # the joint moving each geom's body (-1 for the scene's geoms).
         self.surface_joints = self.robot.surface_joints
+        # ... and of the link before it (0, the universe's, which bears nothing, for the
+        # floating base's children): surface_forces counts both.
+        parents = model.parents
+        self._surface_before = {
+            name: parents[joint] if parents[joint] > 1 else 0
+            for name, joint in self.surface_joints.items()
+        }
         self._geom_names = [
             self.model.geom(g).name.split("_", 1)[-1] for g in range(self.model.ngeom)
         ]
@@ -426,9 +434,8 @@ class MujocoSim:
         joints, _, forces = self._robot_scene_contacts()
         by_joint = np.zeros((self.robot.model.njoints, 3))
         np.add.at(by_joint, joints, forces)
-        parents = self.robot.model.parents  # joint 1 is the floating base's
         return {
-            name: by_joint[joint] + (by_joint[parents[joint]] if parents[joint] > 1 else 0.0)
+            name: by_joint[joint] + by_joint[self._surface_before[name]]
             for name, joint in self.surface_joints.items()
         }
 
