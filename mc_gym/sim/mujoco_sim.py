@@ -334,10 +334,10 @@ class MujocoSim:
         # ... and of the link before it (0, the universe's, which bears nothing, for the
         # floating base's children): surface_forces counts both.
         parents = model.parents
-        self._surface_before = {
-            name: parents[joint] if parents[joint] > 1 else 0
-            for name, joint in self.surface_joints.items()
-        }
+        self._surface_names = list(self.surface_joints)
+        links = list(self.surface_joints.values())
+        self._surface_links = np.array(links)
+        self._surface_before = np.array([parents[j] if parents[j] > 1 else 0 for j in links])
         self._geom_names = [
             self.model.geom(g).name.split("_", 1)[-1] for g in range(self.model.ngeom)
         ]
@@ -434,10 +434,8 @@ class MujocoSim:
         joints, _, forces = self._robot_scene_contacts()
         by_joint = np.zeros((self.robot.model.njoints, 3))
         np.add.at(by_joint, joints, forces)
-        return {
-            name: by_joint[joint] + by_joint[self._surface_before[name]]
-            for name, joint in self.surface_joints.items()
-        }
+        summed = by_joint[self._surface_links] + by_joint[self._surface_before]
+        return dict(zip(self._surface_names, summed, strict=True))
 
     def _robot_scene_contacts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The robot-scene contacts as arrays: pinocchio joint (K,), scene geom (K,),
