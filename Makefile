@@ -23,6 +23,10 @@ $(STAMP): pyproject.toml
 	# The compiled core builds against the pin wheel installed here (its headers and
 	# libraries), so without build isolation.
 	$(PY) -m pip install $(BUILD_DEPS)
+	# pycddlib-standalone comes as a source distribution only, and its isolated build
+	# compiles without running Cython: build it with Cython installed here.
+	$(PY) -m pip install 'cython>=3.0'
+	$(PY) -m pip install --no-build-isolation 'pycddlib-standalone>=3.0'
 	$(PY) -m pip install --no-build-isolation -e '.[all]'
 	$(PY) -m pip install --no-deps pypoman==2.0.0
 	touch $(STAMP) $(CORE)
