@@ -459,7 +459,11 @@ def build_parser() -> argparse.ArgumentParser:
     comparison.add_argument(
         "--planners", default="search,guided,policy,random", help="comma-separated planners"
     )
-    comparison.add_argument("--model-dir", default="models", help="<Task>-v0.zip policies")
+    comparison.add_argument(
+        "--model-dir",
+        default="models",
+        help="<Task>-v0.zip policies and <Task>-v0.feasibility.pt models (guided: either)",
+    )
     comparison.add_argument("--time-limit", type=float, default=60.0, help="search budget [s]")
     comparison.add_argument("--execute", action="store_true", help="execute plans in MuJoCo")
     backend = comparison.add_mutually_exclusive_group()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import pytest
@@ -14,6 +15,7 @@ from mc_gym.agents.comparison import (
     read_rows,
     run_instance,
 )
+from mc_gym.agents.guide import SearchGuide
 from mc_gym.exceptions import AgentError
 from mc_gym.planning import Plan
 
@@ -83,6 +85,24 @@ def test_an_instance_that_raises_is_a_row() -> None:
     row = run_instance("policy", TASK, 1, CompareConfig("/nonexistent"))
     assert row["success"] is False and row["plan"] is None
     assert row["error"].startswith("AgentError: /nonexistent/Walk-v0.zip: no such model")
+
+
+def test_a_feasibility_model_alone_guides(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A task with a feasibility model and no policy: ``guided`` is the search in the
+    feasibility model's order (the guide built without a policy, its ranking used);
+    with neither model, the row names both files."""
+    for suffix in (".feasibility.pt", ".feasibility.json"):
+        shutil.copy(Path(MODELS) / f"Walk-v0{suffix}", tmp_path)
+    guides: list[SearchGuide] = []
+    options = SearchGuide.search_options
+    monkeypatch.setattr(SearchGuide, "search_options", lambda g: guides.append(g) or options(g))
+    row = run_instance("guided", TASK, SEEDS[0], CompareConfig(str(tmp_path)))
+    assert row["error"] == "" and row["success"] is True
+    (guide,) = guides
+    assert guide.policy is None and guide.feasibility is not None
+    assert guide.stats["nodes"] > 0
+    empty = run_instance("guided", TASK, SEEDS[0], CompareConfig(str(tmp_path / "none")))
+    assert "Walk-v0.zip: no such model, nor Walk-v0.feasibility.pt beside it" in empty["error"]
 
 
 def test_bad_comparison_input_is_named(tmp_path: Path) -> None:

@@ -2,7 +2,8 @@
 :class:`~mc_gym.planning.Plan` (or none) and its IK-and-statics calls:
 
 * ``search``: the best-first stance search (:func:`~mc_gym.envs.task_search.task_search`);
-* ``guided``: the same search guided by the task's policy and feasibility model
+* ``guided``: the same search guided by the task's policy and feasibility model, or
+  by the feasibility model alone where the task has no policy
   (:class:`~mc_gym.agents.guide.SearchGuide`);
 * ``policy``: the trained policy's greedy episode (:func:`~mc_gym.agents.evaluation.run_episode`),
   its stances as the plan;
@@ -17,6 +18,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+import gymnasium as gym
 
 from mc_gym.agents.algorithms import load_model
 from mc_gym.agents.demonstrations import make_task
@@ -110,20 +113,38 @@ def run_planner(
         env.reset(seed=seed, options={"scene_seed": seed})
         search = task_search(env.unwrapped)  # type: ignore[arg-type]
     else:
-        _, card = load_model(_existing(model_path(model_dir, task)), task)
-        env = card.make_env()
-        env.reset(seed=seed, options={"scene_seed": seed})
-        feasibility = feasibility_path(model_dir, task)
-        guide = SearchGuide.load(
-            env,
-            model_path(model_dir, task),
-            feasibility if feasibility.exists() else None,
-            **(guide_options or {}),
-        )
+        env, guide = _guide(task, seed, model_dir, guide_options or {})
         search = task_search(env.unwrapped, **guide.search_options())  # type: ignore[arg-type]
     plan = search.plan(time_limit=time_limit)
     env.close()
     return PlannerResult(plan, int(search.stats["ik_calls"]), time.perf_counter() - started)
+
+
+def _guide(
+    task: str, seed: int, model_dir: str | Path, options: dict[str, Any]
+) -> tuple[gym.Env, SearchGuide]:
+    """The task on scene seed ``seed`` and its guide: the policy of ``model_dir`` with
+    the feasibility model beside it when there is one, else the feasibility model alone
+    (a task with no trained policy, guided by its recorded attempts)."""
+    policy, feasibility = model_path(model_dir, task), feasibility_path(model_dir, task)
+    if policy.exists():
+        _, card = load_model(policy, task)
+        env = card.make_env()
+    elif feasibility.exists():
+        env = make_task(task)
+    else:
+        raise AgentError(
+            f"{policy}: no such model, nor {feasibility.name} beside it "
+            "(train one with mc-gym train or clone, or agents/feasibility.py)"
+        )
+    env.reset(seed=seed, options={"scene_seed": seed})
+    guide = SearchGuide.load(
+        env,
+        policy if policy.exists() else None,
+        feasibility if feasibility.exists() else None,
+        **options,
+    )
+    return env, guide
 
 
 def _existing(path: Path) -> Path:
