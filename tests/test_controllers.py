@@ -108,6 +108,32 @@ def test_recovers_from_a_push_at_the_pelvis(walk) -> None:
     assert np.linalg.norm(sim.velocity()) < 0.05
 
 
+def test_the_friction_scale_bounds_the_vertex_forces(walk) -> None:
+    """A COM pulled 0.15 m sideways asks for more friction than the floor gives: with
+    ``friction_scale`` s every vertex force stays in the inner pyramid of s μ (each
+    tangential component at most s μ / √2 of the normal one), which the unscaled QP
+    exceeds."""
+    robot, scene = walk
+    q, v = scene.q_start, np.zeros(robot.model.nv)
+    surface = scene.surfaces["floor"]
+    tangents = surface.rotation[:, :2]
+
+    def largest_ratio(scale: float) -> float:
+        controller = _standing(robot, scene, ControllerConfig(friction_scale=scale))
+        controller.tasks[0] = ComTask(robot.com(q) + np.array([0.0, 0.15, 0.0]))
+        output = controller.solve(q, v)
+        assert output.success, output.status
+        forces = np.concatenate(list(output.forces.values()))
+        normal = forces @ surface.normal
+        loaded = normal > 1.0  # [N]; the others carry nothing
+        assert loaded.any()
+        return float(np.max(np.abs(forces[loaded] @ tangents) / normal[loaded, None]))
+
+    bound = 0.5 * scene.surfaces["floor"].mu / np.sqrt(2.0)
+    assert largest_ratio(0.5) <= bound + 1e-6
+    assert largest_ratio(1.0) > 1.5 * bound
+
+
 def test_h_and_v_friction_forms_agree(walk) -> None:
     """Eq. 30 and eq. 31 describe the same cones: the same accelerations and wrench."""
     robot, scene = walk

@@ -78,13 +78,19 @@ class ControlContact:
     in_joint: pin.SE3 = field(init=False)
     vertices: np.ndarray = field(init=False)  # (N, 3) in the joint frame
     support_scale: float = field(init=False)  # the vertices' shrink about their mean
+    mu: float = field(init=False)  # the friction coefficient the QP holds it by
     levers: np.ndarray = field(
         init=False
     )  # (6, N, 3): [I; [p_i]x] by row, p_i in the surface frame
     vertex_map: np.ndarray = field(init=False)  # (3, k): world force of a vertex's variables
 
     def bind(
-        self, robot: Robot, form: str, edges: int, support_scale: float = 1.0
+        self,
+        robot: Robot,
+        form: str,
+        edges: int,
+        support_scale: float = 1.0,
+        friction_scale: float = 1.0,
     ) -> ControlContact:
         """Attach to the robot and fix the friction form: caches the force maps. Forces
         act at the vertices shrunk by ``support_scale`` about their mean, which keeps the
@@ -104,6 +110,7 @@ class ControlContact:
         self.levers = np.ascontiguousarray(levers.transpose(1, 0, 2))
         self._surface_rotation = self.in_joint.rotation.copy()  # in the joint frame
         self.form, self.edges = form, edges
+        self.mu = friction_scale * self.surface.mu
         self.vertex_map = self._vertex_map()
         self.force_map = np.kron(np.eye(self.vertex_count), self.vertex_map)
         self.friction = self._friction()
@@ -139,7 +146,7 @@ class ControlContact:
         """(3, k): world force of one vertex from its variables (one block of T)."""
         R = self.surface.rotation
         if self.form == "V" and not self.bilateral:
-            K = friction_cone_span([0.0, 0.0, 1.0], self.surface.mu, self.edges, inner=True)
+            K = friction_cone_span([0.0, 0.0, 1.0], self.mu, self.edges, inner=True)
             return R @ K
         return R
 
@@ -147,7 +154,7 @@ class ControlContact:
         """Rows F with :math:`F z \\leq 0` (H-form, unilateral); empty otherwise."""
         if self.form == "V" or self.bilateral:
             return np.zeros((0, self.variable_count))
-        F = friction_cone_face([0.0, 0.0, 1.0], self.surface.mu, self.edges, inner=True)
+        F = friction_cone_face([0.0, 0.0, 1.0], self.mu, self.edges, inner=True)
         return np.kron(np.eye(self.vertex_count), F)
 
     @property

@@ -41,6 +41,10 @@ class ControllerConfig:
             forward with their rates in between).
         support_scale: contact polygons shrunk about their vertex mean by this factor:
             a centre-of-pressure margin (contacts in the simulator are soft).
+        friction_scale: the friction coefficient the QP holds each unilateral contact
+            by, as a share of its surface's μ: a margin against slipping. At the full μ
+            the tilted spiral's stance soles slid (MuJoCo's contact points on their
+            cones under the torsion of a swing, README).
         min_normal_force: smallest summed normal force per fixed unilateral contact [N].
         capture_point: in single support, the capture point kept over the sole
             (:mod:`~mc_gym.controllers.capture_point`).
@@ -67,6 +71,7 @@ class ControllerConfig:
     collision_deceleration: PositiveFloat = 10.0
     collision_refresh: PositiveInt = 4
     support_scale: Annotated[float, Bounds(0.0, 1.0, strict=True)] = 0.8
+    friction_scale: Annotated[float, Bounds(0.0, 1.0, strict=True)] = 1.0
     min_normal_force: NonNegativeFloat = 0.0
     capture_point: bool = True
     capture_scale: Annotated[float, Bounds(0.0, 1.0, strict=True)] = 0.6

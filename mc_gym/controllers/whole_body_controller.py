@@ -145,6 +145,7 @@ class WholeBodyController:
                 self.config.friction_form,
                 self.config.friction_edges,
                 self.config.support_scale,
+                self.config.friction_scale,
             )
             for c in contacts
         ]
