@@ -94,7 +94,8 @@ class ControlContact:
     ) -> ControlContact:
         """Attach to the robot and fix the friction form: caches the force maps. Forces
         act at the vertices shrunk by ``support_scale`` about their mean, which keeps the
-        centre of pressure off the edges the foot would roll about."""
+        centre of pressure off the edges the foot would roll about, in the pyramids of
+        ``friction_scale`` times the surface's μ (a margin against slipping)."""
         rs = robot.surfaces[self.robot_surface]
         frame = robot.model.frames[robot.model.getFrameId(rs.frame)]
         self.joint = frame.parentJoint
