@@ -127,9 +127,10 @@ def _guide(
     the feasibility model beside it when there is one, else the feasibility model alone
     (a task with no trained policy, guided by its recorded attempts)."""
     policy, feasibility = model_path(model_dir, task), feasibility_path(model_dir, task)
+    trained = policy if policy.exists() else None
     learned = feasibility if feasibility.exists() else None
-    if policy.exists():
-        _, card = load_model(policy, task)
+    if trained is not None:
+        _, card = load_model(trained, task)
         env = card.make_env()
     elif learned is not None:
         env = make_task(task)
@@ -139,7 +140,7 @@ def _guide(
             "(train one with mc-gym train or clone, or agents/feasibility.py)"
         )
     env.reset(seed=seed, options={"scene_seed": seed})
-    guide = SearchGuide.load(env, policy if policy.exists() else None, learned, **options)
+    guide = SearchGuide.load(env, trained, learned, **options)
     return env, guide
 
 
