@@ -145,6 +145,67 @@ def test_step_reaches_its_target(walk) -> None:
     assert np.hypot(pose[0] - (x + 0.15), pose[1] - y) < 0.05
 
 
+def _joint(robot: Robot, name: str) -> int:
+    return robot.model.joints[robot.model.getJointId(name)].idx_q
+
+
+def test_the_default_guide_rests_the_free_arms_and_waist(walk) -> None:
+    """With ``free_limbs_at_rest`` and no ``q_guide``, the joints that carry no contact
+    and lie on no leg are guided to the standing posture: both arms and the waist while
+    only the feet hold; with a hand on a surface its arm and the waist keep
+    ``q_init``'s, the other arm rests; the legs keep ``q_init``'s. Solved from a start
+    with a shoulder raised, the free arm comes down (and stays up by default)."""
+    from mc_gym.planning.rest_guide import rest_guide
+
+    robot, scene = walk
+    q = scene.q_start.copy()
+    names = [robot.model.names[j] for j in range(2, robot.model.njoints)]
+    for name in names:
+        q[_joint(robot, name)] += 0.3
+    home, feet = robot.q_home, list(scene.start)
+    hand = Contact("right_hand", "floor", (0.3, -0.3, 0.0))
+    for contacts, held in ((feet, ()), ([*feet, hand], ("waist", "right_"))):
+        guide = rest_guide(robot, contacts, q)
+        np.testing.assert_array_equal(guide[:7], q[:7])
+        for name in names:
+            i = _joint(robot, name)
+            leg = any(part in name for part in ("hip", "knee", "ankle"))
+            rests = not leg and not any(name.startswith(h) for h in held)
+            assert guide[i] == (home[i] if rests else q[i]), name
+    raised = scene.q_start.copy()
+    shoulder = _joint(robot, "left_shoulder_pitch_joint")
+    raised[shoulder] = home[shoulder] - 1.0
+    for rest, expected in ((True, home[shoulder]), (False, raised[shoulder])):
+        config = IKStaticsConfig(free_limbs_at_rest=rest)
+        result = solve_ik_statics(robot, scene, feet, raised, config=config)
+        assert result.success, result.reason
+        assert result.q[shoulder] == pytest.approx(expected, abs=0.05)
+
+
+def test_the_pelvis_yaw_has_its_own_weight(walk) -> None:
+    """The α term weighs the free flyer's turn about its own z axis by
+    ``base_yaw_weight`` (``base_weight`` when None) and the rest of it by
+    ``base_weight``: from a start whose pelvis is turned 0.4 rad over the fixed feet
+    (the hips' yaw taking the turn), the solution turns the pelvis back less with the
+    yaw's weight high than with it at the base's."""
+    robot, scene = walk
+    feet = list(scene.start)
+    q = scene.q_start.copy()
+    turn = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, 0.4), np.zeros(3))
+    q[:7] = pin.SE3ToXYZQUAT(pin.XYZQUATToSE3(q[:7]) * turn)
+    for side in ("left", "right"):
+        q[_joint(robot, f"{side}_hip_yaw_joint")] -= 0.4
+    yaws = []
+    for weight in (None, 10.0):
+        config = IKStaticsConfig(base_yaw_weight=weight, free_limbs_at_rest=False)
+        result = solve_ik_statics(robot, scene, feet, q, q_guide=q, config=config)
+        assert result.success, result.reason
+        rotation = pin.XYZQUATToSE3(result.q[:7]).rotation
+        yaws.append(float(np.arctan2(rotation[1, 0], rotation[0, 0])))
+    start = float(np.arctan2(*pin.XYZQUATToSE3(q[:7]).rotation[[1, 0], 0]))
+    assert abs(yaws[1] - start) < abs(yaws[0] - start)
+
+
 def test_joint_margin_keeps_every_joint_inside_its_limits(walk) -> None:
     """With ``joint_margin`` the solution keeps every joint that far inside its limits,
     even from a start with an elbow on its limit (the controller's joint-limit dampers

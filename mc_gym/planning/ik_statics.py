@@ -50,6 +50,7 @@ from mc_gym.exceptions import InvalidStanceError
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.planning.ik_statics_problem import Evaluation, IKStaticsProblem, joint_box
 from mc_gym.planning.reach_bound import unreachable_pair
+from mc_gym.planning.rest_guide import rest_guide
 from mc_gym.planning.statics_result import StaticsResult
 from mc_gym.robots import Robot
 from mc_gym.scenes import Scene
@@ -343,7 +344,9 @@ def solve_ik_statics(
         q_init: warm start (clipped into the joint limits).
         target: desired (x, y, yaw) of the (first) free contact on its surface: the
             β term of obj₁ (eq. 24).
-        q_guide: guide configuration of the α term (default: ``q_init``).
+        q_guide: guide configuration of the α term (default: ``q_init``; with
+            ``config.free_limbs_at_rest``, its free arms and waist at the standing
+            posture: :func:`~mc_gym.planning.rest_guide.rest_guide`).
         config: weights, tolerances and solver settings.
 
     Returns:
@@ -356,7 +359,10 @@ def solve_ik_statics(
     q = robot.check_configuration(q_init, "q_init").copy()
     model = robot.model
     q[7:] = np.clip(q[7:], *joint_box(model, config.joint_margin))
-    guide = q.copy() if q_guide is None else robot.check_configuration(q_guide, "q_guide")
+    if q_guide is not None:
+        guide = robot.check_configuration(q_guide, "q_guide")
+    else:
+        guide = rest_guide(robot, checked, q) if config.free_limbs_at_rest else q.copy()
     unreachable = (
         unreachable_pair(robot, scene, checked, config.geometry_tol, config.area_tol)
         if config.reach_check

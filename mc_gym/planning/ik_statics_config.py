@@ -38,7 +38,17 @@ class IKStaticsConfig:
         alpha: weight of the distance to the guide configuration (α).
         beta: weight of the distance of a free contact to its target pose (β) [1/m²].
         gamma: weight of the squared contact forces, in units of the weight m g (γ).
-        base_weight: relative weight of the free-flyer coordinates in the distance.
+        base_weight: relative weight of the free-flyer coordinates in the distance
+            (but the yaw's).
+        base_yaw_weight: relative weight of the free flyer's turn about its own z axis
+            (the pelvis's yaw when upright); None: ``base_weight``. At 0.1 the pelvis
+            turns freely (103° in one transition of the tilted spiral, the stance sole
+            then sliding); 1.0 makes it as dear as a joint (see ``free_limbs_at_rest``).
+        free_limbs_at_rest: the α term's default guide (no ``q_guide``) holds the joints
+            that carry no contact, the legs' excepted, at the standing posture
+            (:mod:`~mc_gym.planning.rest_guide`), not where the last transition left
+            them. Off by default: with ``base_yaw_weight=1.0`` it executed 13 of 20
+            tilted-spiral plans against 6, but 7 of 10 stairs plans against 9 (README).
         damping: Levenberg-Marquardt damping on the configuration step.
         max_iterations: SQP iterations before giving up.
         stall_iterations: an infeasible solve whose constraint violation did not fall
@@ -113,6 +123,8 @@ class IKStaticsConfig:
     beta: NonNegativeFloat = 10.0
     gamma: NonNegativeFloat = 1e-2
     base_weight: NonNegativeFloat = 0.1
+    base_yaw_weight: NonNegativeFloat | None = None
+    free_limbs_at_rest: bool = False
     damping: NonNegativeFloat = 1e-4
     max_iterations: PositiveInt = 150
     stall_iterations: PositiveInt = 4

@@ -115,6 +115,8 @@ class IKStaticsProblem:
         )
         weights = np.full(self.nv, config.alpha)
         weights[:6] *= config.base_weight
+        if config.base_yaw_weight is not None:  # about the pelvis's own z axis
+            weights[5] = config.alpha * config.base_yaw_weight
         diagonal = np.concatenate(
             [2 * weights + config.damping, np.full(self.nf, 2 * config.gamma)]
         )
