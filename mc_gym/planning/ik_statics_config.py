@@ -39,7 +39,7 @@ class IKStaticsConfig:
         beta: weight of the distance of a free contact to its target pose (β) [1/m²].
         gamma: weight of the squared contact forces, in units of the weight m g (γ).
         base_weight: relative weight of the free-flyer coordinates in the distance
-            (but the yaw's).
+            (the yaw's too unless ``base_yaw_weight`` is set).
         base_yaw_weight: relative weight of the free flyer's turn about its own z axis
             (the pelvis's yaw when upright); None: ``base_weight``. At 0.1 the pelvis
             turns freely (103° in one transition of the tilted spiral, the stance sole
@@ -47,8 +47,9 @@ class IKStaticsConfig:
         free_limbs_at_rest: the α term's default guide (no ``q_guide``) holds the joints
             that carry no contact, the legs' excepted, at the standing posture
             (:mod:`~mc_gym.planning.rest_guide`), not where the last transition left
-            them. Off by default: with ``base_yaw_weight=1.0`` it executed 13 of 20
-            tilted-spiral plans against 6, but 7 of 10 stairs plans against 9 (README).
+            them. Off by default: with ``base_yaw_weight=1.0`` the tilted spiral's
+            seeds 0–9 and 200–209 executed 10 plans of 20 against 6, but stairs seeds
+            2, 3 and 5 stop (README).
         damping: Levenberg-Marquardt damping on the configuration step.
         max_iterations: SQP iterations before giving up.
         stall_iterations: an infeasible solve whose constraint violation did not fall

@@ -36,10 +36,9 @@ def rest_guide(robot: Robot, contacts: Iterable[Contact], q: np.ndarray) -> np.n
     each contact's link) and lie on no leg at the standing posture (``robot.q_home``)."""
     model, joints = robot.model, robot.surface_joints
     carrying = {j for c in contacts for j in model.supports[joints[c.robot_surface]]}
-    guide = q.copy()
-    home = robot.q_home
+    guide, home, legs = q.copy(), robot.q_home, _leg_joints(robot)
     for joint in range(2, model.njoints):  # 0: the universe, 1: the free flyer
-        if joint not in carrying and joint not in _leg_joints(robot):
+        if joint not in carrying and joint not in legs:
             first, count = model.idx_qs[joint], model.nqs[joint]
             guide[first : first + count] = home[first : first + count]
     return guide
