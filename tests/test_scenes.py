@@ -243,6 +243,38 @@ def test_stairs_carry_a_guide_path() -> None:
     assert all(np.allclose(q[7:], robot.postures["stand"][7:]) for q in scene.milestones)
 
 
+def test_the_spiral_carries_a_guide_path_along_its_turn() -> None:
+    """Milestones (§3.1): standing over each step, facing along the spiral (the step's
+    own yaw), climbing, then on the landing."""
+    from mc_gym.scenes.base_heading import base_heading
+
+    scene = load_scene("tilted_spiral", seed=4)
+    robot = load_robot(scene.robot)
+    steps = [n for n in scene.surfaces if n.startswith("step_")]
+    assert len(scene.milestones) == len(steps) + 1
+    assert all(np.allclose(q[7:], robot.postures["stand"][7:]) for q in scene.milestones)
+    for name, q in zip([*steps, "landing"], scene.milestones, strict=True):
+        surface = scene.surfaces[name]
+        assert np.linalg.norm(robot.com(q)[:2] - surface.center[:2]) < 0.08, name
+        heading = base_heading(pin.Quaternion(q[6], q[3], q[4], q[5]).matrix())
+        step_yaw = np.arctan2(surface.rotation[1, 0], surface.rotation[0, 0])
+        assert abs(np.angle(np.exp(1j * (heading - step_yaw)))) < 0.3, name
+    heights = [q[2] for q in scene.milestones]
+    assert heights == sorted(heights)
+
+
+def test_the_crawl_carries_a_guide_path_to_the_goal() -> None:
+    """Milestones (§3.1): the start posture moved ahead under the table, at most 0.3 m
+    apart, the last one's COM at the goal's."""
+    scene = load_scene("crawl", seed=2)
+    robot = load_robot(scene.robot)
+    coms = [robot.com(q)[:2] for q in [scene.q_start, *scene.milestones]]
+    gaps = np.diff(np.array(coms)[:, 0])
+    assert np.all(gaps > 0.0) and np.all(gaps <= 0.3 + 1e-9)
+    assert np.linalg.norm(coms[-1] - scene.goal.com_center) < 0.05
+    assert all(np.allclose(q[7:], robot.postures["all_fours"][7:]) for q in scene.milestones)
+
+
 @pytest.mark.parametrize("robot_name", ["g1", "talos"])
 def test_the_crawl_starts_facing_the_table(robot_name: str) -> None:
     """On all fours the base is pitched past vertical on G1: the start still faces +x,

@@ -223,6 +223,38 @@ def test_a_target_the_body_would_travel_far_to_is_a_lunge(short_walk) -> None:
     assert not any(lunge for _, lunge in unbounded._targets(q, AddContact("left_foot", "floor")))
 
 
+def test_an_added_sole_turns_towards_the_milestone_heading(short_walk) -> None:
+    """With a guide turned by ψ, a sole's targets turn by ψ (less the start's small
+    offset), at most π/8 a step; without a guide they keep the sole's yaw."""
+    robot, scene = short_walk
+    q = scene.q_start
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    floor = scene.surfaces["floor"]
+    placement = robot.surface_placement(data, "left_foot")
+    (_, _, yaw_now), _, _ = floor.from_world(placement.translation, placement.rotation)
+    add = AddContact("left_foot", "floor")
+
+    def turned(heading: float | None) -> list[float]:
+        guide = None
+        if heading is not None:
+            milestone = q.copy()
+            rotation = pin.rpy.rpyToMatrix(0.0, 0.0, heading) @ pin.Quaternion(
+                q[6], q[3], q[4], q[5]
+            ).matrix()
+            milestone[3:7] = pin.Quaternion(rotation).coeffs()
+            milestone[0] += 0.5
+            guide = [milestone]
+        search = StanceSearch(robot, scene, milestones=guide)
+        return [float(np.angle(np.exp(1j * (t[2] - yaw_now)))) for t, _ in search._targets(q, add)]
+
+    assert np.allclose(turned(None), 0.0, atol=1e-6)
+    small = turned(0.2)
+    assert np.allclose(small, small[0]) and abs(small[0] - 0.2) < 0.02  # the start's offset
+    assert np.allclose(turned(1.2), np.pi / 8, atol=1e-6)
+    assert np.allclose(turned(-1.2), -np.pi / 8, atol=1e-6)
+
+
 def test_a_lifted_goal_surface_costs_its_distance_to_the_goal_surface() -> None:
     """Crawling, a knee lifted off the floor (a goal surface) adds about its height to
     the priority, not its distance to the floor's centre."""

@@ -28,7 +28,7 @@ from mc_gym.planning.milestone_guide import MilestoneGuide
 from mc_gym.planning.plan import Plan
 from mc_gym.planning.transition import Transition, apply_move, moves, placement_margin
 from mc_gym.robots import CAPABILITIES, Robot
-from mc_gym.scenes import Scene, scene_reference
+from mc_gym.scenes import EnvSurface, Scene, scene_reference
 from mc_gym.stance import AddContact, Move, Stance
 
 __all__ = [
@@ -46,6 +46,8 @@ _FAR = 0.1  # [m] a failed add whose body stays this far from the surface skips 
 _PROGRESS = 0.05  # [m] a child this much better than its stance ends a partial expansion
 _PLATEAU = 1e-3  # [m] a child whose priority exceeds its parent's by less does not worsen it
 _RARE = 0.05  # a pair that gives progress less often is tried once the queue runs dry
+_TURN = math.pi / 8  # [rad] the most an added contact turns towards the guide's heading
+_LEVEL = math.cos(math.pi / 4)  # a surface whose normal is this close to vertical is level
 
 
 @dataclass
@@ -143,6 +145,15 @@ def _heading(q: np.ndarray) -> float:
     """Yaw [rad] of the base's forward axis."""
     forward = pin.Quaternion(q[6], q[3], q[4], q[5]).matrix()[:, 0]
     return float(np.arctan2(forward[1], forward[0]))
+
+
+def _yaw(rotation: np.ndarray) -> float:
+    """World yaw [rad] of a frame's x axis."""
+    return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+
+
+def _wrap(angle: float) -> float:
+    return float((angle + np.pi) % (2.0 * np.pi) - np.pi)
 
 
 def _pair(move: Move) -> tuple[str, str, str]:
@@ -259,6 +270,7 @@ class StanceSearch:
         if not start.success:
             raise SearchError(f"the start stance is not in static equilibrium: {start.reason}")
         self._nominal = self._offsets(scene.q_start)
+        self._nominal_yaw = self._yaw_offsets(scene)
         self.guide_path = MilestoneGuide.build(
             robot, scene.milestones if milestones is None else milestones, milestone_radius
         )
@@ -280,6 +292,40 @@ class StanceSearch:
             name: to_base @ (self.robot.surface_placement(data, name).translation[:2] - com)
             for name in self.robot.surfaces
         }
+
+    def _yaw_offsets(self, scene: Scene) -> dict[str, float]:
+        """World yaw [rad] of each start contact's robot surface less the base's heading
+        in the start configuration: how the start posture turns a sole (a knee) on
+        level ground relative to the body."""
+        data = self.robot.scratch_data
+        pin.framesForwardKinematics(self.robot.model, data, scene.q_start)
+        heading = _heading(scene.q_start)
+        return {
+            contact.robot_surface: _wrap(
+                _yaw(self.robot.surface_placement(data, contact.robot_surface).rotation) - heading
+            )
+            for contact in scene.start
+        }
+
+    def _turn(
+        self, data: pin.Data, move: AddContact, surface: EnvSurface, facing: float | None
+    ) -> float:
+        r"""How far [rad] an added contact turns on its surface: a start contact's robot
+        surface put on a level surface turns towards the yaw it has in the start posture
+        about the heading the body faces,
+
+        .. math:: \Delta\psi = \operatorname{clip}\big(\psi_{\text{facing}} + \delta
+            - \psi_{\text{now}}, -\Delta_{\max}, \Delta_{\max}\big),
+
+        with :math:`\delta` its start offset (:meth:`_yaw_offsets`) and
+        :math:`\Delta_{\max}` = π/8 per step, :math:`\psi_{\text{facing}}` the heading of
+        the milestone aimed at (the guide's orientation). Without a milestone, and for
+        other contacts (a hand on a rail, a palm on a wall), the contact keeps its yaw."""
+        offset = self._nominal_yaw.get(move.robot_surface)
+        if facing is None or offset is None or surface.rotation[2, 2] < _LEVEL:
+            return 0.0
+        now = _yaw(self.robot.surface_placement(data, move.robot_surface).rotation)
+        return float(np.clip(_wrap(facing + offset - now), -_TURN, _TURN))
 
     def _aim(self, milestone: int) -> np.ndarray:
         """Where the COM heads for: milestone κ's COM, then the goal."""
@@ -306,7 +352,12 @@ class StanceSearch:
         heading = self._aim(milestone) - com
         norm = float(np.linalg.norm(heading))
         direction = np.zeros(2) if norm < 1e-9 else heading / norm
-        c, s = np.cos(_heading(q)), np.sin(_heading(q))
+        guide = self.guide_path.guide(milestone)
+        facing = None if guide is None else _heading(guide)
+        # The body faces the milestone's heading (else its base's) in the step's frame.
+        body = _heading(q) if facing is None else facing
+        c, s = np.cos(body), np.sin(body)
+        yaw = _wrap(yaw + self._turn(data, move, surface, facing))
         # Keep the body where the start posture has it about the COM, a step further on.
         nominal = com + np.array([[c, -s], [s, c]]) @ self._nominal[move.robot_surface]
         E = surface.rotation[:, :2]

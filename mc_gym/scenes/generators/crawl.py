@@ -9,6 +9,8 @@ import numpy as np
 from mc_gym.scenes.generators.common import FOREARMS, HANDS, KNEES, floor, uniform
 from mc_gym.schema import Length, PositiveRange
 
+MILESTONE_SPACING = 0.3  # [m] between the guide path's milestones
+
 
 def crawl(
     rng: np.random.Generator,
@@ -37,18 +39,27 @@ def crawl(
             [(0.03, 0.57), (0.03, -0.57), (length - 0.03, 0.57), (length - 0.03, -0.57)]
         )
     ]
+    knees_x, goal_x = -0.3, start_x + length + 0.6
+    # Guide path (§3.1): the start posture moved ahead along x, the last one's COM at the
+    # goal's (the base stands about 0.15 m ahead of the knees).
+    travel = goal_x - knees_x - 0.15
+    milestones = [
+        {"posture": posture, "offset": [float(d), 0.0, 0.0]}
+        for d in np.linspace(0.0, travel, int(np.ceil(travel / MILESTONE_SPACING)) + 1)[1:]
+    ]
     return {
         "surfaces": [floor((-1.0, start_x + length + 1.5), (-1.0, 1.0))],
+        "milestones": milestones,
         "obstacles": [top, *legs],
         "start": {
             "posture": posture,
             # knees and forearms (or hands), as the robot's posture rests
-            "contacts": {"env": "floor", "position": [-0.3, 0.1], "heading": 0.0},
+            "contacts": {"env": "floor", "position": [knees_x, 0.1], "heading": 0.0},
         },
         "goal": {
             "robot_surfaces": KNEES,
             "surfaces": ["floor"],
-            "com": {"center": [start_x + length + 0.6, 0.0], "radius": 0.3},
+            "com": {"center": [goal_x, 0.0], "radius": 0.3},
         },
         "allowed_pairs": [
             {"robot": [*KNEES, *HANDS, *FOREARMS, "left_foot", "right_foot"], "surfaces": ["floor"]}

@@ -28,7 +28,10 @@ def tilted_spiral(
         rise: bounds of each step's rise [m].
         tilt: largest tilt of a step [rad].
     """
+    start_x = -0.25
     surfaces = [floor((-0.8, 0.25), (-0.6, 0.6))]
+    # Guide path (§3.1): standing over each step's centre, facing along the spiral.
+    milestones = []
     height = 0.0
     for k in range(1, int(steps) + 1):
         theta = k * angle_step
@@ -45,14 +48,27 @@ def tilted_spiral(
                 tags=["walkable", "step"],
             )
         )
+        milestones.append(_standing(center, height, theta, start_x))
     theta = (int(steps) + 1.3) * angle_step
     center = [(radius + 0.1) * np.sin(theta), radius - (radius + 0.1) * np.cos(theta)]
     surfaces.append(
         box_top("landing", [*center, height], [0.7, 0.8, height + 0.05], rpy=[0.0, 0.0, theta])
     )
+    milestones.append(_standing(center, height, theta, start_x))
     return {
         "surfaces": surfaces,
-        "start": standing_start("floor", -0.25),
+        "milestones": milestones,
+        "start": standing_start("floor", start_x),
         "goal": {"robot_surfaces": FEET, "surfaces": ["landing"]},
         "allowed_pairs": [{"robot": FEET, "tags": ["walkable"]}],
+    }
+
+
+def _standing(center: list[float], height: float, heading: float, start_x: float) -> dict[str, Any]:
+    """A milestone: the standing posture over ``center`` at ``height``, facing ``heading``
+    (the offset is from the start's feet, at x = ``start_x``)."""
+    return {
+        "posture": "stand",
+        "offset": [float(center[0]) - start_x, float(center[1]), float(height)],
+        "heading": float(heading),
     }
