@@ -239,9 +239,10 @@ def test_an_added_sole_turns_towards_the_milestone_heading(short_walk) -> None:
         guide = None
         if heading is not None:
             milestone = q.copy()
-            rotation = pin.rpy.rpyToMatrix(0.0, 0.0, heading) @ pin.Quaternion(
-                q[6], q[3], q[4], q[5]
-            ).matrix()
+            rotation = (
+                pin.rpy.rpyToMatrix(0.0, 0.0, heading)
+                @ pin.Quaternion(q[6], q[3], q[4], q[5]).matrix()
+            )
             milestone[3:7] = pin.Quaternion(rotation).coeffs()
             milestone[0] += 0.5
             guide = [milestone]
