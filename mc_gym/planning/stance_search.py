@@ -307,9 +307,7 @@ class StanceSearch:
             for contact in scene.start
         }
 
-    def _turn(
-        self, data: pin.Data, move: AddContact, surface: EnvSurface, facing: float | None
-    ) -> float:
+    def _turn(self, data: pin.Data, move: AddContact, surface: EnvSurface, facing: float) -> float:
         r"""How far [rad] an added contact turns on its surface: a start contact's robot
         surface put on a level surface turns towards the yaw it has in the start posture
         about the heading the body faces,
@@ -319,10 +317,11 @@ class StanceSearch:
 
         with :math:`\delta` its start offset (:meth:`_yaw_offsets`) and
         :math:`\Delta_{\max}` = π/8 per step, :math:`\psi_{\text{facing}}` the heading of
-        the milestone aimed at (the guide's orientation). Without a milestone, and for
-        other contacts (a hand on a rail, a palm on a wall), the contact keeps its yaw."""
+        the milestone aimed at (the guide's orientation). Other contacts (a hand on a
+        rail, a palm on a wall) keep their yaw, and so does every contact once the last
+        milestone is passed (or without a guide)."""
         offset = self._nominal_yaw.get(move.robot_surface)
-        if facing is None or offset is None or surface.rotation[2, 2] < _LEVEL:
+        if offset is None or surface.rotation[2, 2] < _LEVEL:
             return 0.0
         now = _yaw(self.robot.surface_placement(data, move.robot_surface).rotation)
         return float(np.clip(_wrap(facing + offset - now), -_TURN, _TURN))
@@ -357,7 +356,8 @@ class StanceSearch:
         # The body faces the milestone's heading (else its base's) in the step's frame.
         body = _heading(q) if facing is None else facing
         c, s = np.cos(body), np.sin(body)
-        yaw = _wrap(yaw + self._turn(data, move, surface, facing))
+        if facing is not None:
+            yaw = _wrap(yaw + self._turn(data, move, surface, facing))
         # Keep the body where the start posture has it about the COM, a step further on.
         nominal = com + np.array([[c, -s], [s, c]]) @ self._nominal[move.robot_surface]
         E = surface.rotation[:, :2]
