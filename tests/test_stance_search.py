@@ -225,7 +225,8 @@ def test_a_target_the_body_would_travel_far_to_is_a_lunge(short_walk) -> None:
 
 def test_an_added_sole_turns_towards_the_milestone_heading(short_walk) -> None:
     """With a guide turned by ψ, a sole's targets turn by ψ (less the start's small
-    offset), at most π/8 a step; without a guide they keep the sole's yaw."""
+    offset), at most π/8 a step; without a guide, or with milestones passed in (an
+    RRT's) unless asked, they keep the sole's yaw."""
     robot, scene = short_walk
     q = scene.q_start
     data = robot.model.createData()
@@ -235,7 +236,7 @@ def test_an_added_sole_turns_towards_the_milestone_heading(short_walk) -> None:
     (_, _, yaw_now), _, _ = floor.from_world(placement.translation, placement.rotation)
     add = AddContact("left_foot", "floor")
 
-    def turned(heading: float | None) -> list[float]:
+    def turned(heading: float | None, face: bool | None = True) -> list[float]:
         guide = None
         if heading is not None:
             milestone = q.copy()
@@ -246,10 +247,11 @@ def test_an_added_sole_turns_towards_the_milestone_heading(short_walk) -> None:
             milestone[3:7] = pin.Quaternion(rotation).coeffs()
             milestone[0] += 0.5
             guide = [milestone]
-        search = StanceSearch(robot, scene, milestones=guide)
+        search = StanceSearch(robot, scene, milestones=guide, face_milestones=face)
         return [float(np.angle(np.exp(1j * (t[2] - yaw_now)))) for t, _ in search._targets(q, add)]
 
     assert np.allclose(turned(None), 0.0, atol=1e-6)
+    assert np.allclose(turned(1.2, face=None), 0.0, atol=1e-6)
     small = turned(0.2)
     assert np.allclose(small, small[0]) and abs(small[0] - 0.2) < 0.02  # the start's offset
     assert np.allclose(turned(1.2), np.pi / 8, atol=1e-6)

@@ -198,6 +198,12 @@ class StanceSearch:
             milestones (§3.1) are the guide of the α term, one by one.
         milestones: guide configurations, in order (default: the scene's; see
             :func:`~mc_gym.planning.plan_guide_path` for an RRT's).
+        face_milestones: added soles (the start stance's robot surfaces, put on level
+            surfaces) turn towards the heading of the milestone aimed at, and targets
+            are placed in its frame (:meth:`_turn`). None: with the scene's own
+            milestones only (by default, or ``scene.milestones`` itself passed), whose
+            headings are set along the route; an RRT's are drawn
+            at random about the goal's direction (the walk's turns 156° over 3 m).
         partial_expansion: expand a stance move by move and stop at the first child
             ``_PROGRESS`` (5 cm) better than it, the stance going back to the queue with
             the moves left (partial-expansion best-first search): a long plan costs a
@@ -238,6 +244,7 @@ class StanceSearch:
         pose_grid: tuple[float, float] = (0.05, 0.3),
         milestone_radius: float = 0.2,
         milestones: Sequence[np.ndarray] | None = None,
+        face_milestones: bool | None = None,
         partial_expansion: bool = False,
         progress_margin: float = _PROGRESS,
         rank_by_pair: bool = True,
@@ -274,6 +281,8 @@ class StanceSearch:
         self.guide_path = MilestoneGuide.build(
             robot, scene.milestones if milestones is None else milestones, milestone_radius
         )
+        own = milestones is None or milestones is scene.milestones
+        self.face_milestones = own if face_milestones is None else face_milestones
 
     @property
     def milestones(self) -> tuple[np.ndarray, ...]:
@@ -319,7 +328,7 @@ class StanceSearch:
         :math:`\Delta_{\max}` = π/8 per step, :math:`\psi_{\text{facing}}` the heading of
         the milestone aimed at (the guide's orientation). Other contacts (a hand on a
         rail, a palm on a wall) keep their yaw, and so does every contact once the last
-        milestone is passed (or without a guide)."""
+        milestone is passed (or without a guide, or without ``face_milestones``)."""
         offset = self._nominal_yaw.get(move.robot_surface)
         if offset is None or surface.rotation[2, 2] < _LEVEL:
             return 0.0
@@ -351,7 +360,7 @@ class StanceSearch:
         heading = self._aim(milestone) - com
         norm = float(np.linalg.norm(heading))
         direction = np.zeros(2) if norm < 1e-9 else heading / norm
-        guide = self.guide_path.guide(milestone)
+        guide = self.guide_path.guide(milestone) if self.face_milestones else None
         facing = None if guide is None else _heading(guide)
         # The body faces the milestone's heading (else its base's) in the step's frame.
         body = _heading(q) if facing is None else facing
