@@ -147,6 +147,15 @@ def _heading(q: np.ndarray) -> float:
     return float(np.arctan2(forward[1], forward[0]))
 
 
+def _upright(q: np.ndarray) -> bool:
+    """Whether the base stands (its z axis within 45° of vertical): then its forward
+    axis's yaw is the way the body faces. On all fours (G1's base pitched 104°) that
+    axis points down, its horizontal part a quarter of it: the crawl's milestones face
+    nothing (turning to them, the crawl's search ended 1.97 m from its goal in 60 s,
+    against 0.72 m without)."""
+    return bool(pin.Quaternion(q[6], q[3], q[4], q[5]).matrix()[2, 2] > _LEVEL)
+
+
 def _yaw(rotation: np.ndarray) -> float:
     """World yaw [rad] of a frame's x axis."""
     return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
@@ -200,7 +209,8 @@ class StanceSearch:
             :func:`~mc_gym.planning.plan_guide_path` for an RRT's).
         face_milestones: added soles (the start stance's robot surfaces, put on level
             surfaces) turn towards the heading of the milestone aimed at, and targets
-            are placed in its frame (:meth:`_turn`). None: with the scene's own
+            are placed in its frame (:meth:`_turn`), where the milestone's base
+            stands upright (a crawl's faces nothing). None: with the scene's own
             milestones only (by default, or ``scene.milestones`` itself passed), whose
             headings are set along the route; an RRT's are drawn
             at random about the goal's direction (the walk's turns 156° over 3 m).
@@ -361,7 +371,7 @@ class StanceSearch:
         norm = float(np.linalg.norm(heading))
         direction = np.zeros(2) if norm < 1e-9 else heading / norm
         guide = self.guide_path.guide(milestone) if self.face_milestones else None
-        facing = None if guide is None else _heading(guide)
+        facing = None if guide is None or not _upright(guide) else _heading(guide)
         # The body faces the milestone's heading (else its base's) in the step's frame.
         body = _heading(q) if facing is None else facing
         c, s = np.cos(body), np.sin(body)
