@@ -258,6 +258,27 @@ def test_an_added_sole_turns_towards_the_milestone_heading(short_walk) -> None:
     assert np.allclose(turned(-1.2), -np.pi / 8, atol=1e-6)
 
 
+def test_a_crawl_milestone_turns_no_knee() -> None:
+    """On all fours the base's forward axis points down: the crawl's milestones face
+    nothing, and an added knee of a body turned off the milestones' heading keeps its
+    yaw (its body's nominal frame the base's)."""
+    scene = load_scene("crawl", seed=1)
+    robot = load_robot(scene.robot)
+    q = scene.q_start.copy()
+    turn = pin.rpy.rpyToMatrix(0.0, 0.0, 0.3)
+    q[3:7] = pin.Quaternion(turn @ pin.Quaternion(q[6], q[3], q[4], q[5]).matrix()).coeffs()
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    floor = scene.surfaces["floor"]
+    placement = robot.surface_placement(data, "left_knee")
+    (_, _, yaw_now), _, _ = floor.from_world(placement.translation, placement.rotation)
+    search = StanceSearch(robot, scene)
+    assert search.face_milestones and search.milestones
+    targets = search._targets(q, AddContact("left_knee", "floor"))
+    turns = [np.angle(np.exp(1j * (t[2] - yaw_now))) for t, _ in targets]
+    assert targets and np.allclose(turns, 0.0, atol=1e-6)
+
+
 def test_a_lifted_goal_surface_costs_its_distance_to_the_goal_surface() -> None:
     """Crawling, a knee lifted off the floor (a goal surface) adds about its height to
     the priority, not its distance to the floor's centre."""
