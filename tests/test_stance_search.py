@@ -258,6 +258,27 @@ def test_an_added_sole_turns_towards_the_milestone_heading(short_walk) -> None:
     assert np.allclose(turned(-1.2), -np.pi / 8, atol=1e-6)
 
 
+def test_the_milestone_guide_passes_milestones_the_com_skipped(short_walk) -> None:
+    """κ advances past a milestone the COM came within the radius of, and past every one
+    before it; a COM near none leaves κ; past the last, no guide."""
+    from mc_gym.planning.milestone_guide import MilestoneGuide
+
+    robot, scene = short_walk
+    steps = []
+    for dx in (0.4, 0.8, 1.2):
+        q = scene.q_start.copy()
+        q[0] += dx
+        steps.append(q)
+    guide = MilestoneGuide.build(robot, steps, radius=0.1)
+    coms = [robot.com(q) for q in steps]
+    assert guide.advance(0, coms[0]) == 1
+    assert guide.advance(0, coms[1]) == 2  # the first one skipped
+    assert guide.advance(1, coms[2] + [0.05, 0.0, 0.0]) == 3
+    assert guide.guide(3) is None and guide.aim(3) is None
+    assert guide.advance(1, coms[0]) == 1  # behind κ: no way back
+    assert guide.advance(0, coms[0] + [0.0, 0.2, 0.0]) == 0
+
+
 def test_a_crawl_milestone_turns_no_knee() -> None:
     """On all fours the base's forward axis points down: the crawl's milestones face
     nothing, and an added knee of a body turned off the milestones' heading keeps its

@@ -18,7 +18,8 @@ __all__ = ["MilestoneGuide"]
 
 @dataclass(frozen=True, eq=False)
 class MilestoneGuide:
-    """Milestones q_κ with their COMs; κ advances once the COM comes within ``radius``.
+    """Milestones q_κ with their COMs; κ advances past a milestone once the COM comes within
+    ``radius`` of it (or of a later one).
 
     Attributes:
         milestones: guide configurations, in order.
@@ -45,8 +46,14 @@ class MilestoneGuide:
         return self.coms[milestone][:2] if milestone < len(self.coms) else None
 
     def advance(self, milestone: int, com: np.ndarray) -> int:
-        """κ after the COM reached ``com``: the next milestone once within ``radius``."""
-        aim = self.aim(milestone)
-        if aim is not None and np.linalg.norm(np.asarray(com)[:2] - aim) < self.radius:
-            return milestone + 1
-        return milestone
+        """κ after the COM reached ``com``: past the last milestone from κ on that the COM
+        came within ``radius`` of, the ones before it passed with it. A COM that cuts
+        inside a turn may never come that near one milestone (the tilted spiral's first
+        or second tread, on 8 of 30 plans): without the skip, the guide stayed there to
+        the end."""
+        reached = [
+            k
+            for k in range(milestone, len(self.coms))
+            if np.linalg.norm(np.asarray(com)[:2] - self.coms[k][:2]) < self.radius
+        ]
+        return reached[-1] + 1 if reached else milestone
