@@ -35,7 +35,8 @@ from mc_gym.stance import Pose
 __all__ = ["AddPlacement"]
 
 
-def _wrap(angle: float) -> float:
+def wrap_angle(angle: float) -> float:
+    """``angle`` [rad] in [-π, π)."""
     return float((angle + np.pi) % (2.0 * np.pi) - np.pi)
 
 
@@ -99,7 +100,7 @@ class AddPlacement:
             centre + np.asarray(where[:2], dtype=float) * half,
             placement_margin(robot, robot_surface, surface),
         )
-        return float(xy[0]), float(xy[1]), _wrap(yaw0 + float(where[2]) * self.yaw_range)
+        return float(xy[0]), float(xy[1]), wrap_angle(yaw0 + float(where[2]) * self.yaw_range)
 
     def where(
         self, robot: Robot, data: pin.Data, surface: EnvSurface, robot_surface: str, pose: Pose
@@ -111,4 +112,4 @@ class AddPlacement:
         offset = np.asarray(pose[:2], dtype=float) - centre
         uv = np.divide(offset, half, out=np.zeros(2), where=half > 1e-9)
         uv[(half <= 1e-9) & (np.abs(offset) > 1e-9)] = np.inf  # off a collapsed window
-        return np.append(uv, _wrap(pose[2] - yaw0) / self.yaw_range).astype(np.float32)
+        return np.append(uv, wrap_angle(pose[2] - yaw0) / self.yaw_range).astype(np.float32)

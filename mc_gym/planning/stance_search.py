@@ -21,7 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 from mc_gym.exceptions import McGymError
-from mc_gym.planning.add_placement import AddPlacement
+from mc_gym.planning.add_placement import AddPlacement, wrap_angle
 from mc_gym.planning.ik_statics import solve_ik_statics
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.planning.milestone_guide import MilestoneGuide
@@ -159,10 +159,6 @@ def _upright(q: np.ndarray) -> bool:
 def _yaw(rotation: np.ndarray) -> float:
     """World yaw [rad] of a frame's x axis."""
     return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
-
-
-def _wrap(angle: float) -> float:
-    return float((angle + np.pi) % (2.0 * np.pi) - np.pi)
 
 
 def _pair(move: Move) -> tuple[str, str, str]:
@@ -320,7 +316,7 @@ class StanceSearch:
         pin.framesForwardKinematics(self.robot.model, data, scene.q_start)
         heading = _heading(scene.q_start)
         return {
-            contact.robot_surface: _wrap(
+            contact.robot_surface: wrap_angle(
                 _yaw(self.robot.surface_placement(data, contact.robot_surface).rotation) - heading
             )
             for contact in scene.start
@@ -343,7 +339,7 @@ class StanceSearch:
         if offset is None or surface.rotation[2, 2] < _LEVEL:
             return 0.0
         now = _yaw(self.robot.surface_placement(data, move.robot_surface).rotation)
-        return float(np.clip(_wrap(facing + offset - now), -_TURN, _TURN))
+        return float(np.clip(wrap_angle(facing + offset - now), -_TURN, _TURN))
 
     def _aim(self, milestone: int) -> np.ndarray:
         """Where the COM heads for: milestone κ's COM, then the goal."""
@@ -376,7 +372,7 @@ class StanceSearch:
         body = _heading(q) if facing is None else facing
         c, s = np.cos(body), np.sin(body)
         if facing is not None:
-            yaw = _wrap(yaw + self._turn(data, move, surface, facing))
+            yaw = wrap_angle(yaw + self._turn(data, move, surface, facing))
         # Keep the body where the start posture has it about the COM, a step further on.
         nominal = com + np.array([[c, -s], [s, c]]) @ self._nominal[move.robot_surface]
         E = surface.rotation[:, :2]
