@@ -152,7 +152,7 @@ def _upright(q: np.ndarray) -> bool:
     axis's yaw is the way the body faces. On all fours (G1's base pitched 104°) that
     axis points down, its horizontal part a quarter of it: the crawl's milestones face
     nothing (turning to them, the crawl's search ended 1.97 m from its goal in 60 s,
-    against 0.72 m without)."""
+    against 0.43–0.90 m without)."""
     return bool(pin.Quaternion(q[6], q[3], q[4], q[5]).matrix()[2, 2] > _LEVEL)
 
 
