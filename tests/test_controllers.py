@@ -488,3 +488,30 @@ def test_a_relaxed_qp_the_first_solvers_fail_is_solved() -> None:
     assert x is not None and relaxed
     np.testing.assert_allclose(problem.A @ x, problem.b, atol=1e-6)
     assert np.all(families["friction"].G @ x <= families["friction"].h + 1e-6)
+
+
+def test_a_crawls_four_pads_hold_though_their_rows_are_dependent() -> None:
+    """On all fours, the fixed-contact rows (eq. 28) of G1's knees and forearms are
+    dependent (loops through both legs and arms): with the drift of a moving body their
+    right-hand sides disagree and the rows alone have no solution. The controller keeps
+    their least-squares consistent part: the QP solves, and its q̈ meets the contact rows
+    with the least residual any q̈ can (checked by an independent least squares)."""
+    scene = load_scene("crawl", seed=0)
+    robot = load_robot(scene.robot)
+    controller = _standing(robot, scene)
+    controller.tasks[0].target = robot.com(scene.q_start) + [0.02, 0.01, 0.0]
+    v = np.random.default_rng(3).normal(0.0, 0.05, robot.model.nv)
+    state = controller.state(scene.q_start, v)
+    cfg = controller.config
+    rows = [c.rows(state, cfg.contact_damping, cfg.contact_press) for c in controller.contacts]
+    A = np.vstack([r.A for r in rows])
+    b = np.concatenate([r.b for r in rows])
+    assert np.linalg.matrix_rank(A) < len(A)
+    best = np.linalg.lstsq(A, b, rcond=None)[0]
+    assert np.linalg.norm(A @ best - b) > 1e-6  # the rows as they are: no solution
+    output = controller.solve(scene.q_start, v, state)
+    assert output.success, output.status
+    residual = A @ output.qdd - b
+    assert np.linalg.norm(residual) <= np.linalg.norm(A @ best - b) + 1e-6
+    assert np.linalg.norm(A.T @ residual) <= 1e-6 * np.linalg.norm(A) * np.linalg.norm(b)
+    _check_output(robot, scene, output)

@@ -68,6 +68,7 @@ _JOINT_LIMITS = "joint-limit dampers"  # the family the box holds (the others ar
 _TORQUE_LIMITS = "torque limits"
 _TORQUE_TOLERANCE = 1e-6  # [N m] a torque limit met to DAQP's primal tolerance
 _HARD = ("friction",)  # the inequality families never relaxed (the others are soft)
+_RANK_TOLERANCE = 1e-6  # relative singular value of a dependent contact row
 _SLACK_WEIGHT = 1e6  # w of a soft row's violation, the row at unit norm over (q̈, z)
 _SLACK_TOLERANCE = 1e-6  # a slack below this is no relaxation
 # The relaxed QP's solvers, in turn, when the configured one fails it: DAQP (active set)
@@ -340,15 +341,27 @@ class WholeBodyController:
     def _equalities(
         self, state: ControlState, JtT: np.ndarray, contact_rows: list[ContactRows]
     ) -> Constraint:
-        """Floating-base rows of the equations of motion (27), fixed contacts (28)."""
-        nv = state.nv
-        A = np.zeros((6 + 6 * len(contact_rows), nv + JtT.shape[1]))
-        A[:6, :nv] = state.data.M[:6]
-        A[:6, nv:] = -JtT[:6]
-        for k, rows in enumerate(contact_rows):
-            A[6 + 6 * k : 12 + 6 * k, :nv] = rows.A
-        b = np.concatenate([-state.data.nle[:6]] + [rows.b for rows in contact_rows])
-        return Constraint(A, b)
+        r"""Floating-base rows of the equations of motion (27), fixed contacts (28).
+
+        Contacts that close kinematic loops through the body (a crawl's knees and
+        forearms: 24 rows of rank 23 for G1) have dependent rows, whose right-hand sides
+        — drifts, slip damping and press, each measured in MuJoCo's state — need not
+        agree: :math:`A \ddot q = b` then has no solution at all. Their rows are replaced
+        by their projection on the row space, :math:`U_r^\top A \ddot q = U_r^\top b`
+        with :math:`A = U_r S_r V_r^\top` (the singular values above
+        :data:`_RANK_TOLERANCE` of the largest): the least-squares consistent part of the
+        contact motion, the same set when the rows are independent (left as they are)."""
+        base = np.hstack([state.data.M[:6], -JtT[:6]])
+        if not contact_rows:
+            return Constraint(base, -state.data.nle[:6])
+        A = np.vstack([rows.A for rows in contact_rows])
+        b = np.concatenate([rows.b for rows in contact_rows])
+        U, S, _ = np.linalg.svd(A, full_matrices=False)
+        rank = int(np.sum(S > _RANK_TOLERANCE * S[0]))
+        if rank < len(b):
+            A, b = U[:, :rank].T @ A, U[:, :rank].T @ b
+        held = np.hstack([A, np.zeros((len(A), JtT.shape[1]))])
+        return Constraint(np.vstack([base, held]), np.concatenate([-state.data.nle[:6], b]))
 
     def _torque_limits(self, state: ControlState, JtT: np.ndarray) -> Constraint:
         """Torque limits (29): :math:`|u| \\leq u_{\\max}` on the joint rows of (27)."""
