@@ -20,6 +20,9 @@ class ContactRows:
         force_start: int,
         wrench_map: np.ndarray,
         face: np.ndarray,
+        rolling: bool = False,
+        tilt_cosine: float = 0.0,
+        least_force: float = 0.0,
     ) -> None: ...
 
 class StaticsProblem:

@@ -128,3 +128,23 @@ def multi_contact() -> list[ContactPatch]:
     from mc_gym.demo import demo_stance
 
     return demo_stance()
+
+
+def on_surface_points(robot, data, name: str) -> np.ndarray:
+    """World points of a robot surface that must lie on the surface it touches: its
+    polygon's vertices, or the centre of a rolling pad (which may pivot on it)."""
+    if robot.surfaces[name].rolling:
+        return robot.surface_placement(data, name).translation[None]
+    return robot.surface_vertices(data, name)
+
+
+def support_patch(robot, data, name: str, surface, bilateral: bool = False) -> ContactPatch:
+    """The contact patch a robot surface supports the robot by, on its surface's plane:
+    its polygon, or for a rolling pad (a point contact) a 1 mm square about its centre."""
+    points = robot.surface_vertices(data, name)
+    if robot.surfaces[name].rolling:
+        centre = robot.surface_placement(data, name).translation
+        square = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * 5e-4
+        points = centre + square @ surface.rotation[:, :2].T
+    flat = points - np.outer((points - surface.center) @ surface.normal, surface.normal)
+    return ContactPatch(flat, surface.normal, surface.mu, bilateral)

@@ -26,7 +26,7 @@ from mc_gym.controllers.dense_qp import DenseQP, solve_dense_qp
 from mc_gym.controllers.min_jerk import min_jerk
 from mc_gym.controllers.tasks import AngularMomentumTask, BodyTask, ComTask, PostureTask
 from mc_gym.exceptions import InvalidConfigurationError, InvalidStanceError
-from mc_gym.planning import Contact, Plan, StanceSearch
+from mc_gym.planning import AddContact, Contact, Plan, RemoveContact, StanceSearch
 from mc_gym.planning.collision_constraints import CollisionConstraints
 from mc_gym.robots import load_robot
 from mc_gym.scenes import load_scene
@@ -499,7 +499,7 @@ def test_a_crawls_four_pads_hold_though_their_rows_are_dependent() -> None:
     scene = load_scene("crawl", seed=0)
     robot = load_robot(scene.robot)
     controller = _standing(robot, scene)
-    controller.tasks[0].target = robot.com(scene.q_start) + [0.02, 0.01, 0.0]
+    controller.tasks[0].target = robot.com(scene.q_start) + np.array([0.02, 0.01, 0.0])
     v = np.random.default_rng(3).normal(0.0, 0.05, robot.model.nv)
     state = controller.state(scene.q_start, v)
     cfg = controller.config
@@ -515,3 +515,76 @@ def test_a_crawls_four_pads_hold_though_their_rows_are_dependent() -> None:
     assert np.linalg.norm(residual) <= np.linalg.norm(A @ best - b) + 1e-6
     assert np.linalg.norm(A.T @ residual) <= 1e-6 * np.linalg.norm(A) * np.linalg.norm(b)
     _check_output(robot, scene, output)
+
+
+def test_a_rolling_pad_is_held_by_its_centre_with_one_force_there() -> None:
+    """A knee's pad (``rolling``) is a point contact: three rows, the linear acceleration
+    of its centre, and one force acting at the centre: its generalized force is
+    :math:`J_c^\\top f` with :math:`J_c` the centre's translation Jacobian, here by
+    central differences of the centre's world position."""
+    scene = load_scene("crawl", seed=0)
+    robot = load_robot(scene.robot)
+    assert robot.surfaces["left_knee"].rolling and not robot.surfaces["left_foot"].rolling
+    contact = ControlContact("left_knee", scene.surfaces["floor"], rolling=True).bind(
+        robot, "H", 4, support_scale=0.6
+    )
+    assert contact.vertex_count == 1
+    q = scene.q_start
+    controller = WholeBodyController(robot, scene)
+    state = controller.state(q, np.zeros(robot.model.nv))
+    rows = contact.rows(state, damping=0.0)
+    assert rows.A.shape == (3, robot.model.nv)
+    model, data, eps = robot.model, robot.model.createData(), 1e-6
+
+    def centre(x: np.ndarray) -> np.ndarray:
+        pin.framesForwardKinematics(model, data, x)
+        return robot.surface_placement(data, "left_knee").translation.copy()
+
+    J_c = np.column_stack(
+        [
+            (centre(pin.integrate(model, q, eps * e)) - centre(pin.integrate(model, q, -eps * e)))
+            / (2 * eps)
+            for e in np.eye(model.nv)
+        ]
+    )
+    z = np.array([1.0, -2.0, 50.0])  # H-form: the world force's components
+    force = contact.force_map @ z
+    np.testing.assert_allclose(rows.generalized_forces @ z, J_c.T @ force, atol=1e-5)
+    # the rows are the centre's motion, in the pad's frame
+    centre(q)
+    R = robot.surface_placement(data, "left_knee").rotation
+    np.testing.assert_allclose(R @ rows.A, J_c, atol=1e-5)
+
+
+def test_a_released_body_rests_until_its_swing(walk, walk_plan: Plan) -> None:
+    """A body released at one step and added at the next (a sole lifted, then stepped)
+    holds where it rests through the next step's weight shift, until its swing starts
+    (left to the configuration task, a crawl's free knee swung its foot 10 cm aside)."""
+    robot, scene = walk
+    sim = MujocoSim(robot, scene)
+    poses: list[dict[str, np.ndarray]] = []
+    starts: dict[int, int] = {}
+    result = execute_plan(
+        sim,
+        walk_plan,
+        on_tick=lambda s, t: poses.append(
+            {n: s.surface_pose(n)[0].copy() for n in ("left_foot", "right_foot")}
+        ),
+        on_step=lambda step, _: starts.setdefault(step, len(poses)),
+    )
+    assert result.success, result.reason
+    checked = 0
+    for step in range(2, len(walk_plan.stances)):
+        added, removed = walk_plan.moves[step - 1], walk_plan.moves[step - 2]
+        if not (
+            isinstance(added, AddContact)
+            and isinstance(removed, RemoveContact)
+            and added.robot_surface == removed.robot_surface
+        ):
+            continue
+        ticks = range(starts[step], starts.get(step + 1, len(poses)))
+        shifting = [k for k in ticks if result.log["state"][k] == "move_com"]
+        where = np.array([poses[k][added.robot_surface] for k in shifting])
+        assert np.linalg.norm(where - where[0], axis=1).max() < 2e-3, step
+        checked += 1
+    assert checked >= 2

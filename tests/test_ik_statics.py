@@ -12,9 +12,10 @@ from mc_gym.contact import in_friction_cone
 from mc_gym.exceptions import InvalidConfigurationError, InvalidStanceError
 from mc_gym.planning import Contact, ContactKind, IKStaticsConfig, StaticsResult, solve_ik_statics
 from mc_gym.planning.ik_statics_problem import Evaluation, IKStaticsProblem
-from mc_gym.robots import Robot, load_robot
+from mc_gym.robots import CAPABILITIES, Robot, load_robot
 from mc_gym.scenes import Scene, load_scene
 from mc_gym.sim import MujocoSim
+from tests.conftest import on_surface_points
 
 _SIMS: dict[tuple[str, int | None, str], MujocoSim] = {}
 
@@ -66,20 +67,24 @@ def verify(robot, scene, contacts, result: StaticsResult, tol: float = 1e-3) -> 
         surface = scene.surfaces[contact.env_surface]
         vertices = robot.surface_vertices(data, contact.robot_surface)
         placement = robot.surface_placement(data, contact.robot_surface)
-        # geometry
-        assert np.abs((vertices - surface.center) @ surface.normal).max() < tol
-        assert placement.rotation[:, 2] @ surface.normal < -1 + tol
+        bilateral = robot.surfaces[contact.robot_surface].bilateral and surface.graspable
+        rolling = robot.surfaces[contact.robot_surface].rolling and not bilateral
+        # geometry: a rolling pad on its centre, tilted at most pad_tilt
+        points = on_surface_points(robot, data, contact.robot_surface)
+        assert np.abs((points - surface.center) @ surface.normal).max() < tol
+        tilt = np.cos(CAPABILITIES.pad_tilt) if rolling else 1.0
+        assert placement.rotation[:, 2] @ surface.normal < -tilt + tol
         if contact.kind is ContactKind.FREE:
-            bilateral = robot.surfaces[contact.robot_surface].bilateral and surface.graspable
-            assert surface.contains(placement.translation if bilateral else vertices, margin=-tol)
+            inside = placement.translation if bilateral or rolling else vertices
+            assert surface.contains(inside, margin=-tol)
         else:
             position, rotation = surface.to_world(contact.pose)
             assert np.allclose(placement.translation, position, atol=tol)
-            assert np.allclose(placement.rotation, rotation, atol=tol)
+            if not rolling:  # a rolling pad turns and tilts about its centre
+                assert np.allclose(placement.rotation, rotation, atol=tol)
         forces = result.forces[contact.robot_surface]
         if contact.kind is ContactKind.ZERO_FORCE:
             assert np.allclose(forces, 0.0)
-        bilateral = robot.surfaces[contact.robot_surface].bilateral and surface.graspable
         frame = robot.surfaces[contact.robot_surface].frame
         joint = model.frames[model.getFrameId(frame)].parentJoint
         J = pin.getJointJacobian(model, data, joint, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
@@ -358,7 +363,11 @@ def test_foot_placed_off_its_surface_fails(walk) -> None:
 
 
 def test_weight_off_a_forearm_while_crawling() -> None:
-    """Crawling on knees and forearms, one forearm turned ĉ: the other three carry the robot."""
+    """Crawling on knees and forearms, one forearm turned ĉ: the other three carry the
+    robot. They are point contacts (rolling pads): each bearing pad takes at least
+    ``pad_least_force`` of the weight along its normal, its forces are equal at its
+    vertices (one force at the centre), and the verifier's geometry holds (centres on
+    the floor, tilts within ``pad_tilt``)."""
     scene = load_scene("crawl")
     robot = load_robot(scene.robot)
     contacts = [
@@ -367,6 +376,30 @@ def test_weight_off_a_forearm_while_crawling() -> None:
     result = solve_ik_statics(robot, scene, contacts, scene.q_start)
     assert result.success, result.reason
     verify(robot, scene, contacts, result)
+    weight = robot.mass * 9.81
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, result.q)
+    for contact in contacts:
+        forces = result.forces[contact.robot_surface]
+        np.testing.assert_allclose(forces, forces[:1].repeat(len(forces), 0), atol=1e-9)
+        if contact.kind is ContactKind.FIXED:  # pressing along the pad's inward normal
+            inward = -robot.surface_placement(data, contact.robot_surface).rotation[:, 2]
+            least = CAPABILITIES.pad_least_force * weight
+            assert float(forces.sum(axis=0) @ inward) >= least * (1 - 1e-4)
+
+
+def test_two_rolling_pads_alone_are_refused() -> None:
+    """One knee and one forearm down hold the COM only on the segment between them:
+    the request is refused before any iteration, naming the pads."""
+    scene = load_scene("crawl")
+    robot = load_robot(scene.robot)
+    contacts = [
+        c.with_kind("zero_force") if c.robot_surface in ("left_forearm", "right_knee") else c
+        for c in scene.start
+    ]
+    result = solve_ik_statics(robot, scene, contacts, scene.q_start)
+    assert not result.success and result.iterations == 0
+    assert result.reason == "point support: left_knee and right_forearm alone, a body needs three"
 
 
 def test_standing_on_one_zero_force_foot_fails(walk) -> None:
@@ -416,10 +449,27 @@ def test_constraint_jacobians_match_finite_differences(walk, kind: str) -> None:
     robot, scene = walk
     feet = _feet(scene)
     right = feet["right_foot"] if kind == "fixed" else Contact("right_foot", "floor", None, "free")
+    _check_jacobians(robot, scene, [feet["left_foot"], right])
+
+
+def test_rolling_pad_jacobians_match_finite_differences() -> None:
+    """The same for rolling pads (a crawl's knees placed, a forearm free): the centre's
+    rows and the tilt bound."""
+    scene = load_scene("crawl")
+    robot = load_robot(scene.robot)
+    contacts = [
+        Contact(c.robot_surface, c.env_surface, None, "free")
+        if c.robot_surface == "left_forearm"
+        else c
+        for c in scene.start
+    ]
+    assert all(robot.surfaces[c.robot_surface].rolling for c in contacts)
+    _check_jacobians(robot, scene, contacts)
+
+
+def _check_jacobians(robot, scene, contacts: list[Contact]) -> None:
     config = IKStaticsConfig(collisions=False)  # their rows come and go: tested below
-    problem = IKStaticsProblem(
-        robot, scene, [feet["left_foot"], right], scene.q_start, (0.0, 0.0, 0.0), config
-    )
+    problem = IKStaticsProblem(robot, scene, contacts, scene.q_start, (0.0, 0.0, 0.0), config)
     rng = np.random.default_rng(0)
     q = pin.integrate(robot.model, scene.q_start, 0.05 * rng.normal(size=robot.model.nv))
     phi = problem.initial_forces() + 0.01 * rng.normal(size=problem.nf)
@@ -636,17 +686,23 @@ def test_elastic_step_matches_the_written_out_elastic_qp(form: str) -> None:
 def test_recorded_requests_solve_as_recorded() -> None:
     """Every 45th of the tasks' recorded requests (benchmarks/data/ik_requests.npz, from
     the Python implementation before the compiled core; 40 across the nine tasks) solves
-    as it did then, and every success passes the independent verifier."""
+    as it did then, and every success passes the independent verifier. Requests with a
+    rolling pad (a crawl's knees and forearms) are planned on another model since
+    (point contacts that pivot): only their successes are checked."""
     from benchmarks import ik_requests
 
     requests = ik_requests.load()[::45]
     assert len({r.task for r in requests}) == 9
+    compared = 0
     for request in requests:
         result = ik_requests.solve(request)
-        assert result.success == request.success, (request.task, result.reason)
+        robot, scene = ik_requests.task_scene(request.task, request.scene_seed)
+        if not any(robot.surfaces[c.robot_surface].rolling for c in request.contacts):
+            assert result.success == request.success, (request.task, result.reason)
+            compared += 1
         if result.success:
-            robot, scene = ik_requests.task_scene(request.task, request.scene_seed)
             verify(robot, scene, request.contacts, result)
+    assert compared >= 30
 
 
 def test_the_compiled_core_refuses_objects_that_are_not_pinocchio_s() -> None:

@@ -48,6 +48,27 @@ def test_com_and_surface_frames_match(sim: MujocoSim) -> None:
             assert np.allclose(rotation, placement.rotation, atol=1e-4), name
 
 
+def test_a_rolling_pad_is_a_sphere_touching_at_its_centre(sim: MujocoSim) -> None:
+    """A knee's and a forearm's pad (``rolling``) is a MuJoCo sphere whose lowest point,
+    seen along the surface's normal, is the surface frame's origin (the point contact),
+    and which stays under the polygon; a sole's pad is a box."""
+    robot = sim.robot
+    data = robot.model.createData()
+    q = _random_configuration(robot, np.random.default_rng(1))
+    sim.set_configuration(q)
+    pin.framesForwardKinematics(robot.model, data, q)
+    for name in ("left_knee", "right_forearm"):
+        geom = sim.model.geom(f"pad_{name}")
+        assert geom.type[0] == mujoco.mjtGeom.mjGEOM_SPHERE
+        placement = robot.surface_placement(data, name)
+        radius = float(geom.size[0])
+        lowest = sim.data.geom(f"pad_{name}").xpos + radius * placement.rotation[:, 2]
+        np.testing.assert_allclose(lowest, placement.translation, atol=1e-6)
+        half = 0.5 * np.ptp(robot.surfaces[name].local_polygon(), axis=0)
+        assert radius <= half.min() + 1e-12
+    assert sim.model.geom("pad_left_foot").type[0] == mujoco.mjtGeom.mjGEOM_BOX
+
+
 def test_configuration_and_velocity_round_trip(sim: MujocoSim) -> None:
     """set/get of q and v in pinocchio's conventions are inverse; the base twist is local."""
     robot = sim.robot

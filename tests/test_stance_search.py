@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from mc_gym.contact import ContactPatch, StaticEquilibriumRegion
+from mc_gym.contact import StaticEquilibriumRegion
 from mc_gym.exceptions import InvalidStanceError
 from mc_gym.planning import (
     AddContact,
@@ -23,6 +23,7 @@ from mc_gym.planning import (
 from mc_gym.planning.transition import hanging_feet
 from mc_gym.robots import load_robot
 from mc_gym.scenes import load_scene
+from tests.conftest import on_surface_points, support_patch
 
 
 @pytest.fixture(scope="module")
@@ -147,15 +148,13 @@ def verify_plan(robot, scene, plan: Plan) -> None:
         pin.framesForwardKinematics(robot.model, data, q)
         for contact in before.contacts | after.contacts:
             surface = scene.surfaces[contact.env_surface]
-            vertices = robot.surface_vertices(data, contact.robot_surface)
-            assert np.abs((vertices - surface.center) @ surface.normal).max() < 2e-3
+            points = on_surface_points(robot, data, contact.robot_surface)
+            assert np.abs((points - surface.center) @ surface.normal).max() < 2e-3
         shared = before.contacts & after.contacts
-        patches = []
-        for contact in shared:
-            surface = scene.surfaces[contact.env_surface]
-            vertices = robot.surface_vertices(data, contact.robot_surface)
-            flat = vertices - np.outer((vertices - surface.center) @ surface.normal, surface.normal)
-            patches.append(ContactPatch(flat, surface.normal, surface.mu))
+        patches = [
+            support_patch(robot, data, c.robot_surface, scene.surfaces[c.env_surface])
+            for c in shared
+        ]
         # within 0.1 mm: the solver's balance tolerance (1e-5 m g) allows that much
         assert StaticEquilibriumRegion(patches, tol=1e-4).contains(robot.com(q))
 

@@ -17,10 +17,12 @@ surfaces:
     frame: left_knee_link
     vertices: [[0.0638, -0.0175, 0.0175], [0.0663, -0.0175, 0.0033], [0.0663, 0.0187, 0.0033], [0.0638, 0.0187, 0.0175]]  # outward normal +x tilted 10deg to +z
     bilateral: false
+    rolling: true
   left_forearm:
     frame: left_elbow_link
     vertices: [[0.0415, -0.0117, -0.0454], [0.0415, 0.0233, -0.0454], [0.0709, 0.0233, -0.0454], [0.0709, -0.0117, -0.0454]]  # outward normal -z
     bilateral: false
+    rolling: true
   right_foot:
     frame: right_ankle_roll_link
     vertices: [[-0.0658, -0.0378, -0.0354], [-0.0658, 0.0377, -0.0354], [0.1424, 0.0377, -0.0354], [0.1424, -0.0378, -0.0354]]  # outward normal -z
@@ -33,10 +35,12 @@ surfaces:
     frame: right_knee_link
     vertices: [[0.0638, -0.0187, 0.0175], [0.0663, -0.0187, 0.0033], [0.0663, 0.0175, 0.0033], [0.0638, 0.0175, 0.0175]]  # outward normal +x tilted 10deg to +z
     bilateral: false
+    rolling: true
   right_forearm:
     frame: right_elbow_link
     vertices: [[0.0415, -0.0233, -0.0454], [0.0415, 0.0117, -0.0454], [0.0709, 0.0117, -0.0454], [0.0709, -0.0233, -0.0454]]  # outward normal -z
     bilateral: false
+    rolling: true
   seat:
     frame: pelvis
     vertices: [[-0.0240, -0.0270, -0.1523], [-0.0240, 0.0271, -0.1523], [0.0249, 0.0271, -0.1523], [0.0249, -0.0270, -0.1523]]  # outward normal -z

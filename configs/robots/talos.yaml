@@ -16,10 +16,12 @@ surfaces:
     frame: leg_left_4_link
     vertices: [[0.0745, -0.0294, -0.0474], [0.0745, -0.0094, -0.0474], [0.0745, -0.0094, -0.0074], [0.0745, -0.0294, -0.0074]]  # outward normal +x
     bilateral: false
+    rolling: true
   left_forearm:
     frame: arm_left_5_link
     vertices: [[-0.0760, -0.0129, 0.0202], [-0.0760, -0.0129, 0.1462], [-0.0760, 0.0136, 0.1462], [-0.0760, 0.0136, 0.0202]]  # outward normal -x
     bilateral: false
+    rolling: true
   right_foot:
     frame: right_sole_link
     vertices: [[-0.1109, -0.0621, -0.0004], [-0.1109, 0.0620, -0.0004], [0.1002, 0.0620, -0.0004], [0.1002, -0.0621, -0.0004]]  # outward normal -z
@@ -32,10 +34,12 @@ surfaces:
     frame: leg_right_4_link
     vertices: [[0.0745, 0.0094, -0.0474], [0.0745, 0.0294, -0.0474], [0.0745, 0.0294, -0.0074], [0.0745, 0.0094, -0.0074]]  # outward normal +x
     bilateral: false
+    rolling: true
   right_forearm:
     frame: arm_right_5_link
     vertices: [[-0.0760, -0.0136, 0.0202], [-0.0760, -0.0136, 0.1462], [-0.0760, 0.0129, 0.1462], [-0.0760, 0.0129, 0.0202]]  # outward normal -x
     bilateral: false
+    rolling: true
   seat:
     frame: base_link
     vertices: [[-0.0762, -0.1034, -0.3220], [-0.0762, 0.1034, -0.3220], [0.0225, 0.1034, -0.3220], [0.0225, -0.1034, -0.3220]]  # outward normal -z

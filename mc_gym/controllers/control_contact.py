@@ -27,6 +27,13 @@ frame :math:`(R_s, o_s)`, gives the generalized forces of the vertex forces: wit
     R_s^\top f_i, \qquad J_{p_i} = R_s \begin{bmatrix} I & -[p_i]_\times \end{bmatrix} J_s,
 
 a (6, 3) lever per vertex instead of a (3, nv) Jacobian.
+
+A *rolling* contact (a knee's or a forearm's pad, ``RobotSurface.rolling``) is a point
+contact, as the IK-and-statics solver plans it: one force at the polygon's centre, in
+the friction cone, and only the translation rows of eq. 28 (pressed as above), so that
+the pad may pivot about its centre while the centre stays put. (In the surface frame the
+linear rows are those of the spatial acceleration, :math:`R_s^\top \ddot o_s - \omega
+\times v`, :math:`v` the centre's velocity there, which vanishes while it does not slip.)
 """
 
 from __future__ import annotations
@@ -47,7 +54,8 @@ __all__ = ["ContactRows", "ControlContact"]
 
 
 class ContactRows(NamedTuple):
-    r"""A held contact at one tick: the fixed-contact rows :math:`A \ddot q = b` (6, eq. 28)
+    r"""A held contact at one tick: the fixed-contact rows :math:`A \ddot q = b` (6, or 3 for
+    a rolling contact; eq. 28)
     and the generalized forces :math:`J_f^\top T` (nv, nz) of its variables z."""
 
     A: np.ndarray
@@ -63,6 +71,8 @@ class ControlContact:
         robot_surface: robot surface name.
         surface: the environment surface it lies on.
         bilateral: a gripper holding a graspable surface (no friction cone).
+        rolling: a point contact at the polygon's centre, free to pivot about it (the
+            module docstring); a bilateral grasp does not roll.
         max_normal_force: upper bound on the summed normal force [N] (lowered to
             unload a contact before removing it).
     """
@@ -70,6 +80,7 @@ class ControlContact:
     robot_surface: str
     surface: EnvSurface
     bilateral: bool = False
+    rolling: bool = False
     max_normal_force: float = float("inf")
     joint: int = field(init=False)
     force_map: np.ndarray = field(init=False)  # T (3N, nz): world vertex forces from z
@@ -102,6 +113,8 @@ class ControlContact:
         self.in_joint = frame.placement * rs.placement
         vertices = rs.vertices @ frame.placement.rotation.T + frame.placement.translation
         mean = vertices.mean(axis=0)
+        if self.pivots:
+            vertices = mean[None]
         self.vertices = support_scale * vertices + (1.0 - support_scale) * mean
         self.support_scale = support_scale
         self.to_surface = self.in_joint.inverse().action
@@ -118,6 +131,11 @@ class ControlContact:
         normal = self.surface.rotation[:, 2] @ self.force_map.reshape(self.vertex_count, 3, -1)
         self.normal_row = normal.sum(axis=0)
         return self
+
+    @property
+    def pivots(self) -> bool:
+        """A point contact, free to turn about its centre (rolling, not a grasp)."""
+        return self.rolling and not self.bilateral
 
     @property
     def vertex_count(self) -> int:
@@ -141,7 +159,8 @@ class ControlContact:
             normal = self.surface.normal
             height = float((origin - self.surface.center) @ normal)
             b[:3] -= 0.25 * damping**2 * (height + press) * (rotation.T @ normal)
-        return ContactRows(J, b, J.T @ wrench_map)
+        held = slice(0, 3) if self.pivots else slice(0, 6)
+        return ContactRows(J[held], b[held], J.T @ wrench_map)
 
     def _vertex_map(self) -> np.ndarray:
         """(3, k): world force of one vertex from its variables (one block of T)."""

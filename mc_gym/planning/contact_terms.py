@@ -8,6 +8,13 @@ For a robot surface with world pose :math:`T_r(q)` (frame at the polygon's centr
 * a placed contact (``fixed`` c, ``zero_force`` ĉ) at target pose :math:`T^*` has the
   6D residual :math:`e = \log_6(T^{*-1} T_r(q))`, with Jacobian
   :math:`J_{\log_6}(T^{*-1} T_r) \, J_r(q)` (:math:`J_r` the surface frame's local Jacobian);
+* a rolling pad (``RobotSurface.rolling``: a knee's, a forearm's) keeps only its centre
+  :math:`p_r` there, :math:`R^{*\top} (p_r - p^*) = 0` placed, :math:`n_e^\top (p_r - c_e)
+  = 0` and :math:`p_r` inside the polygon free, and may pivot about it up to the tilt
+  :math:`\theta`: :math:`n_e^\top z_r + \cos\theta \leq 0`; its forces act at its centre
+  (a point contact, as the whole-body controller holds it: it may turn about its
+  normal too — held to its yaw, the crawl's search stalled 2.2 m from its goal on every
+  seed tried, where it reached 0.24–0.3 m on four of six);
 * a ``free`` contact c̄ keeps the surfaces coplanar and facing,
   :math:`n_e^\top (p_r - c_e) = 0`, :math:`t_e^\top z_r = b_e^\top z_r = 0`, with the
   robot polygon inside the environment polygon, :math:`A_e E^\top (v_i - c_e) \leq b_e`
@@ -61,6 +68,7 @@ class ContactTerm:
     force_start: int = 0  # first index of this contact's forces in the force vector
     statics: bool = True  # False: pure kinematics, no contact forces at all
     support_scale: float = 1.0  # force points: the polygon shrunk about its vertex mean
+    rolling: bool = False  # a pad that pivots about its centre (RobotSurface.rolling)
 
     @classmethod
     def build(
@@ -71,13 +79,16 @@ class ContactTerm:
         statics: bool = True,
         support_scale: float = 1.0,
     ) -> ContactTerm:
+        bilateral = robot.surfaces[contact.robot_surface].bilateral and surface.graspable
+        rolling = robot.surfaces[contact.robot_surface].rolling and not bilateral
+        if rolling:
+            support_scale = 0.0  # every force point at the centre: a point contact
         side = robot_side(robot, contact.robot_surface, support_scale)
         target = None
         if contact.kind is not ContactKind.FREE:
             assert contact.pose is not None
             position, rotation = surface.to_world(contact.pose)
             target = pin.SE3(rotation, position)
-        bilateral = robot.surfaces[contact.robot_surface].bilateral and surface.graspable
         return cls(
             contact,
             surface,
@@ -90,6 +101,7 @@ class ContactTerm:
             side.wrench_map,
             statics=statics,
             support_scale=support_scale,
+            rolling=rolling,
         )
 
     @cached_property

@@ -47,6 +47,7 @@ import numpy as np
 import qpsolvers
 
 from mc_gym.exceptions import InvalidStanceError
+from mc_gym.planning.contact_terms import bears_force
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.planning.ik_statics_problem import Evaluation, IKStaticsProblem, joint_box
 from mc_gym.planning.reach_bound import unreachable_pair
@@ -324,6 +325,24 @@ def _stalled(history: list[float], config: IKStaticsConfig) -> bool:
     return min(history[-window:]) > config.stall_ratio * min(history[:-window])
 
 
+def _refused(
+    robot: Robot, contacts: list[Contact], q: np.ndarray, started: float, reason: str
+) -> StaticsResult:
+    """A request refused before any iteration, with its reason."""
+    return StaticsResult(
+        success=False,
+        q=q,
+        forces={
+            c.robot_surface: np.zeros((len(robot.surfaces[c.robot_surface].vertices), 3))
+            for c in contacts
+        },
+        cost=float("nan"),
+        iterations=0,
+        solve_time=time.perf_counter() - started,
+        reason=reason,
+    )
+
+
 def solve_ik_statics(
     robot: Robot,
     scene: Scene,
@@ -370,21 +389,27 @@ def solve_ik_statics(
     )
     if unreachable is not None:
         first, second, distance, reach = unreachable
-        return StaticsResult(
-            success=False,
-            q=q,
-            forces={
-                c.robot_surface: np.zeros((len(robot.surfaces[c.robot_surface].vertices), 3))
-                for c in checked
-            },
-            cost=float("nan"),
-            iterations=0,
-            solve_time=time.perf_counter() - started,
-            reason=(
-                f"unreachable: {first.robot_surface} on {first.env_surface} and "
-                f"{second.robot_surface} on {second.env_surface} are {distance:.3f} m apart, "
-                f"the chain between them spans at most {reach:.3f} m"
-            ),
+        return _refused(
+            robot,
+            checked,
+            q,
+            started,
+            f"unreachable: {first.robot_surface} on {first.env_surface} and "
+            f"{second.robot_surface} on {second.env_surface} are {distance:.3f} m apart, "
+            f"the chain between them spans at most {reach:.3f} m",
+        )
+    bearing = [c for c in checked if bears_force(c, config.statics)]
+    if (
+        bearing
+        and len(bearing) < 3
+        and all(robot.surfaces[c.robot_surface].rolling for c in bearing)
+    ):
+        # Point contacts (rolling pads) alone: one or two points hold the COM only
+        # balanced on a point or a segment, which no controller keeps (a crawl's plan
+        # on one knee and one forearm tipped over their diagonal).
+        names = " and ".join(c.robot_surface for c in bearing)
+        return _refused(
+            robot, checked, q, started, f"point support: {names} alone, a body needs three"
         )
     problem = IKStaticsProblem(robot, scene, checked, guide, target, config)
     # A single support's limb has a narrower box (its balance margin): start inside it.

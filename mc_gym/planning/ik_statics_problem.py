@@ -22,7 +22,7 @@ from mc_gym.planning.collision_constraints import CollisionConstraints
 from mc_gym.planning.contact_terms import ContactTerm, bears_force
 from mc_gym.planning.foot_separation import FEET, use_foot_separation
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
-from mc_gym.robots import Robot
+from mc_gym.robots import CAPABILITIES, Robot
 from mc_gym.scenes import Scene
 from mc_gym.stance import Contact, ContactKind, Pose
 
@@ -57,6 +57,17 @@ class Evaluation(NamedTuple):
     mirrored: np.ndarray = np.zeros((0, 2), dtype=int)
     # (m_in,) the inequality rows in the merit (all but the collision rows).
     in_merit: np.ndarray = np.zeros(0, dtype=bool)
+
+
+def _pyramid_mu(term: ContactTerm) -> float:
+    r"""The μ of a contact's pyramid in its contact frame: its surface's, or for a rolling
+    pad, whose frame tilts up to :math:`\theta` = ``pad_tilt`` off the surface's,
+    :math:`\tan(\arctan \mu - \theta)`: a force within that cone about the pad's normal
+    lies within the surface's cone, however the pad tilts."""
+    mu = term.surface.mu
+    if not term.rolling:
+        return mu
+    return float(np.tan(max(np.arctan(mu) - CAPABILITIES.pad_tilt, 0.0)))
 
 
 class IKStaticsProblem:
@@ -153,11 +164,11 @@ class IKStaticsProblem:
         placed = term.target is not None
         surface = term.surface
         outward, offsets = surface.halfplanes
-        points = np.zeros((1, 3)) if term.bilateral else term.vertices
+        points = np.zeros((1, 3)) if term.bilateral or term.rolling else term.vertices
         bears = term.bears_force
         faces = np.zeros((0, 3))
         if bears and not term.bilateral:
-            faces = np.column_stack([face[:, :2], face[:, 2] * surface.mu])
+            faces = np.column_stack([face[:, :2], face[:, 2] * _pyramid_mu(term)])
         return ContactRows(
             term.joint_id,
             term.surface_in_joint.homogeneous,
@@ -172,6 +183,9 @@ class IKStaticsProblem:
             term.force_start if bears else -1,
             self.weight * term.wrench_map if bears else np.zeros((6, 0)),
             faces,
+            term.rolling,
+            np.cos(CAPABILITIES.pad_tilt) if term.rolling else 0.0,
+            CAPABILITIES.pad_least_force if term.rolling and bears else 0.0,
         )
 
     def _balance_room(self, robot: Robot, surface: str, margin: float) -> None:

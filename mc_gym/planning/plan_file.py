@@ -16,7 +16,7 @@ import pinocchio as pin
 
 from mc_gym.exceptions import McGymError, PlanError, SceneError
 from mc_gym.planning.plan import Plan
-from mc_gym.robots import Robot, list_robots, load_robot
+from mc_gym.robots import CAPABILITIES, Robot, list_robots, load_robot
 from mc_gym.scenes import Scene, load_scene
 from mc_gym.schema import FieldReader, NonNegativeInt, join
 from mc_gym.stance import AddContact, Contact, ContactKind, Move, RemoveContact, Stance
@@ -35,7 +35,8 @@ PLAN_FIELDS = (
 )
 CONTACT_FIELDS = ("robot_surface", "env_surface", "pose", "kind")
 PLACEMENT_TOL = 0.01  # [m] between a contact's pose and where its configuration puts it
-TILT_TOL = np.deg2rad(5.0)  # [rad] the same for its orientation (tilt and yaw)
+TILT_TOL = np.deg2rad(5.0)  # [rad] the same for its orientation (tilt and yaw; a rolling
+# pad's tilt beyond the capabilities' pad_tilt, and not its yaw: it turns on its centre)
 JOINT_TOL = 1e-6  # [rad] past a joint limit
 
 
@@ -158,6 +159,8 @@ def _check_contacts_made(reader: FieldReader, plan: Plan, robot: Robot, scene: S
                 if contact.pose is None
                 else abs(np.angle(np.exp(1j * (pose[2] - contact.pose[2]))))
             )
+            if robot.surfaces[contact.robot_surface].rolling:  # it pivots on its centre
+                tilt, turn = max(0.0, tilt - CAPABILITIES.pad_tilt), 0.0
             if max(abs(distance), offset) > PLACEMENT_TOL or max(tilt, turn) > TILT_TOL:
                 raise reader.error(
                     f"configurations[{i}]",

@@ -23,6 +23,15 @@ room its constraints need:
   (a stance ankle roll planned at the joint margin left the COM no way back on that
   side, and the robot tipped off its foot as the other swung);
 * the static torques leave ``torque_margin`` of each effort limit to the motion;
+* a knee's or a forearm's pad (``RobotSurface.rolling``) is a point contact that may
+  pivot about its centre, up to ``pad_tilt`` off flat: four rigid pads (a crawl's
+  knees and forearms) close loops through both legs and both arms that leave the COM
+  all but immobile (G1 on all fours: 24 contact rows of rank 23, the COM moving at
+  most 7 mm per radian of joint motion), so that no COM shift takes a pad off the
+  ground — and the plans' stances, balanced on the pads' few centimetres, had the COM
+  outside the triangle of the three other pads' centres, which MuJoCo did not hold;
+  each force-bearing pad takes at least ``pad_least_force`` (as points, the plans' COM
+  lay on the diagonal of the other two pads, the third unloaded: the swing tipped);
 * the feet never cross, and keep room between them: the left sole's centre stays
   ``foot_separation`` on the left of the right one's along the pelvis's lateral axis,
   in every stance with both feet (a swing from a crossed stance runs its sole into the
@@ -36,7 +45,8 @@ The defaults of the configurations read these values:
 * :class:`~mc_gym.planning.StanceSearch` and the tasks' ``ContactEnvConfig``:
   ``step_length``, ``reach``; the search: ``longest_step``, ``longest_swing``;
 * :class:`~mc_gym.planning.IKStaticsConfig`: ``joint_margin``, ``balance_margin``,
-  ``collision_margin``, ``torque_margin``, ``foot_separation``;
+  ``collision_margin``, ``torque_margin``, ``foot_separation``; the solver and the plan
+  files' check read ``pad_tilt``;
 * :class:`~mc_gym.controllers.ControllerConfig`: ``joint_security``,
   ``collision_security``;
 * :class:`~mc_gym.controllers.FSMConfig`: ``step_height`` (the swing's clearance over
@@ -81,6 +91,11 @@ class Capabilities:
         torque_margin: fraction of each effort limit that static torques leave free.
         foot_separation: [m] how far the left sole's centre stays on the left of the
             right one's, along the pelvis's lateral axis.
+        pad_tilt: [rad] how far a rolling pad's normal may turn off its surface's.
+        pad_least_force: [m g] the least force a force-bearing rolling pad takes along
+            its normal in a planned stance: a point contact has no polygon to keep the centre of
+            pressure off the edges of, so the margin is the COM's from the other points'
+            edge (on three pads, a tenth of the way to this one).
     """
 
     step_length: float = 0.25
@@ -95,6 +110,8 @@ class Capabilities:
     step_height: float = 0.06
     torque_margin: float = 0.25
     foot_separation: float = 0.12
+    pad_tilt: float = 0.3
+    pad_least_force: float = 0.1
 
     @property
     def joint_margin(self) -> float:

@@ -185,11 +185,24 @@ def surface_pad(surface: RobotSurface) -> tuple[np.ndarray, pin.SE3]:
     a thin box on its polygon's rectangle, just inside the surface plane. Collision
     models (coal and MuJoCo's) carry it, so that the polygon the planner and the
     controller balance on is the one that touches (visual soles are wider than the
-    URDF's collision meshes)."""
+    URDF's collision meshes); a rolling pad's is a sphere in MuJoCo
+    (:func:`rolling_pad`)."""
     polygon = surface.local_polygon()
     half = 0.5 * np.ptp(polygon, axis=0)
     centre = np.append(polygon.min(axis=0) + half, -PAD_HALF_THICKNESS)
     return np.append(half, PAD_HALF_THICKNESS), pin.SE3(np.eye(3), centre)
+
+
+def rolling_pad(surface: RobotSurface) -> tuple[float, pin.SE3]:
+    """Radius and placement (in the surface's frame) of the sphere that is a rolling
+    pad's (``RobotSurface.rolling``) contact body in MuJoCo: its lowest point on the
+    surface frame's origin, the radius the polygon's rectangle's smaller half side (the
+    sphere stays under the polygon). The point contact the planner and the controller
+    hold pivots there; a box pad tilted on its edge touched 1-2 cm aside and 5 mm above
+    its centre (a crawl's first step slid; with the sphere it went to the ninth). Inside
+    the link, the sphere and the planner's box pad have the same outside."""
+    radius = float(0.5 * np.ptp(surface.local_polygon(), axis=0).min())
+    return radius, pin.SE3(np.eye(3), np.array([0.0, 0.0, -radius]))
 
 
 def padded_surfaces(surfaces: dict[str, RobotSurface]) -> list[str]:
@@ -282,7 +295,11 @@ def load_robot(name: str = "g1", hands: bool = False) -> Robot:
                 f"{name}.yaml: surfaces.{surface_name}.frame: unknown frame {spec['frame']!r}"
             )
         surfaces[surface_name] = RobotSurface(
-            surface_name, spec["frame"], spec["vertices"], bool(spec.get("bilateral", False))
+            surface_name,
+            spec["frame"],
+            spec["vertices"],
+            bool(spec.get("bilateral", False)),
+            bool(spec.get("rolling", False)),
         )
     missing = sorted(set(ROBOT_SURFACE_NAMES) - set(surfaces))
     if missing:

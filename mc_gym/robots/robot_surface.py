@@ -33,6 +33,10 @@ class RobotSurface:
         vertices: (N, 3) [m] in that frame, counter-clockwise seen from outside the
             robot, so that the winding's normal points out of the robot.
         bilateral: True for a gripper, which can also pull (§3.2 item 4).
+        rolling: True for a pad on a rounded link (a knee, an elbow) that may pivot on
+            its surface about its centre, up to ``pad_tilt`` off flat
+            (:mod:`~mc_gym.robots.capabilities`): a point contact, for the IK-and-statics
+            solver and for the whole-body controller alike.
         placement: the surface frame in ``frame``: origin at the centroid, axes
             (t, b, n) with t along the first edge and n the outward normal.
     """
@@ -41,6 +45,7 @@ class RobotSurface:
     frame: str
     vertices: np.ndarray
     bilateral: bool = False
+    rolling: bool = False
     placement: pin.SE3 = field(init=False, repr=False)
 
     def __post_init__(self) -> None:

@@ -18,7 +18,13 @@ import numpy as np
 import pinocchio as pin
 
 from mc_gym.exceptions import InvalidConfigurationError
-from mc_gym.robots.robot import Robot, padded_surfaces, robots_data_dir, surface_pad
+from mc_gym.robots.robot import (
+    Robot,
+    padded_surfaces,
+    robots_data_dir,
+    rolling_pad,
+    surface_pad,
+)
 from mc_gym.scenes.env_surface import Box, EnvSurface
 from mc_gym.scenes.scene import Scene
 
@@ -198,11 +204,16 @@ class MujocoSim:
             )
             if name not in padded:
                 continue
-            half, pad = surface_pad(surface)  # the pad the collision model has too
+            if surface.rolling:  # a point contact: a sphere on the polygon's centre
+                radius, pad = rolling_pad(surface)
+                shape, size = mujoco.mjtGeom.mjGEOM_SPHERE, [radius, 0.0, 0.0]
+            else:  # the pad the collision model has too
+                half, pad = surface_pad(surface)
+                shape, size = mujoco.mjtGeom.mjGEOM_BOX, half.tolist()
             body.add_geom(
                 name=f"pad_{name}",
-                type=mujoco.mjtGeom.mjGEOM_BOX,
-                size=half.tolist(),
+                type=shape,
+                size=size,
                 pos=local.act(pad.translation).tolist(),
                 quat=quat.tolist(),
                 rgba=[0.2, 0.2, 0.2, 1.0],

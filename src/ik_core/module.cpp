@@ -66,17 +66,20 @@ NB_MODULE(_ik_core, m) {
              const Eigen::Matrix4d& target_inverse, const Eigen::Vector3d& center,
              const Eigen::Matrix3d& axes, const Eigen::MatrixX2d& outward,
              const Eigen::VectorXd& offsets, const Eigen::Matrix3Xd& points, int force_start,
-             const mc_gym::Matrix6X& wrench_map, const Eigen::MatrixX3d& face) {
+             const mc_gym::Matrix6X& wrench_map, const Eigen::MatrixX3d& face, bool rolling,
+             double tilt_cosine, double least_force) {
             new (self) mc_gym::ContactRows{joint,   se3(in_joint), joint_to_surface,
                                            placed,  se3(target_inverse), center,
                                            axes,    outward,       offsets,
                                            points,  force_start,   wrench_map,
-                                           face};
+                                           face,    rolling,       tilt_cosine,
+                                           least_force};
           },
           nb::arg("joint"), nb::arg("in_joint"), nb::arg("joint_to_surface"), nb::arg("placed"),
           nb::arg("target_inverse"), nb::arg("center"), nb::arg("axes"), nb::arg("outward"),
           nb::arg("offsets"), nb::arg("points"), nb::arg("force_start"), nb::arg("wrench_map"),
-          nb::arg("face"));
+          nb::arg("face"), nb::arg("rolling") = false, nb::arg("tilt_cosine") = 0.0,
+          nb::arg("least_force") = 0.0);
 
   nb::class_<mc_gym::CollisionWorld>(m, "CollisionWorld")
       .def(

@@ -117,19 +117,29 @@ Evaluation StaticsProblem::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
     ineq_jac.push_back(std::move(G));
   }
   if (statics_) statics(out, ineq, ineq_jac, q, phi, with_jacobians);
-  // Friction pyramids, linear in phi: F f_i <= 0 at every vertex.
+  // Friction pyramids, linear in phi: F f_i <= 0 at every vertex; and a rolling pad's
+  // least normal force, f_min - sum_i f_i,z <= 0 (z the contact frame's normal).
   const Eigen::Index width = nv_ + nf_;
   double friction = 0.0;
   for (const auto& term : terms_) {
     if (term.force_start < 0 || term.face.rows() == 0) continue;
     const Eigen::Index vertices = term.wrench_map.cols() / 3, faces = term.face.rows();
-    Eigen::VectorXd values(vertices * faces);
+    const bool least = term.least_force > 0.0;
+    Eigen::VectorXd values(vertices * faces + (least ? 1 : 0));
     Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(with_jacobians ? values.size() : 0, width);
     for (Eigen::Index i = 0; i < vertices; ++i) {
       const Eigen::Vector3d force = phi.segment<3>(term.force_start + 3 * i);
       values.segment(i * faces, faces) = term.face * force;
       if (with_jacobians)
         rows.block(i * faces, nv_ + term.force_start + 3 * i, faces, 3) = term.face;
+    }
+    if (least) {
+      const Eigen::Index row = vertices * faces;
+      values(row) = term.least_force;
+      for (Eigen::Index i = 0; i < vertices; ++i) {
+        values(row) -= phi(term.force_start + 3 * i + 2);
+        if (with_jacobians) rows(row, nv_ + term.force_start + 3 * i + 2) = -1.0;
+      }
     }
     friction = std::max(friction, positive_max(values));
     out.merit_violation += positive_sum(values);
@@ -190,6 +200,26 @@ void StaticsProblem::geometry(Evaluation& out, std::vector<Eigen::VectorXd>& ine
     const pinocchio::SE3 T = data_.oMi[term.joint] * term.in_joint;
     Eigen::Matrix<double, 6, Eigen::Dynamic> J;
     if (with_jacobians) J = surface_jacobian(term);
+    const Eigen::Vector3d n = term.axes.col(2);
+    if (term.placed && term.rolling) {  // R*^T (p - p*) = 0 and n.z + c <= 0
+      const Eigen::Matrix3d& R = T.rotation();
+      const Eigen::Vector3d residual = term.target_inverse.act(T.translation());
+      geometry = std::max(geometry, residual.cwiseAbs().maxCoeff());
+      out.merit_violation += residual.cwiseAbs().sum();
+      eq_values_.push_back(residual);
+      Eigen::VectorXd tilt(1);
+      tilt(0) = n.dot(R.col(2)) + term.tilt_cosine;
+      Eigen::MatrixXd tilt_row(with_jacobians ? 1 : 0, nv_);
+      if (with_jacobians) {
+        eq_rows_.push_back(term.target_inverse.rotation() * R * J.topRows<3>());
+        tilt_row = n.transpose() * normal_rate(R) * J.bottomRows<3>();
+      }
+      area = std::max(area, positive_max(tilt));
+      out.merit_violation += positive_sum(tilt);
+      ineq.push_back(std::move(tilt));
+      ineq_jac.push_back(std::move(tilt_row));
+      continue;
+    }
     if (term.placed) {  // log6(T*^-1 T) = 0, Jacobian Jlog6 J_r
       const pinocchio::SE3 error = term.target_inverse * T;
       const Eigen::Matrix<double, 6, 1> residual = pinocchio::log6(error).toVector();
@@ -203,21 +233,26 @@ void StaticsProblem::geometry(Evaluation& out, std::vector<Eigen::VectorXd>& ine
       }
       continue;
     }
-    // Free: coplanar and facing, n.(p - c) = t.z = b.z = 0; inside, n.z <= 0.
+    // Free: coplanar and facing, n.(p - c) = t.z = b.z = 0; inside, n.z <= 0. A rolling
+    // pad: n.(p - c) = 0 alone; its centre inside, n.z + c <= 0.
     const Eigen::Matrix3d& R = T.rotation();
-    const Eigen::Vector3d t = term.axes.col(0), b = term.axes.col(1), n = term.axes.col(2);
+    const Eigen::Vector3d t = term.axes.col(0), b = term.axes.col(1);
     const Eigen::Vector3d z = R.col(2);
-    Eigen::VectorXd residual(3);
-    residual << n.dot(T.translation() - term.center), t.dot(z), b.dot(z);
+    const Eigen::Index held = term.rolling ? 1 : 3;
+    Eigen::VectorXd residual(held);
+    residual(0) = n.dot(T.translation() - term.center);
+    if (!term.rolling) residual.tail<2>() << t.dot(z), b.dot(z);
     geometry = std::max(geometry, residual.cwiseAbs().maxCoeff());
     out.merit_violation += residual.cwiseAbs().sum();
     Eigen::Matrix3Xd d_normal;
     if (with_jacobians) {
       d_normal = normal_rate(R) * J.bottomRows<3>();
-      Eigen::MatrixXd rows(3, nv_);
+      Eigen::MatrixXd rows(held, nv_);
       rows.row(0) = n.transpose() * R * J.topRows<3>();
-      rows.row(1) = t.transpose() * d_normal;
-      rows.row(2) = b.transpose() * d_normal;
+      if (!term.rolling) {
+        rows.row(1) = t.transpose() * d_normal;
+        rows.row(2) = b.transpose() * d_normal;
+      }
       eq_rows_.push_back(std::move(rows));
     }
     eq_values_.push_back(std::move(residual));
@@ -234,7 +269,7 @@ void StaticsProblem::geometry(Evaluation& out, std::vector<Eigen::VectorXd>& ine
         rows.middleRows(i * sides, sides) = term.outward * E.transpose() * d_world;
       }
     }
-    values(sides * points) = n.dot(z);
+    values(sides * points) = n.dot(z) + term.tilt_cosine;
     if (with_jacobians) rows.row(sides * points) = n.transpose() * d_normal;
     area = std::max(area, positive_max(values));
     out.merit_violation += positive_sum(values);

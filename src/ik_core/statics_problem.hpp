@@ -33,6 +33,12 @@ struct ContactRows {
   int force_start = -1;      // -1: bears no force
   Matrix6X wrench_map;       // (6, 3N) forces [mg units] to the joint wrench [N, N m]
   Eigen::MatrixX3d face;     // friction faces (F, 3) in the contact frame, or empty
+  // A rolling pad (a knee's, a forearm's), a point contact: its centre held (placed: at
+  // the target's; free: on the plane), free to turn about it, its normal within acos(c)
+  // of facing the surface: n.z <= -c.
+  bool rolling = false;
+  double tilt_cosine = 0.0;  // c; 0 for a rigid contact: n.z <= 0, facing
+  double least_force = 0.0;  // [m g] the least summed normal force a bearing pad takes
 };
 
 // The feet-crossing row (mc_gym.planning.foot_separation): the left and right soles'
