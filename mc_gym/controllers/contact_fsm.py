@@ -304,12 +304,11 @@ class ContactFSM:
         self._tasks()
         q_i = self._retarget(state)
         self._q_i = q_i
-        reference, self._com_goal = (
-            (q_i, self.robot.com(q_i)) if added is None else self._pre_swing(state, added, q_i)
-        )
+        reference = q_i if added is None else self._pre_swing(state, added, q_i)
         self._start_posture(state.q, reference)
         self._q_previous = q_i
         self._com_start = state.data.com[0].copy()
+        self._com_goal = self.robot.com(reference)
         # Quasi-static: the min-jerk peak acceleration 5.77 D / T² stays below the bound.
         distance = float(np.linalg.norm(self._com_goal - self._com_start))
         self._com_time = max(
@@ -407,12 +406,9 @@ class ContactFSM:
             joint = model.parents[joint]
         return indices
 
-    def _pre_swing(
-        self, state: ControlState, added: Contact, q_i: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Where the body goes before a swing, and its COM: the moving limb keeps its
-        joints of :math:`q_{i-1}`, the rest takes :math:`q_i`'s, re-balanced on the held
-        contacts.
+    def _pre_swing(self, state: ControlState, added: Contact, q_i: np.ndarray) -> np.ndarray:
+        """Where the body goes before a swing: the moving limb keeps its joints of
+        :math:`q_{i-1}`, the rest takes :math:`q_i`'s, re-balanced on the held contacts.
 
         :math:`c(q_i)` has the limb at its target: a leg or an arm elsewhere moves the COM
         by centimetres (a G1 leg 0.25 m forward: ~3 cm), which the rest of the body,
@@ -421,9 +417,7 @@ class ContactFSM:
         that of a configuration in static equilibrium on the held contacts — the
         IK-and-statics solve (§3.2) guided by the mixed posture — and the COM moves on
         to :math:`c(q_i)` with the limb, through the swing. When that solve fails, the
-        mixed posture with :math:`c(q_i)`, balanced on the held contacts with the limb
-        at its target (the mixed posture's own COM can lie on the support's edge: on a
-        crawl's three pads, the unloaded third one let the robot tip). A limb
+        mixed posture (the dampers and the COM task share the difference). A limb
         released at the step before stays where it rests (a zero-force contact of the
         solve): balance is not bought by swinging a free leg about."""
         mixed = q_i.copy()
@@ -445,10 +439,8 @@ class ContactFSM:
                 config=self._retarget_config,
             )  # fmt: skip
         except McGymError:
-            return mixed, self.robot.com(q_i)
-        if not result.success:
-            return mixed, self.robot.com(q_i)
-        return result.q, self.robot.com(result.q)
+            return mixed
+        return result.q if result.success else mixed
 
     def _measured(self, state: ControlState) -> Stance:
         """The held contacts, at their measured poses."""

@@ -132,10 +132,14 @@ class IKStaticsProblem:
             [2 * weights + config.damping, np.full(self.nf, 2 * config.gamma)]
         )
         face = _unit_friction_face(config.friction_edges, config.inner_friction)
+        # A support with a point in it (a rolling pad) has no polygon to keep the COM off
+        # its edges: every bearing contact takes a least force there (a crawl's stance of
+        # two pads and a palm left the palm unloaded, the COM on the pads' diagonal).
+        on_points = any(t.rolling and t.bears_force for t in self.terms)
         self._core = StaticsProblem(
             robot.model,
             self.data,
-            [self._core_rows(term, face) for term in self.terms],
+            [self._core_rows(term, face, on_points) for term in self.terms],
             self.nf,
             config.statics,
             self.weight,
@@ -157,10 +161,10 @@ class IKStaticsProblem:
         if both_feet and config.foot_separation is not None:
             use_foot_separation(self._core, robot, config.foot_separation)
 
-    def _core_rows(self, term: ContactTerm, face: np.ndarray) -> ContactRows:
+    def _core_rows(self, term: ContactTerm, face: np.ndarray, on_points: bool) -> ContactRows:
         """A contact as the compiled core's rows: its frame, target or surface polygon,
-        force slice with its weight-scaled wrench map, and friction faces (μ applied;
-        none for a bilateral grasp)."""
+        force slice with its weight-scaled wrench map, friction faces (μ applied; none
+        for a bilateral grasp) and, on a support with points, its least force."""
         placed = term.target is not None
         surface = term.surface
         outward, offsets = surface.halfplanes
@@ -185,7 +189,7 @@ class IKStaticsProblem:
             faces,
             term.rolling,
             np.cos(CAPABILITIES.pad_tilt) if term.rolling else 0.0,
-            CAPABILITIES.pad_least_force if term.rolling and bears else 0.0,
+            CAPABILITIES.pad_least_force if on_points and bears else 0.0,
         )
 
     def _balance_room(self, robot: Robot, surface: str, margin: float) -> None:

@@ -30,8 +30,9 @@ room its constraints need:
   most 7 mm per radian of joint motion), so that no COM shift takes a pad off the
   ground — and the plans' stances, balanced on the pads' few centimetres, had the COM
   outside the triangle of the three other pads' centres, which MuJoCo did not hold;
-  each force-bearing pad takes at least ``pad_least_force`` (as points, the plans' COM
-  lay on the diagonal of the other two pads, the third unloaded: the swing tipped);
+  each force-bearing contact of a stance on such a pad takes at least
+  ``pad_least_force`` (as points, the plans' COM lay on the diagonal of two pads, the
+  third pad or a palm unloaded: the swing tipped);
 * the feet never cross, and keep room between them: the left sole's centre stays
   ``foot_separation`` on the left of the right one's along the pelvis's lateral axis,
   in every stance with both feet (a swing from a crossed stance runs its sole into the
@@ -92,10 +93,11 @@ class Capabilities:
         foot_separation: [m] how far the left sole's centre stays on the left of the
             right one's, along the pelvis's lateral axis.
         pad_tilt: [rad] how far a rolling pad's normal may turn off its surface's.
-        pad_least_force: [m g] the least force a force-bearing rolling pad takes along
-            its normal in a planned stance: a point contact has no polygon to keep the centre of
-            pressure off the edges of, so the margin is the COM's from the other points'
-            edge (on three pads, a tenth of the way to this one).
+        pad_least_force: [m g] the least force each force-bearing contact takes along
+            its normal in a planned stance borne on a rolling pad among others: a point
+            contact has no polygon to keep the centre of pressure off the support's
+            edges, so the margin is the COM's from the edge of the other contacts (on
+            three pads, a tenth of the way to the third).
     """
 
     step_length: float = 0.25

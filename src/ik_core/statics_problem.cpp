@@ -117,8 +117,9 @@ Evaluation StaticsProblem::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
     ineq_jac.push_back(std::move(G));
   }
   if (statics_) statics(out, ineq, ineq_jac, q, phi, with_jacobians);
-  // Friction pyramids, linear in phi: F f_i <= 0 at every vertex; and a rolling pad's
-  // least normal force, f_min - sum_i f_i,z <= 0 (z the contact frame's normal).
+  // Friction pyramids, linear in phi: F f_i <= 0 at every vertex; and a contact's least
+  // normal force on a support with points, f_min - sum_i f_i,z <= 0 (z the contact
+  // frame's normal).
   const Eigen::Index width = nv_ + nf_;
   double friction = 0.0;
   for (const auto& term : terms_) {

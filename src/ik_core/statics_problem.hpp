@@ -38,7 +38,7 @@ struct ContactRows {
   // of facing the surface: n.z <= -c.
   bool rolling = false;
   double tilt_cosine = 0.0;  // c; 0 for a rigid contact: n.z <= 0, facing
-  double least_force = 0.0;  // [m g] the least summed normal force a bearing pad takes
+  double least_force = 0.0;  // [m g] the least summed normal force it takes (0: none)
 };
 
 // The feet-crossing row (mc_gym.planning.foot_separation): the left and right soles'
