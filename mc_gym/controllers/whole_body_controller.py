@@ -439,7 +439,7 @@ class WholeBodyController:
 
 
 def _independent(A: np.ndarray) -> bool:
-    """Whether the rows of A are independent, by a Cholesky factorisation of
+    r"""Whether the rows of A are independent, by a Cholesky factorisation of
     :math:`A A^\top` with every pivot above :data:`_RANK_TOLERANCE` squared of the
     largest diagonal (the pivots' product is that of the squared singular values: a
     dependent row leaves one at round-off). A few µs for the contact rows, against
