@@ -187,10 +187,17 @@ def surface_pad(surface: RobotSurface) -> tuple[np.ndarray, pin.SE3]:
     controller balance on is the one that touches (visual soles are wider than the
     URDF's collision meshes); a rolling pad's is a sphere in MuJoCo
     (:func:`rolling_pad`)."""
+    middle, half = _rectangle(surface)
+    centre = np.append(middle, -PAD_HALF_THICKNESS)
+    return np.append(half, PAD_HALF_THICKNESS), pin.SE3(np.eye(3), centre)
+
+
+def _rectangle(surface: RobotSurface) -> tuple[np.ndarray, np.ndarray]:
+    """The middle and half sides of a robot surface's polygon's bounding rectangle, in
+    its frame (2D)."""
     polygon = surface.local_polygon()
     half = 0.5 * np.ptp(polygon, axis=0)
-    centre = np.append(polygon.min(axis=0) + half, -PAD_HALF_THICKNESS)
-    return np.append(half, PAD_HALF_THICKNESS), pin.SE3(np.eye(3), centre)
+    return polygon.min(axis=0) + half, half
 
 
 def rolling_pad(surface: RobotSurface) -> tuple[float, pin.SE3]:
@@ -201,7 +208,7 @@ def rolling_pad(surface: RobotSurface) -> tuple[float, pin.SE3]:
     hold pivots there; a box pad tilted on its edge touched 1-2 cm aside and 5 mm above
     its centre (a crawl's first step slid; with the sphere it went to the ninth). Inside
     the link, the sphere and the planner's box pad have the same outside."""
-    radius = float(0.5 * np.ptp(surface.local_polygon(), axis=0).min())
+    radius = float(_rectangle(surface)[1].min())
     return radius, pin.SE3(np.eye(3), np.array([0.0, 0.0, -radius]))
 
 
