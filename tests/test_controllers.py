@@ -26,11 +26,12 @@ from mc_gym.controllers.dense_qp import DenseQP, solve_dense_qp
 from mc_gym.controllers.min_jerk import min_jerk
 from mc_gym.controllers.tasks import AngularMomentumTask, BodyTask, ComTask, PostureTask
 from mc_gym.exceptions import InvalidConfigurationError, InvalidStanceError
-from mc_gym.planning import AddContact, Contact, Plan, RemoveContact, StanceSearch
+from mc_gym.planning import AddContact, Contact, Plan, RemoveContact, StanceSearch, solve_ik_statics
 from mc_gym.planning.collision_constraints import CollisionConstraints
-from mc_gym.robots import load_robot
+from mc_gym.robots import CAPABILITIES, load_robot
 from mc_gym.scenes import load_scene
 from mc_gym.sim import MujocoSim
+from mc_gym.stance import ContactKind
 
 
 @pytest.fixture(scope="module")
@@ -588,3 +589,39 @@ def test_a_released_body_rests_until_its_swing(walk, walk_plan: Plan) -> None:
         assert np.linalg.norm(where - where[0], axis=1).max() < 2e-3, step
         checked += 1
     assert checked >= 2
+
+
+def test_a_stance_on_rolling_pads_loads_each_contact_as_the_planner_does() -> None:
+    """On a stance borne on a rolling pad, every unilateral contact takes at least the
+    planner's ``pad_least_force`` m g along its normal, as the plan's transition
+    configurations do: the COM pushed over the other pads, the bound binds (left to
+    the QP, a crawl's knee took nothing, lifted off its pad and slid). On the same
+    bodies held as patches (no rolling pad) the QP may unload a contact entirely."""
+    scene = load_scene("crawl", seed=0)
+    robot = load_robot(scene.robot)
+    contacts = [
+        c.with_kind("zero_force") if c.robot_surface == "left_forearm" else c for c in scene.start
+    ]
+    q = solve_ik_statics(robot, scene, contacts, scene.q_start).q
+    v = np.zeros(robot.model.nv)
+    least = CAPABILITIES.pad_least_force * robot.mass * 9.81
+    normal = scene.surfaces["floor"].normal
+
+    def normal_forces(shift: list[float], rolling: bool) -> list[float]:
+        controller = WholeBodyController(robot, scene)
+        held = [c for c in contacts if c.kind is ContactKind.FIXED]
+        controller.set_contacts(
+            [ControlContact(c.robot_surface, scene.surfaces[c.env_surface], rolling=rolling)
+             for c in held]
+        )  # fmt: skip
+        target = robot.com(q) + np.array(shift)
+        controller.tasks = [ComTask(target), PostureTask(q), AngularMomentumTask()]
+        output = controller.solve(q, v, controller.state(q, v))
+        assert output.success, output.status
+        return [float(f.sum(axis=0) @ normal) for f in output.forces.values()]
+
+    for shift in ([-0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.1, -0.1, 0.0]):
+        on_pads = normal_forces(shift, rolling=True)
+        assert len(on_pads) == 3 and min(on_pads) >= least * (1 - 1e-6)
+        assert min(on_pads) <= least * (1 + 1e-3)  # it binds
+    assert min(normal_forces([-0.1, 0.0, 0.0], rolling=False)) < 1.0

@@ -56,7 +56,7 @@ from mc_gym.controllers.joint_limit_damper import joint_limit_bounds
 from mc_gym.controllers.tasks import ForceTask, Task
 from mc_gym.exceptions import InvalidConfigurationError
 from mc_gym.planning.collision_constraints import CollisionConstraints
-from mc_gym.robots import Robot
+from mc_gym.robots import CAPABILITIES, Robot
 from mc_gym.scenes import Scene
 from mc_gym.stance import Contact, ContactKind
 
@@ -373,18 +373,31 @@ class WholeBodyController:
         G[nv - 6 :] = -G[: nv - 6]
         return Constraint(G, np.concatenate([self._tau_max - nle[6:], self._tau_max + nle[6:]]))
 
+    def _least_normal_force(self) -> float:
+        """The least summed normal force [N] of each unilateral contact: the configured
+        ``min_normal_force``, and on a stance borne on a rolling pad the planner's
+        ``pad_least_force`` m g (:data:`~mc_gym.robots.CAPABILITIES`), which its
+        transition configurations balance with: left to the QP, a crawl's knee held
+        while a hand swings carried nothing, lifted off its pad and slid 2 cm (cargo
+        bay seed 4, step 27). A contact being unloaded keeps the smaller of this and its
+        ``max_normal_force``."""
+        least = self.config.min_normal_force
+        if any(c.rolling and not c.bilateral for c in self.contacts):
+            least = max(least, CAPABILITIES.pad_least_force * self.weight)
+        return least
+
     def _inequalities(self, state: ControlState, JtT: np.ndarray) -> dict[str, Constraint]:
         """Friction (31), normal-force bounds, the collision dampers and, in single
         support, the capture-point bound (the torque limits, :meth:`_torque_limits`,
         join when they bind)."""
         cfg, n = self.config, state.nv + JtT.shape[1]
-        forces = []
+        forces, least = [], self._least_normal_force()
         for contact, normal in zip(self.contacts, self._normal_rows, strict=True):
             if np.isfinite(contact.max_normal_force):
                 forces.append(Constraint(normal[None], np.array([contact.max_normal_force])))
-            if not contact.bilateral and cfg.min_normal_force > 0:
-                least = min(cfg.min_normal_force, contact.max_normal_force)
-                forces.append(Constraint(-normal[None], np.array([-least])))
+            if not contact.bilateral and least > 0:
+                bound = min(least, contact.max_normal_force)
+                forces.append(Constraint(-normal[None], np.array([-bound])))
         families = {"friction": self._friction, "normal-force bounds": _stack(forces, n)}
         if self._collisions is not None:
             damper = self._collisions.rows(state)
