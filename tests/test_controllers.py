@@ -591,6 +591,46 @@ def test_a_released_body_rests_until_its_swing(walk, walk_plan: Plan) -> None:
     assert checked >= 2
 
 
+def test_a_released_body_that_cannot_rest_leaves_its_rest(
+    walk, walk_plan: Plan, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Where no balanced posture keeps a released body where it rests (the pre-swing
+    solve fails with it there: a trailing sole below a step up, its ankle at its limit,
+    pivoted on its toe and propped the robot), the FSM lets it go as the COM starts to
+    move: neither held nor resting (the collision dampers see it), and the plan still
+    executes. Here every solve with a resting body is made to fail."""
+    robot, scene = walk
+    balanced = ContactFSM._balanced
+
+    def without_rests(self, contacts, guide):
+        if any(c.kind is ContactKind.ZERO_FORCE for c in contacts):
+            return None
+        return balanced(self, contacts, guide)
+
+    monkeypatch.setattr(ContactFSM, "_balanced", without_rests)
+    machines: list[ContactFSM] = []
+    start = ContactFSM.__init__
+
+    def recorded(self, *args, **kwargs) -> None:
+        start(self, *args, **kwargs)
+        machines.append(self)
+
+    monkeypatch.setattr(ContactFSM, "__init__", recorded)
+    shifting: list[tuple[str, bool]] = []
+
+    def look(sim: MujocoSim, t: float) -> None:
+        fsm = machines[0]
+        added, _ = fsm._change() if not fsm.done else (None, None)
+        if fsm.state == "move_com" and added is not None:
+            name = added.robot_surface
+            shifting.append((name, name in fsm._holds or name in fsm.touching))
+
+    result = execute_plan(MujocoSim(robot, scene), walk_plan, on_tick=look)
+    assert result.success, result.reason
+    assert len({name for name, _ in shifting}) == 2  # both soles stepped
+    assert not any(kept for _, kept in shifting)
+
+
 def test_a_stance_on_rolling_pads_loads_each_contact_as_the_planner_does() -> None:
     """On a stance borne on a rolling pad, every unilateral contact takes at least the
     planner's ``pad_least_force`` m g along its normal, as the plan's transition

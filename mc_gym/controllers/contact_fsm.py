@@ -295,6 +295,9 @@ class ContactFSM:
         added, _ = self._change()
         kept = added.robot_surface if added is not None else None
         self._holds = {name: hold for name, hold in self._holds.items() if name == kept}
+        q_i = self._retarget(state)
+        self._q_i = q_i
+        reference = q_i if added is None else self._pre_swing(state, added, q_i)
         resting = [
             Contact(name, self._resting[name], None, ContactKind.FREE)
             for name in self._holds
@@ -302,9 +305,6 @@ class ContactFSM:
         ]
         self.controller.set_contacts(self._held, resting)
         self._tasks()
-        q_i = self._retarget(state)
-        self._q_i = q_i
-        reference = q_i if added is None else self._pre_swing(state, added, q_i)
         self._start_posture(state.q, reference)
         self._q_previous = q_i
         self._com_start = state.data.com[0].copy()
@@ -419,28 +419,36 @@ class ContactFSM:
         to :math:`c(q_i)` with the limb, through the swing. When that solve fails, the
         mixed posture (the dampers and the COM task share the difference). A limb
         released at the step before stays where it rests (a zero-force contact of the
-        solve): balance is not bought by swinging a free leg about."""
+        solve): balance is not bought by swinging a free leg about. Where no balanced
+        posture keeps it there (a trailing sole on the floor below a step up, its ankle
+        at its limit: held, it pivoted on its toe and propped the robot 2 cm over its
+        COM target), it leaves its rest for the configuration task and the collision
+        dampers."""
         mixed = q_i.copy()
         for index in self._limb_coordinates(added.robot_surface):
             mixed[index] = self._q_previous[index]
-        contacts = list(self._measured(state))
-        if added.robot_surface in self._resting:  # it stays where it was released
-            contacts.append(
-                self._on_surface(
-                    state,
-                    added.robot_surface,
-                    self._resting[added.robot_surface],
-                    ContactKind.ZERO_FORCE,
-                )
-            )
+        held = list(self._measured(state))
+        name = added.robot_surface
+        if name in self._resting:  # it stays where it was released, if it can
+            rest = self._on_surface(state, name, self._resting[name], ContactKind.ZERO_FORCE)
+            balanced = self._balanced([*held, rest], mixed)
+            if balanced is not None:
+                return balanced
+            self._holds.pop(name, None)
+            self._resting.pop(name)
+        balanced = self._balanced(held, mixed)
+        return mixed if balanced is None else balanced
+
+    def _balanced(self, contacts: list[Contact], guide: np.ndarray) -> np.ndarray | None:
+        """A configuration in static equilibrium on the contacts near ``guide``, or None."""
         try:
             result = solve_ik_statics(
-                self.robot, self.scene, contacts, mixed, q_guide=mixed,
+                self.robot, self.scene, contacts, guide, q_guide=guide,
                 config=self._retarget_config,
             )  # fmt: skip
         except McGymError:
-            return mixed
-        return result.q if result.success else mixed
+            return None
+        return result.q if result.success else None
 
     def _measured(self, state: ControlState) -> Stance:
         """The held contacts, at their measured poses."""
