@@ -134,6 +134,32 @@ def test_a_foot_arch_stands_on_a_ladder_rung() -> None:
     assert np.all(np.abs(local[:, :2]) <= np.abs(corners[:, :2]).max(axis=0) + 2e-3)
 
 
+def test_the_search_aims_a_foot_arch_at_a_rungs_middle_line() -> None:
+    """A rung (4 cm deep) is narrower than the disc a foot's arch turns in (radius
+    4.1 cm): the search's targets for the arch lie on the rung's middle line, and the
+    first is reached. (Shrunk by the whole disc, the rung was empty and the targets fell
+    outside it: the ladder's search never put a foot on a rung.)"""
+    scene = load_scene("ladder", seed=0)
+    robot = load_robot(scene.robot)
+    stance, q = scene.start, scene.q_start
+    for move in (
+        AddContact("left_hand", "rung_3"),
+        AddContact("right_hand", "rung_3"),
+        RemoveContact("left_foot"),
+    ):
+        transition = apply_move(robot, scene, stance, q, move)
+        assert transition.success, (move, transition.reason)
+        stance, q = transition.stance, transition.q
+    targets = StanceSearch(robot, scene)._targets(q, AddContact("left_foot_arch", "rung_1"))
+    assert targets
+    outward, offsets = scene.surfaces["rung_1"].halfplanes
+    for target, _ in targets:
+        assert np.max(outward @ np.array(target[:2]) - offsets) == pytest.approx(-offsets.min())
+    add = AddContact("left_foot_arch", "rung_1", targets[0][0])
+    transition = apply_move(robot, scene, stance, q, add)
+    assert transition.success, transition.reason
+
+
 def verify_plan(robot, scene, plan: Plan) -> None:
     """Independently of the planner: one contact changes per step, each transition
     configuration makes both stances' contacts and balances on the shared ones."""

@@ -42,11 +42,19 @@ def wrap_angle(angle: float) -> float:
 
 def placement_margin(robot: Robot, robot_surface: str, surface: EnvSurface) -> float:
     """How far [m] inside a surface's edges an added contact's target goes: the whole
-    robot polygon must fit, unless a gripper holds the surface (its centre is enough)."""
+    robot polygon must fit at any yaw (its circumscribed radius), unless a gripper holds
+    the surface (its centre is enough) — but no farther than the surface's centre lies
+    from its nearest edge. On a surface narrower than that disc (a 4 cm rung under a
+    foot's arch, 7.5 × 3 cm: radius 4.1 cm) the target is then its middle line, and the
+    IK-and-statics solve, which keeps the whole polygon on the surface, turns the body to
+    fit or fails; beyond it the shrunk polygon is empty and the target fell outside the
+    surface (the ladder's arches had no target at all)."""
     body = robot.surfaces[robot_surface]
     if body.bilateral and surface.graspable:
         return 0.005
-    return float(np.linalg.norm(body.local_polygon(), axis=1).max())
+    radius = float(np.linalg.norm(body.local_polygon(), axis=1).max())
+    _, offsets = surface.halfplanes  # the surface frame's origin is the polygon's centroid
+    return min(radius, float(offsets.min()))
 
 
 @dataclass(frozen=True)
