@@ -12,6 +12,11 @@ measured along :math:`n` from the start:
 
     h = \max_{k,\ s} \ n^\top (x_{k,s} - p_0), \qquad
     x_{k,s}: \text{sample } k \text{ projected along } n \text{ on surface } s\text{'s plane}.
+
+A surface whose slab (its ``thickness`` under the polygon) lies wholly above a sample,
+by more than ``width``, passes over the path, not under it, and does not count: a hand
+reaching up a ladder to a rung goes under the rungs above it (counted, they sent the
+waypoint over the ladder's top, 0.6–0.7 m above the rung, and the grasp timed out).
 """
 
 from __future__ import annotations
@@ -56,6 +61,7 @@ def swing_clearance(
         local = (on_plane - surface.center) @ surface.rotation[:, :2]
         outward, limits = surface.halfplanes
         under = np.all(local @ outward.T <= limits + width, axis=1)
+        under &= offsets * facing <= surface.thickness + width  # not wholly above it
         if np.any(under):
             highest = max(highest, float(np.max((on_plane[under] - start) @ normal)))
     return highest

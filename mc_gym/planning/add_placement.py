@@ -43,18 +43,27 @@ def wrap_angle(angle: float) -> float:
 def placement_margin(robot: Robot, robot_surface: str, surface: EnvSurface) -> float:
     """How far [m] inside a surface's edges an added contact's target goes: the whole
     robot polygon must fit at any yaw (its circumscribed radius), unless a gripper holds
-    the surface (its centre is enough) — but no farther than the surface's centre lies
-    from its nearest edge. On a surface narrower than that disc (a 4 cm rung under a
-    foot's arch, 7.5 × 3 cm: radius 4.1 cm) the target is then its middle line, and the
-    IK-and-statics solve, which keeps the whole polygon on the surface, turns the body to
-    fit or fails; beyond it the shrunk polygon is empty and the target fell outside the
-    surface (the ladder's arches had no target at all)."""
+    the surface (its centre is enough)."""
     body = robot.surfaces[robot_surface]
     if body.bilateral and surface.graspable:
         return 0.005
-    radius = float(np.linalg.norm(body.local_polygon(), axis=1).max())
-    _, offsets = surface.halfplanes  # the surface frame's origin is the polygon's centroid
-    return min(radius, float(offsets.min()))
+    return float(np.linalg.norm(body.local_polygon(), axis=1).max())
+
+
+def clamp_target(surface: EnvSurface, xy: np.ndarray, margin: float) -> np.ndarray:
+    """A target near ``xy`` in the surface frame, ``margin`` inside the polygon's edges
+    (:meth:`EnvSurface.clamp`). On a surface narrower than twice the margin the shrunk
+    polygon is empty and the projections end where they stop, which on one narrower
+    than the margin itself is off the surface (a foot's arch, radius 4.1 cm, on a 4 cm
+    rung: every target was rejected and the ladder's search never put a foot on a rung);
+    such a target goes onto the surface's middle line instead (the margin no deeper
+    than the centre lies from the nearest edge), and the IK-and-statics solve, which
+    keeps the whole polygon on the surface, turns the body to fit or fails."""
+    point = surface.clamp(xy, margin)
+    outward, offsets = surface.halfplanes  # the surface frame's origin: the centroid
+    if np.all(outward @ point <= offsets + 1e-9):
+        return point
+    return surface.clamp(xy, min(margin, float(offsets.min())))
 
 
 @dataclass(frozen=True)
@@ -104,7 +113,8 @@ class AddPlacement:
         """The pose on ``surface`` that ``where`` aims ``robot_surface`` at."""
         x0, y0, yaw0 = self.current(robot, data, surface, robot_surface)
         centre, half = self.window(surface, x0, y0)
-        xy = surface.clamp(
+        xy = clamp_target(
+            surface,
             centre + np.asarray(where[:2], dtype=float) * half,
             placement_margin(robot, robot_surface, surface),
         )

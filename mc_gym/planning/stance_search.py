@@ -21,7 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 from mc_gym.exceptions import McGymError
-from mc_gym.planning.add_placement import AddPlacement, wrap_angle
+from mc_gym.planning.add_placement import AddPlacement, clamp_target, wrap_angle
 from mc_gym.planning.ik_statics import solve_ik_statics
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
 from mc_gym.planning.milestone_guide import MilestoneGuide
@@ -382,7 +382,7 @@ class StanceSearch:
             desired = np.append(
                 nominal + fraction * self.step_length * direction, placement.translation[2]
             )
-            xy = surface.clamp(E.T @ (desired - surface.center), margin)
+            xy = clamp_target(surface, E.T @ (desired - surface.center), margin)
             if np.linalg.norm(xy - [x, y]) > self.reach:
                 continue
             advance = ((surface.center + E @ xy)[:2] - nominal) @ direction
