@@ -377,7 +377,7 @@ class WholeBodyController:
         """The least summed normal force [N] of each unilateral contact: the configured
         ``min_normal_force``, and on a stance borne on a rolling pad the planner's
         ``pad_least_force`` m g (:data:`~mc_gym.robots.CAPABILITIES`), which its
-        transition configurations balance with: left to the QP, a crawl's knee held
+        transition configurations balance with: left to the QP, a cargo-bay knee held
         while a hand swings carried nothing, lifted off its pad and slid 2 cm (cargo
         bay seed 4, step 27). A contact being unloaded keeps the smaller of this and its
         ``max_normal_force``."""
