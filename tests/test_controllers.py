@@ -238,6 +238,63 @@ def test_damper_pairs_match_the_planner_narrow_phase_and_finite_differences(walk
         )
 
 
+def test_the_dampers_let_two_links_come_as_close_as_the_goal_has_them(walk) -> None:
+    """G1's right thigh raised (hip pitch -1.37 rad) puts its hip roll link 3.3 mm from
+    the pelvis, inside the 5 mm security: the pair may only creep closer, unless the
+    configuration the controller takes the right leg to has them closer still (raised
+    to -1.6 rad: the planner keeps links a step does not place at no margin from each
+    other); then the leg may close on the pelvis (the trunk) at the braking speed down
+    to that distance, sqrt(2 a (d - d_goal)). A goal that has them apart, or that moves
+    another limb, changes nothing."""
+    robot, scene = walk
+    model = robot.model
+    pitch = model.joints[model.getJointId("right_hip_pitch_joint")].idx_q
+
+    def raised(angle: float) -> np.ndarray:
+        q = scene.q_start.copy()
+        q[pitch] = angle
+        return q
+
+    controller = WholeBodyController(robot, scene)
+    damper = controller._collisions
+    assert damper is not None
+
+    def pair_distance(q: np.ndarray) -> tuple[int, float]:
+        rows = CollisionWitnesses(damper.pairs).rows(controller.state(q, np.zeros(model.nv)))
+        for row, k in enumerate(rows.pair):
+            first, second, own = damper.pairs._pair(int(k))
+            names = {damper.pairs.robot_bodies[first].name, damper.pairs.robot_bodies[second].name}
+            if own and names == {"pelvis_contour_link_0", "right_hip_roll_link_0"}:
+                return row, float(rows.distance[row])
+        raise AssertionError("the pair is not within its influence distance")
+
+    goal = raised(-1.6)
+    _, closest = pair_distance(goal)
+    row, distance = pair_distance(raised(-1.37))  # the state's kinematics last
+    assert 0.0 < closest < distance < damper.security
+    state = controller.state(raised(-1.37), np.zeros(model.nv))
+
+    def allowed() -> float:
+        damper._rows = None  # a narrow phase now
+        return float(damper.rows(state).h[row])  # at rest: the approach speed allowed
+
+    creep = allowed()
+    assert creep == pytest.approx(2e-3)
+    leg = [model.getJointId(f"right_{name}_joint") for name in ("hip_pitch", "hip_roll")]
+    pelvis = [model.getJointId("root_joint")]
+    controller.set_goal(goal, leg, pelvis)
+    assert allowed() == pytest.approx(np.sqrt(2.0 * damper.deceleration * (distance - closest)))
+    controller.set_goal(goal, pelvis, leg)  # either way round
+    assert allowed() == pytest.approx(np.sqrt(2.0 * damper.deceleration * (distance - closest)))
+    for moving, still in (([model.getJointId("left_hip_roll_joint")], pelvis), (leg, leg)):
+        controller.set_goal(goal, moving, still)  # another limb; the leg against itself
+        assert allowed() == pytest.approx(creep)
+    controller.set_goal(raised(-0.5), leg, pelvis)  # the thigh lowered: the pair apart
+    assert allowed() == pytest.approx(creep)
+    controller.set_goal(None)
+    assert allowed() == pytest.approx(creep)
+
+
 def _kinematics(model: pin.Model, q: np.ndarray) -> pin.Data:
     data = model.createData()
     pin.forwardKinematics(model, data, q)

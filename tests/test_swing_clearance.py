@@ -1,11 +1,14 @@
-"""The height a swing clears: the surfaces under its path, not those over it."""
+"""The height a swing clears (the surfaces under its path, not those over it), and the
+bodies that come down over their target (longer than it along the swing)."""
 
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
-from mc_gym.controllers.swing_clearance import swing_clearance
+from mc_gym.controllers.swing_clearance import overhangs, swing_clearance
+from mc_gym.robots import load_robot
 from mc_gym.scenes import load_scene
 
 _UP = np.array([0.0, 0.0, 1.0])
@@ -31,3 +34,29 @@ def test_a_hand_reaching_a_rung_passes_under_the_rungs_above() -> None:
     start = np.array([rung[0] - 0.2, rung[1] + 0.2, 0.6 * rung[2]])
     height = swing_clearance(scene, start, rung, _UP, width=0.05)
     assert height == pytest.approx(rung[2] - start[2])
+
+
+@pytest.mark.parametrize(
+    ("name", "surface", "body", "longer"),
+    [
+        ("ladder", "rung_1", "left_foot_arch", True),  # a 3 cm arch, its 21 cm sole
+        ("stairs", "step_1", "left_foot", False),
+        ("stairs", "step_1", "left_foot_arch", False),
+    ],
+)
+def test_a_sole_onto_a_rung_is_longer_than_its_target(
+    name: str, surface: str, body: str, longer: bool
+) -> None:
+    """A G1 sole facing the ladder, its arch set on a 4 cm rung, reaches past it front
+    and back (its arch counts its whole sole): it comes down over the rung; onto a
+    stair's tread, deeper than a foot, it does not (nor for a swing straight up)."""
+    scene = load_scene(name, seed=0)
+    robot = load_robot(scene.robot)
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, scene.q_start)
+    facing = robot.surface_placement(data, body).rotation  # flat, facing +x
+    target = pin.SE3(facing, scene.surfaces[surface].center)
+    start = target.translation - np.array([0.3, 0.0, 0.2])
+    assert overhangs(robot, body, scene.surfaces[surface], target, start) is longer
+    below = target.translation - np.array([0.0, 0.0, 0.2])
+    assert not overhangs(robot, body, scene.surfaces[surface], target, below)

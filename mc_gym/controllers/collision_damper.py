@@ -23,11 +23,32 @@ time. A pair that approaches faster than allowed anyway (the simulator is not th
 model) is asked to brake at :math:`a`, not within one period: the bound is relaxed
 to :math:`\dot d + \bar t \ddot d \geq \dot d + a \bar t`, which keeps the QP
 feasible. An environment body has :math:`J_{p_2} = 0`.
+
+The limb a step moves to its place may come as close to the trunk as the configuration
+the controller takes the robot to has it (:meth:`CollisionDamper.room`): a pair of a
+link of that limb and a link of the trunk that it has closer than :math:`d_s` keeps
+that distance as its security. The planner keeps links that no contact places at no
+margin from each other (``Capabilities``): G1's planned step onto a ladder's first
+rung has its hip roll link touching the pelvis's, and held 5 mm apart the hip could not
+roll the foot in between the rails (seed 6: the sole stopped against a rail, 2.4 cm
+under the rung). The other pairs keep :math:`d_s`, measured in MuJoCo: with no
+security between all the links a step does not place (the planner's margins), a sole
+crossing in front of the stance leg on the stepping stones (seed 0, step 38) rubbed its
+knee along the other hip and hung there; with the goal's distance between every pair
+it has closer, the stairs' seed 5 brought an arm against the torso, its shoulder onto
+the handrail, and the COM stopped 3.7 cm short; between the moving limb and any other
+link, the cargo bay's one executed plan (seed 4) lost its step 26, a knee landing 1 N
+short of its touchdown force after a leg had come against a wrist at step 24. Pairs
+with the scene keep :math:`d_s` too: those a planned configuration has closer are its
+contacts, which the dampers leave out while they touch.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
+import pinocchio as pin
 
 from mc_gym.controllers.collision_witnesses import CollisionWitnesses, PairRows
 from mc_gym.controllers.control_state import Constraint, ControlState
@@ -70,6 +91,25 @@ class CollisionDamper:
         self.damping, self.deceleration, self.refresh = damping, deceleration, max(1, refresh)
         self._rows: PairRows | None = None
         self._age = 0
+        self._security = np.full(len(pairs.first), security)
+
+    def room(self, goal: tuple[pin.Data, Sequence[int], Sequence[int]] | None) -> None:
+        """Each pair's security: :math:`d_s`, or less for a robot body on one of the
+        goal's first joints and one on its second ones that the goal's configuration
+        (``data`` after its kinematics) has closer, down to 0. None: :math:`d_s` for
+        every pair."""
+        pairs = self.pairs
+        self._security = np.full(len(pairs.first), self.security)
+        if goal is None:
+            return
+        data, moving, still = goal
+        near = pairs.witnesses(data)
+        own = pairs.is_self[near.pair]
+        rows, distance = near.pair[own], near.distance[own]
+        on = [np.isin(pairs.joint, list(joints)) for joints in (moving, still)]  # per piece
+        first, second = pairs.first[rows], pairs.second[rows]
+        between = (on[0][first] & on[1][second]) | (on[1][first] & on[0][second])
+        self._security[rows[between]] = np.clip(distance[between], 0.0, self.security)
 
     def rows(self, state: ControlState) -> Constraint:
         r""":math:`G \ddot q \leq h` at the state."""
@@ -77,15 +117,16 @@ class CollisionDamper:
         if narrow:
             self._rows, self._age = self._witnesses.rows(state), 0
         assert self._rows is not None
-        jacobian, drift, distance, influence = self._rows
+        jacobian, drift, distance, influence, pair = self._rows
         rate = jacobian @ state.v
         if not narrow:
             distance = distance + self.period * rate
             self._rows = self._rows._replace(distance=distance)
         self._age += 1
-        margin = np.maximum(distance - self.security, 0.0)
+        security = self._security[pair]
+        margin = np.maximum(distance - security, 0.0)
         allowed = np.maximum(
-            self.damping * margin / (influence - self.security),
+            self.damping * margin / (influence - security),
             np.sqrt(2.0 * self.deceleration * margin),
         )
         # A pair already approaching faster than allowed brakes at a, not at once; and

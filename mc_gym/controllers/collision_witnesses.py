@@ -22,13 +22,14 @@ __all__ = ["CollisionWitnesses", "PairRows"]
 
 class PairRows(NamedTuple):
     r"""Distance rows of the pairs within :math:`d_i`: :math:`\partial d / \partial q`
-    (K, nv), the drift :math:`n^\top \dot J \dot q` (K,), the distance (K,) and
-    :math:`d_i` (K,)."""
+    (K, nv), the drift :math:`n^\top \dot J \dot q` (K,), the distance (K,),
+    :math:`d_i` (K,) and each pair's row of the pair table (K,)."""
 
     jacobian: np.ndarray
     drift: np.ndarray
     distance: np.ndarray
     influence: np.ndarray
+    pair: np.ndarray
 
 
 class CollisionWitnesses:
@@ -63,7 +64,7 @@ class CollisionWitnesses:
         near = self.pairs.witnesses(data)
         if not len(near.pair):
             empty = np.zeros(0)
-            return PairRows(np.zeros((0, state.nv)), empty, empty, empty)
+            return PairRows(np.zeros((0, state.nv)), empty, empty, empty, empty.astype(int))
         starts, joints, r, n = self.pairs.distance_rows(data, near)
         unique, index = np.unique(joints, return_inverse=True)
         V = np.array([data.v[j].vector for j in unique.tolist()])[index]
@@ -76,4 +77,6 @@ class CollisionWitnesses:
         )
         jacobian = self.pairs.distance_jacobian(data, near)
         drift = np.add.reduceat(end_drift, starts)
-        return PairRows(jacobian, drift, near.distance, self.pairs.activations[near.pair])
+        return PairRows(
+            jacobian, drift, near.distance, self.pairs.activations[near.pair], near.pair
+        )

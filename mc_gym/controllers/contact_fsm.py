@@ -10,11 +10,12 @@ transition configuration :math:`q_i`. Its meta-state follows the step's nature:
   contacts to a configuration balanced with the limb still back (:meth:`_pre_swing`);
   then "go to waypoint" — a 6D task takes the body, turned to its landing orientation,
   to a waypoint lifted ``step_height`` over the highest of its start, its target and
-  the surfaces under its path, collision dampers on — then "go to contact", the damper
-  between the body and its target surface off, until the simulator's contact force
-  reports the touchdown (a body coming down onto a support past its time takes the COM
-  down with it a little); the contact is then held where it landed. The COM moves on to
-  :math:`c(q_i)` through the swing.
+  the surfaces under its path, midway (over the target for a body longer than its
+  target surface, a sole onto a rung), collision dampers on — then "go to contact",
+  the damper between the body and its target surface off, until the simulator's
+  contact force reports the touchdown (a body coming down onto a support past its time
+  takes the COM down with it a little); the contact is then held where it landed. The
+  COM moves on to :math:`c(q_i)` through the swing.
 
 The configuration task's reference moves by minimum jerk from where the body is to
 each state's target configuration.
@@ -37,7 +38,7 @@ from mc_gym.controllers.control_state import ControlState
 from mc_gym.controllers.fsm_config import FSMConfig
 from mc_gym.controllers.min_jerk import min_jerk
 from mc_gym.controllers.mpc_com_reference import MpcComReference
-from mc_gym.controllers.swing_clearance import swing_clearance
+from mc_gym.controllers.swing_clearance import overhangs, swing_clearance
 from mc_gym.controllers.tasks import AngularMomentumTask, BodyTask, ComTask, PostureTask, Task
 from mc_gym.controllers.whole_body_controller import WholeBodyController
 from mc_gym.exceptions import McGymError
@@ -103,6 +104,9 @@ class ContactFSM:
         self._resting: dict[str, str] = {}  # released bodies not moved since: their surface
         self.step, self.state, self.done, self.failure = 0, "start", False, ""
         self._q_previous = plan.configurations[0]
+        # The trunk: the links on no robot surface's limb (G1's pelvis, waist, torso).
+        limbs = {j for name in robot.surfaces for j in self._limb(name)}
+        self._trunk = [j for j in range(1, robot.model.njoints) if j not in limbs]
         self._entered = 0.0
         self._changed_step = -1
         self._changed: tuple[Contact | None, Contact | None] = (None, None)
@@ -297,6 +301,9 @@ class ContactFSM:
         self._holds = {name: hold for name, hold in self._holds.items() if name == kept}
         q_i = self._retarget(state)
         self._q_i = q_i
+        # The limb a step moves may come as close to the trunk as q_i has it.
+        limb = [] if added is None else self._limb(added.robot_surface)
+        self.controller.set_goal(q_i, limb, self._trunk)
         reference = q_i if added is None else self._pre_swing(state, added, q_i)
         resting = [
             Contact(name, self._resting[name], None, ContactKind.FREE)
@@ -348,9 +355,17 @@ class ContactFSM:
         height = max(0.0, rise, under) + self.config.step_height  # above the start
         # Turned to the landing's orientation by the waypoint: a sole still turning as
         # it comes down touches down on its edge (a free foot may hang 50° off flat).
+        # A body longer than its target surface comes down over it (swing_clearance).
+        over = (
+            1.0
+            if overhangs(self.robot, added.robot_surface, surface, target, start.translation)
+            else 0.5
+        )
         waypoint = pin.SE3(
             target.rotation,
-            0.5 * (start.translation + target.translation) + (height - 0.5 * rise) * surface.normal,
+            (1.0 - over) * start.translation
+            + over * target.translation
+            + (height - over * rise) * surface.normal,
         )
         depth = 0.0 if self._bilateral(added) else self.config.approach_depth
         self._landing = pin.SE3(target.rotation, target.translation - depth * surface.normal)
@@ -388,8 +403,8 @@ class ContactFSM:
         task.target = pin.integrate(self.robot.model, start, s * delta)
         task.target_velocity, task.target_acceleration = ds * delta, dds * delta
 
-    def _limb_coordinates(self, robot_surface: str) -> list[int]:
-        """Configuration indices of a robot surface's limb: the joints from its link up
+    def _limb(self, robot_surface: str) -> list[int]:
+        """The joints of a robot surface's limb: from its link up
         to, not including, the first joint that also carries a surface of another branch
         (G1's and Talos' waists carry both arms: a hand's limb is its arm, and the torso
         takes q_i's posture with the rest of the body, consistent with the COM target)."""
@@ -398,13 +413,12 @@ class ContactFSM:
         branch = set(model.supports[own])
         others = [j for j in joints.values() if j not in branch]
         off = [j for j in others if own not in set(model.supports[j])]  # not below it either
-        indices: list[int] = []
+        limb: list[int] = []
         joint = own
         while joint > 1 and not set(model.subtrees[joint]).intersection(off):  # 1: free flyer
-            start = model.joints[joint].idx_q
-            indices += range(start, start + model.joints[joint].nq)
+            limb.append(joint)
             joint = model.parents[joint]
-        return indices
+        return limb
 
     def _pre_swing(self, state: ControlState, added: Contact, q_i: np.ndarray) -> np.ndarray:
         """Where the body goes before a swing: the moving limb keeps its joints of
@@ -425,8 +439,10 @@ class ContactFSM:
         COM target), it leaves its rest for the configuration task and the collision
         dampers."""
         mixed = q_i.copy()
-        for index in self._limb_coordinates(added.robot_surface):
-            mixed[index] = self._q_previous[index]
+        for joint in self._limb(added.robot_surface):
+            coordinates = self.robot.model.joints[joint]
+            span = slice(coordinates.idx_q, coordinates.idx_q + coordinates.nq)
+            mixed[span] = self._q_previous[span]
         held = list(self._measured(state))
         name = added.robot_surface
         if name in self._resting:  # it stays where it was released, if it can

@@ -1,4 +1,5 @@
-r"""How high a swing must go: the scene's surfaces under the path of a contact body.
+r"""How high a swing must go, and where it comes down: the scene's surfaces under the
+path of a contact body, and the bodies longer than their target.
 
 A step from one stone to the next-but-one passes over the stone between; a foot whose
 waypoint clears only its start and target hits that stone's side, and the collision
@@ -17,15 +18,22 @@ A surface whose slab (its ``thickness`` under the polygon) lies wholly above a s
 by more than ``width``, passes over the path, not under it, and does not count: a hand
 reaching up a ladder to a rung goes under the rungs above it (counted, they sent the
 waypoint over the ladder's top, 0.6–0.7 m above the rung, and the grasp timed out).
+
+A body longer than its target surface along the swing's direction across it (a sole
+onto a 4 cm ladder rung: :func:`overhangs`) comes down over its target, not as it moves
+across: coming down midway, the sole pressed the rung's front face with its toe, or
+landed with the rung under its forefoot instead of its arch.
 """
 
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 
-from mc_gym.scenes import Scene
+from mc_gym.robots import Robot
+from mc_gym.scenes import EnvSurface, Scene
 
-__all__ = ["swing_clearance"]
+__all__ = ["overhangs", "swing_clearance"]
 
 
 def swing_clearance(
@@ -65,3 +73,22 @@ def swing_clearance(
         if np.any(under):
             highest = max(highest, float(np.max((on_plane[under] - start) @ normal)))
     return highest
+
+
+def overhangs(
+    robot: Robot, robot_surface: str, surface: EnvSurface, target: pin.SE3, start: np.ndarray
+) -> bool:
+    """Whether the body of ``robot_surface``, landing at ``target`` (that surface's
+    pose), is longer than ``surface`` along the swing's direction across the surface
+    from ``start`` [m]: every robot surface of the body's link counts (an arch's sole).
+    False for a swing along the surface's normal only."""
+    across = target.translation - start
+    across -= float(across @ surface.normal) * surface.normal
+    norm = float(np.linalg.norm(across))
+    if norm < 1e-6:
+        return False
+    direction = across / norm
+    body = robot.surfaces[robot_surface]
+    to_world = target.rotation @ body.placement.rotation.T  # the link's frame at the landing
+    link = np.vstack([s.vertices for s in robot.surfaces.values() if s.frame == body.frame])
+    return bool(np.ptp(link @ to_world.T @ direction) > np.ptp(surface.vertices @ direction))

@@ -41,10 +41,11 @@ thin.)
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from mc_gym.controllers.capture_point import capture_point_rows
 from mc_gym.controllers.collision_damper import CollisionDamper
@@ -129,6 +130,7 @@ class WholeBodyController:
         self.force_task = ForceTask(self.config.force_weight)
         self.contacts: list[ControlContact] = []
         self._collisions: CollisionDamper | None = None
+        self._goal: tuple[pin.Data, list[int], list[int]] | None = None  # set_goal's
         self._last_tau = np.zeros(robot.model.nv - 6)
         self._tau_max = robot.model.effortLimit[6:]
         self._tau_limit = self._tau_max + _TORQUE_TOLERANCE
@@ -176,6 +178,22 @@ class WholeBodyController:
                 cfg.collision_deceleration,
                 cfg.collision_refresh,
             )
+            self._collisions.room(self._goal)
+
+    def set_goal(
+        self, q: np.ndarray | None, moving: Sequence[int] = (), still: Sequence[int] = ()
+    ) -> None:
+        """The configuration the robot is being taken to (a step's transition
+        configuration), or None; a link of the ``moving`` joints (a limb going to its
+        place) and one of the ``still`` ones (the trunk) that it has closer than the
+        dampers' security keep only that much room (:meth:`CollisionDamper.room`)."""
+        self._goal = None
+        if q is not None:
+            data = self.robot.model.createData()
+            pin.framesForwardKinematics(self.robot.model, data, q)
+            self._goal = (data, list(moving), list(still))
+        if self._collisions is not None:
+            self._collisions.room(self._goal)
 
     def contact(self, robot_surface: str) -> ControlContact:
         """The held contact of a robot surface."""

@@ -17,7 +17,8 @@ room its constraints need:
   body a step places keeps it from the other links too (a sole set down touching the
   stance ankle hung by it), but other links keep no margin from each other: with one,
   the IK-and-statics solver lost the way round a leg for an arm reaching from a seated
-  start;
+  start (so the controller's dampers let two robot bodies come as close as the planned
+  configuration has them, :mod:`~mc_gym.controllers.collision_damper`);
 * over a single support the controller balances by the joints of the stance limb (the
   ankle moves the centre of pressure): those keep ``balance_margin`` from their limits
   (a stance ankle roll planned at the joint margin left the COM no way back on that
