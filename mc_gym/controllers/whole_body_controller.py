@@ -131,6 +131,7 @@ class WholeBodyController:
         self.contacts: list[ControlContact] = []
         self._collisions: CollisionDamper | None = None
         self._goal: tuple[pin.Data, list[int], list[int]] | None = None  # set_goal's
+        self._goal_data = robot.model.createData()  # the goal's kinematics
         self._last_tau = np.zeros(robot.model.nv - 6)
         self._tau_max = robot.model.effortLimit[6:]
         self._tau_limit = self._tau_max + _TORQUE_TOLERANCE
@@ -189,9 +190,8 @@ class WholeBodyController:
         dampers' security keep only that much room (:meth:`CollisionDamper.room`)."""
         self._goal = None
         if q is not None:
-            data = self.robot.model.createData()
-            pin.framesForwardKinematics(self.robot.model, data, q)
-            self._goal = (data, list(moving), list(still))
+            pin.framesForwardKinematics(self.robot.model, self._goal_data, q)
+            self._goal = (self._goal_data, list(moving), list(still))
         if self._collisions is not None:
             self._collisions.room(self._goal)
 
