@@ -91,7 +91,7 @@ class CollisionDamper:
         self.damping, self.deceleration, self.refresh = damping, deceleration, max(1, refresh)
         self._rows: PairRows | None = None
         self._age = 0
-        self._security = np.full(len(pairs.first), security)
+        self.room(None)
 
     def room(self, goal: tuple[pin.Data, Sequence[int], Sequence[int]] | None) -> None:
         """Each pair's security: :math:`d_s`, or less for a robot body on one of the
