@@ -1,5 +1,7 @@
 """The IK-and-statics problem's evaluation in C++ (``src/ik_core``)."""
 
+from collections.abc import Callable
+
 import numpy as np
 
 pinocchio_version: str
@@ -112,3 +114,38 @@ class CollisionPairs:
         self, data: object, rows: np.ndarray, points: np.ndarray, normal: np.ndarray
     ) -> np.ndarray: ...
     def rows(self, data: object, with_jacobians: bool) -> tuple[np.ndarray, np.ndarray]: ...
+
+class DaqpSteps:
+    def __init__(self) -> None: ...
+    def solve(
+        self,
+        eq: np.ndarray,
+        eq_jac: np.ndarray,
+        ineq: np.ndarray,
+        ineq_jac: np.ndarray,
+        gradient: np.ndarray,
+        hessian: np.ndarray,
+        lower: np.ndarray,
+        upper: np.ndarray,
+    ) -> tuple[np.ndarray | None, np.ndarray | None]: ...
+    @property
+    def dual(self) -> np.ndarray: ...
+
+class Sqp:
+    def __init__(
+        self,
+        problem: StaticsProblem,
+        max_iterations: int,
+        trust_radius: float,
+        step_tol: float,
+        cost_tol: float,
+        stall_iterations: int,
+        stall_ratio: float,
+        tolerances: list[tuple[str, float]],
+        compiled_qp: bool,
+        fallback: Callable[..., tuple[np.ndarray | None, np.ndarray | None]] | None,
+    ) -> None: ...
+    def solve(
+        self, q: np.ndarray, phi: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, int, bool, str, float, dict[str, float]]: ...
+    def step_bounds(self, q: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]: ...

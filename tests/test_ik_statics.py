@@ -618,7 +618,7 @@ def _elastic_reference(evaluation, lower, upper) -> np.ndarray:
     for inequalities), penalty ½ w ‖s‖², solved by DAQP."""
     import qpsolvers
 
-    from mc_gym.planning.ik_statics import _ELASTIC_WEIGHT as w
+    from mc_gym.planning.qp_steps import ELASTIC_WEIGHT as w
 
     H, g = evaluation.cost_hess, evaluation.cost_grad
     A, b = evaluation.eq_jac, -evaluation.eq
@@ -649,17 +649,33 @@ def _far_rung() -> tuple[Robot, Scene, IKStaticsProblem, Evaluation]:
     return robot, scene, problem, problem.evaluate(scene.q_start, problem.initial_forces())
 
 
+def _daqp_step(steps, evaluation, bounds):
+    """The compiled DAQP step (``DaqpSteps``, its warm start carried by ``steps``) of an
+    evaluation within ``bounds``: (step or None, multipliers or None)."""
+    return steps.solve(
+        evaluation.eq,
+        evaluation.eq_jac,
+        evaluation.ineq,
+        evaluation.ineq_jac,
+        evaluation.cost_grad,
+        evaluation.cost_hess,
+        *bounds,
+    )
+
+
 @pytest.mark.parametrize("form", ["soft", "slacks"])
 def test_elastic_step_matches_the_written_out_elastic_qp(form: str) -> None:
     """A step whose linearised constraints cannot all hold (a far rung for the hand,
     inside a small trust region): the plain QP is infeasible, and the step (DAQP's soft
-    constraints, or the explicit form with one slack per two-sided torque limit) is the
-    elastic QP's solution written out with one slack per row."""
-    from mc_gym.planning.ik_statics import _elastic_step, _qp_step, _step_bounds
+    constraints in the compiled core, or the explicit form with one slack per two-sided
+    torque limit through qpsolvers) is the elastic QP's solution written out with one
+    slack per row."""
+    from mc_gym._ik_core import DaqpSteps
+    from mc_gym.planning.qp_steps import elastic_step
 
     robot, scene, problem, evaluation = _far_rung()
     assert len(evaluation.mirrored) == robot.model.nv - 6  # one pair per joint torque
-    lower, upper = _step_bounds(problem, scene.q_start, 0.01)
+    lower, upper = problem.sqp().step_bounds(scene.q_start, 0.01)
     import qpsolvers
 
     plain = qpsolvers.solve_qp(
@@ -675,10 +691,10 @@ def test_elastic_step_matches_the_written_out_elastic_qp(form: str) -> None:
     )
     assert plain is None
     if form == "soft":
-        step, multipliers = _qp_step(evaluation, (lower, upper), "daqp")
+        step, multipliers = _daqp_step(DaqpSteps(), evaluation, (lower, upper))
         assert multipliers is None  # an elastic step has none
     else:
-        step = _elastic_step(evaluation, (lower, upper), "daqp")
+        step = elastic_step(evaluation, lower, upper, "daqp")
     assert step is not None
     np.testing.assert_allclose(step, _elastic_reference(evaluation, lower, upper), atol=1e-6)
 
@@ -737,16 +753,17 @@ def test_a_warm_started_elastic_step_is_the_cold_one() -> None:
     """The elastic QP started from the active set of another QP of the same rows (here
     the same request in a larger trust region) has the cold start's solution: the warm
     start saves iterations, not accuracy."""
-    from mc_gym.planning.ik_statics import _qp_step, _step_bounds, _WarmStart
+    from mc_gym._ik_core import DaqpSteps
 
     _, scene, problem, evaluation = _far_rung()
-    small = _step_bounds(problem, scene.q_start, 0.01)
-    cold, _ = _qp_step(evaluation, small, "daqp")
-    warm = _WarmStart()
-    _qp_step(evaluation, _step_bounds(problem, scene.q_start, 0.05), "daqp", warm)
-    assert warm.dual is not None and warm.start(len(warm.dual)) is not None
+    sqp = problem.sqp()
+    small = sqp.step_bounds(scene.q_start, 0.01)
+    cold, _ = _daqp_step(DaqpSteps(), evaluation, small)
+    warm = DaqpSteps()
+    assert len(warm.dual) == 0
+    _daqp_step(warm, evaluation, sqp.step_bounds(scene.q_start, 0.05))
     assert np.count_nonzero(warm.dual) > 0  # a working set to start from
-    warmed, multipliers = _qp_step(evaluation, small, "daqp", warm)
+    warmed, multipliers = _daqp_step(warm, evaluation, small)
     assert multipliers is None and cold is not None and warmed is not None
     np.testing.assert_allclose(warmed, cold, atol=1e-6)
 
@@ -756,21 +773,22 @@ def test_after_an_infeasible_plain_qp_the_next_step_is_elastic() -> None:
     linearisations are alike): that step is the elastic one, which on a feasible QP is
     the plain step up to the slacks' λ / w; the iteration after tries the plain QP
     again, multipliers and all."""
-    from mc_gym.planning.ik_statics import _qp_step, _step_bounds, _WarmStart
+    from mc_gym._ik_core import DaqpSteps
 
     robot, ladder, far, infeasible = _far_rung()
     walk = load_scene("walk")
     near = IKStaticsProblem(robot, walk, list(walk.start), walk.q_start, None, IKStaticsConfig())
     feasible = near.evaluate(walk.q_start, near.initial_forces())
-    bounds = _step_bounds(near, walk.q_start, 0.1)
-    plain, multipliers = _qp_step(feasible, bounds, "daqp")
+    bounds = near.sqp().step_bounds(walk.q_start, 0.1)
+    plain, multipliers = _daqp_step(DaqpSteps(), feasible, bounds)
     assert plain is not None and multipliers is not None
 
-    warm = _WarmStart()
-    assert _qp_step(infeasible, _step_bounds(far, ladder.q_start, 0.1), "daqp", warm)[1] is None
-    elastic, none = _qp_step(feasible, bounds, "daqp", warm)
+    warm = DaqpSteps()
+    far_bounds = far.sqp().step_bounds(ladder.q_start, 0.1)
+    assert _daqp_step(warm, infeasible, far_bounds)[1] is None
+    elastic, none = _daqp_step(warm, feasible, bounds)
     assert none is None and elastic is not None
     np.testing.assert_allclose(elastic, plain, atol=1e-6)  # a step of 0.035 here
-    again, multipliers_again = _qp_step(feasible, bounds, "daqp", warm)
+    again, multipliers_again = _daqp_step(warm, feasible, bounds)
     assert multipliers_again is not None
     np.testing.assert_allclose(again, plain, atol=1e-9)

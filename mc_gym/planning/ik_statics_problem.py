@@ -16,12 +16,13 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from mc_gym._ik_core import ContactRows, StaticsProblem, pinocchio_version
+from mc_gym._ik_core import ContactRows, Sqp, StaticsProblem, pinocchio_version
 from mc_gym.contact import friction_cone_face
 from mc_gym.planning.collision_constraints import CollisionConstraints
 from mc_gym.planning.contact_terms import ContactTerm, bears_force
 from mc_gym.planning.foot_separation import FEET, use_foot_separation
 from mc_gym.planning.ik_statics_config import IKStaticsConfig
+from mc_gym.planning.qp_steps import qpsolvers_steps
 from mc_gym.robots import CAPABILITIES, Robot
 from mc_gym.scenes import Scene
 from mc_gym.stance import Contact, ContactKind, Pose
@@ -36,8 +37,6 @@ if pinocchio_version != pin.__version__:  # the core shares pinocchio's Model an
     )
 
 GRAVITY = 9.81  # [m/s²]
-MERIT_WEIGHT = 100.0  # the ℓ1 merit's initial penalty
-PENALTY_MARGIN = 1.1  # the penalty is kept this factor above the largest multiplier
 
 
 class Evaluation(NamedTuple):
@@ -83,7 +82,6 @@ class IKStaticsProblem:
         config: IKStaticsConfig,
     ) -> None:
         self.robot, self.model, self.config = robot, robot.model, config
-        self.penalty = MERIT_WEIGHT  # of the ℓ1 merit: see raise_penalty
         self.joint_lower, self.joint_upper = joint_box(robot.model, config.joint_margin)
         self.data = robot.scratch_data
         self.weight = robot.mass * GRAVITY
@@ -209,13 +207,6 @@ class IKStaticsProblem:
             pin.forwardKinematics(self.model, self.data, q_init)
             self.collisions.hold(self.data)
 
-    def integrate(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        """q ⊕ dq on the configuration manifold, projected on the joint box (QP solvers
-        meet the step's bounds to their tolerance only)."""
-        moved = pin.integrate(self.model, q, dq)
-        moved[7:] = np.clip(moved[7:], self.joint_lower, self.joint_upper)
-        return moved
-
     def evaluate(self, q: np.ndarray, phi: np.ndarray, with_jacobians: bool = True) -> Evaluation:
         """Constraints (and, with ``with_jacobians``, their Jacobians) and the objective.
 
@@ -255,44 +246,47 @@ class IKStaticsProblem:
         )
         return np.asarray(pose), None if jacobian is None else np.asarray(jacobian)
 
-    def feasible(self, violations: dict[str, float]) -> str:
-        """The constraint families beyond their tolerances, or ''."""
+    def tolerances(self) -> list[tuple[str, float]]:
+        """The constraint families and their tolerances, in the order a failure's reason
+        names those beyond them."""
         cfg = self.config
-        tolerances = {
-            "contact geometry": cfg.geometry_tol,
-            "contact area": cfg.area_tol,
-            "static equilibrium": cfg.balance_tol,
-            "torque limits": cfg.torque_tol,
-            "friction": cfg.friction_tol,
-            "joint limits": cfg.joint_limit_tol,
-            "collisions": cfg.geometry_tol,
-            "foot separation": cfg.geometry_tol,
-        }
-        return "; ".join(
-            f"{name} violated by {violations[name]:.3g}"
-            for name, tol in tolerances.items()
-            if violations.get(name, 0.0) > tol
+        return [
+            ("contact geometry", cfg.geometry_tol),
+            ("contact area", cfg.area_tol),
+            ("static equilibrium", cfg.balance_tol),
+            ("torque limits", cfg.torque_tol),
+            ("friction", cfg.friction_tol),
+            ("joint limits", cfg.joint_limit_tol),
+            ("collisions", cfg.geometry_tol),
+            ("foot separation", cfg.geometry_tol),
+        ]
+
+    def sqp(self) -> Sqp:
+        """The SQP over this problem (the compiled core's, ``src/ik_core/sqp.cpp``) with
+        the config's iteration settings; its QP steps by the compiled DAQP, or for
+        another ``config.solver`` through qpsolvers (:mod:`~mc_gym.planning.qp_steps`),
+        which also writes out the elastic QP should DAQP fail on it."""
+        cfg = self.config
+        steps = qpsolvers_steps(cfg.solver)
+
+        def fallback(
+            values: tuple, gradient: np.ndarray, lower: np.ndarray, upper: np.ndarray, elastic: bool
+        ) -> tuple[np.ndarray | None, np.ndarray | None]:
+            evaluation = Evaluation(*values)._replace(cost_grad=gradient)
+            return steps(evaluation, lower, upper, elastic)
+
+        return Sqp(
+            self._core,
+            cfg.max_iterations,
+            cfg.trust_radius,
+            cfg.step_tol,
+            cfg.cost_tol,
+            cfg.stall_iterations,
+            cfg.stall_ratio,
+            self.tolerances(),
+            cfg.solver == "daqp",
+            fallback,
         )
-
-    def merit(self, evaluation: Evaluation) -> float:
-        """ℓ1 merit of the line search; collision rows are left to the QP constraints."""
-        return evaluation.cost + self.penalty * evaluation.merit_violation
-
-    def raise_penalty(self, evaluation: Evaluation, multipliers: np.ndarray) -> None:
-        r"""Keep the merit's penalty :math:`\nu` above the QP's multipliers of the merit's
-        rows, :math:`\nu \geq 1.1 \, \|\lambda\|_\infty` (never lowered).
-
-        The :math:`\ell_1` merit :math:`c(x) + \nu \|\text{violation}(x)\|_1` is exact when
-        :math:`\nu` exceeds the multipliers at a solution (Nocedal and Wright, Numerical
-        Optimization, Thm. 17.3): with a smaller :math:`\nu` its minimisers leave the
-        constraints where the objective pulls harder than :math:`\nu`, and the line
-        search stalls a hair from feasibility. ``multipliers`` are those of the plain
-        QP step: inequality rows, then equality rows."""
-        rows = np.concatenate([evaluation.in_merit, np.ones(len(evaluation.eq), dtype=bool)])
-        if len(multipliers) != len(rows) or not len(rows):
-            return
-        largest = float(np.abs(multipliers[rows]).max())
-        self.penalty = max(self.penalty, PENALTY_MARGIN * largest)
 
     def initial_forces(self) -> np.ndarray:
         """The weight shared evenly among the force-bearing vertices, along each normal."""

@@ -4,6 +4,7 @@
 // and are used in place: the compiled code and Python share one Data.
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
+#include <nanobind/stl/pair.h>
 #include <nanobind/stl/shared_ptr.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
@@ -12,6 +13,8 @@
 #include <pinocchio/config.hpp>
 
 #include "collision_pairs.hpp"
+#include "daqp_step.hpp"
+#include "sqp.hpp"
 #include "statics_problem.hpp"
 
 namespace nb = nanobind;
@@ -46,6 +49,32 @@ nb::tuple to_python(mc_gym::Evaluation&& e) {
 nb::tuple to_python(mc_gym::Near&& near) {
   return nb::make_tuple(std::move(near.rows), std::move(near.distance), std::move(near.points),
                         std::move(near.normal));
+}
+
+nb::tuple to_python(const mc_gym::QpStep& step) {
+  return nb::make_tuple(step.found ? nb::cast(step.step) : nb::none(),
+                        step.has_multipliers ? nb::cast(step.multipliers) : nb::none());
+}
+
+// A Python QP step, fn(evaluation, gradient, lower, upper, elastic) -> (step or None,
+// multipliers or None), as the SQP's fallback.
+mc_gym::QpFunction python_steps(nb::object fn) {
+  if (fn.is_none()) return {};
+  return [fn](const mc_gym::Evaluation& e, const Eigen::VectorXd& gradient,
+              const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, bool elastic) {
+    auto answer = nb::cast<nb::tuple>(fn(to_python(mc_gym::Evaluation(e)), gradient, lower,
+                                         upper, elastic));
+    mc_gym::QpStep step;
+    if (!answer[0].is_none()) {
+      step.found = true;
+      step.step = nb::cast<Eigen::VectorXd>(answer[0]);
+    }
+    if (!answer[1].is_none()) {
+      step.has_multipliers = true;
+      step.multipliers = nb::cast<Eigen::VectorXd>(answer[1]);
+    }
+    return step;
+  };
 }
 
 const coal::CollisionGeometry* geometry(nb::handle object) {
@@ -222,4 +251,53 @@ NB_MODULE(_ik_core, m) {
             return nb::make_tuple(pose, with_jacobian ? nb::cast(jacobian) : nb::none());
           },
           nb::arg("term"), nb::arg("with_jacobian"));
+
+  nb::class_<mc_gym::DaqpSteps>(m, "DaqpSteps")
+      .def(nb::init<>())
+      .def(
+          "solve",
+          [](mc_gym::DaqpSteps& self, Eigen::VectorXd eq, mc_gym::RowMatrix eq_jac,
+             Eigen::VectorXd ineq, mc_gym::RowMatrix ineq_jac, const Eigen::VectorXd& gradient,
+             mc_gym::RowMatrix hessian, const Eigen::VectorXd& lower,
+             const Eigen::VectorXd& upper) {
+            mc_gym::Evaluation e;
+            e.eq = std::move(eq);
+            e.eq_jac = std::move(eq_jac);
+            e.ineq = std::move(ineq);
+            e.ineq_jac = std::move(ineq_jac);
+            e.cost_hess = std::move(hessian);
+            return to_python(self.solve(e, gradient, lower, upper));
+          },
+          nb::arg("eq"), nb::arg("eq_jac"), nb::arg("ineq"), nb::arg("ineq_jac"),
+          nb::arg("gradient"), nb::arg("hessian"), nb::arg("lower"), nb::arg("upper"))
+      .def_prop_ro("dual", &mc_gym::DaqpSteps::dual);
+
+  nb::class_<mc_gym::Sqp>(m, "Sqp")
+      .def(
+          "__init__",
+          [](mc_gym::Sqp* self, mc_gym::StaticsProblem& problem, int max_iterations,
+             double trust_radius, double step_tol, double cost_tol, int stall_iterations,
+             double stall_ratio, std::vector<std::pair<std::string, double>> tolerances,
+             bool compiled_qp, nb::object fallback) {
+            mc_gym::SqpSettings settings{max_iterations, trust_radius,     step_tol,
+                                         cost_tol,       stall_iterations, stall_ratio,
+                                         std::move(tolerances), compiled_qp};
+            new (self) mc_gym::Sqp(problem, std::move(settings), python_steps(fallback));
+          },
+          nb::arg("problem"), nb::arg("max_iterations"), nb::arg("trust_radius"),
+          nb::arg("step_tol"), nb::arg("cost_tol"), nb::arg("stall_iterations"),
+          nb::arg("stall_ratio"), nb::arg("tolerances"), nb::arg("compiled_qp"),
+          nb::arg("fallback").none(), nb::keep_alive<1, 2>())
+      .def(
+          "solve",
+          [](mc_gym::Sqp& self, Eigen::VectorXd q, Eigen::VectorXd phi) {
+            mc_gym::SqpOutcome out = self.solve(std::move(q), std::move(phi));
+            nb::dict violations;
+            for (const auto& [name, value] : out.evaluation.violations)
+              violations[name.c_str()] = value;
+            return nb::make_tuple(std::move(out.q), std::move(out.phi), out.iterations,
+                                  out.success, out.reason, out.evaluation.cost, violations);
+          },
+          nb::arg("q"), nb::arg("phi"))
+      .def("step_bounds", &mc_gym::Sqp::step_bounds, nb::arg("q"), nb::arg("radius"));
 }

@@ -95,6 +95,11 @@ class StaticsProblem {
     has_feet_ = true;
   }
 
+  const pinocchio::Model& model() const { return model_; }
+  int nf() const { return nf_; }
+  const Eigen::VectorXd& joint_lower() const { return joint_lower_; }
+  const Eigen::VectorXd& joint_upper() const { return joint_upper_; }
+
   Evaluation evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
                       const Eigen::Ref<const Eigen::VectorXd>& phi, bool with_jacobians);
 
