@@ -127,6 +127,7 @@ class DaqpSteps:
         hessian: np.ndarray,
         lower: np.ndarray,
         upper: np.ndarray,
+        mirrored: np.ndarray,
     ) -> tuple[np.ndarray | None, np.ndarray | None]: ...
     @property
     def dual(self) -> np.ndarray: ...

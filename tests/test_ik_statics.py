@@ -660,6 +660,7 @@ def _daqp_step(steps, evaluation, bounds):
         evaluation.cost_grad,
         evaluation.cost_hess,
         *bounds,
+        evaluation.mirrored,
     )
 
 
@@ -792,3 +793,40 @@ def test_after_an_infeasible_plain_qp_the_next_step_is_elastic() -> None:
     again, multipliers_again = _daqp_step(warm, feasible, bounds)
     assert multipliers_again is not None
     np.testing.assert_allclose(again, plain, atol=1e-9)
+
+
+@pytest.mark.parametrize("radius", [0.1, 0.01])
+def test_a_mirrored_pair_as_one_two_sided_row_is_the_same_qp(radius: float) -> None:
+    """The compiled step puts each joint's torque limits |τ + J d| <= b (two rows of the
+    evaluation) in one two-sided DAQP row: the plain step (the walk's start) and the
+    elastic one (the far rung in a small trust region) are those of the rows apart, and
+    a row's multiplier lands on the side it holds."""
+    from mc_gym._ik_core import DaqpSteps
+
+    walk = load_scene("walk")
+    robot = load_robot(walk.robot)
+    feet = _feet(walk)
+    contacts = [feet["left_foot"], feet["right_foot"].with_kind("zero_force")]
+    near = IKStaticsProblem(robot, walk, contacts, walk.q_start, None, IKStaticsConfig())
+    cases = [(near, near.evaluate(walk.q_start, near.initial_forces()), walk.q_start)]
+    _, ladder, far, infeasible = _far_rung()
+    cases.append((far, infeasible, ladder.q_start))
+    apart = np.zeros((0, 2), dtype=np.int32)
+    for problem, evaluation, q in cases:
+        bounds = problem.sqp().step_bounds(q, radius)
+        merged, merged_multipliers = _daqp_step(DaqpSteps(), evaluation, bounds)
+        split, split_multipliers = DaqpSteps().solve(
+            evaluation.eq,
+            evaluation.eq_jac,
+            evaluation.ineq,
+            evaluation.ineq_jac,
+            evaluation.cost_grad,
+            evaluation.cost_hess,
+            *bounds,
+            apart,
+        )
+        assert merged is not None and split is not None
+        np.testing.assert_allclose(merged, split, atol=1e-7)
+        assert (merged_multipliers is None) == (split_multipliers is None)
+        if merged_multipliers is not None:
+            np.testing.assert_allclose(merged_multipliers, split_multipliers, atol=1e-6)

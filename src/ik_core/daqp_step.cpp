@@ -1,6 +1,7 @@
 // See daqp_step.hpp.
 #include "daqp_step.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 
 #include <api.h>
@@ -17,14 +18,35 @@ constexpr int kSoft = 8, kEquality = 5;  // sense bits: soft; active and immutab
 QpStep DaqpSteps::solve(const Evaluation& e, const Eigen::VectorXd& gradient,
                         const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) {
   n_ = static_cast<int>(gradient.size());
-  m_in_ = static_cast<int>(e.ineq.size());
-  const Eigen::Index m_eq = e.eq.size(), m = n_ + m_in_ + m_eq;
+  const int m_in = static_cast<int>(e.ineq.size());
+  const Eigen::Index m_eq = e.eq.size();
+  // A mirrored pair (y - b <= 0, -y - b <= 0) is one two-sided row -b <= y <= b: the
+  // lower row's bound is its value's negation, y + G d >= ineq(lower).
+  partner_.assign(m_in, -1);
+  std::vector<bool> lower_row(m_in, false);
+  for (Eigen::Index k = 0; k < e.mirrored.rows(); ++k) {
+    partner_[e.mirrored(k, 0)] = e.mirrored(k, 1);
+    lower_row[e.mirrored(k, 1)] = true;
+  }
+  kept_.clear();
+  for (int i = 0; i < m_in; ++i)
+    if (!lower_row[i]) kept_.push_back(i);
+  m_in_ = static_cast<int>(kept_.size());
+  const Eigen::Index m = n_ + m_in_ + m_eq;
   rows_.resize(m_in_ + m_eq, n_);
-  rows_ << e.ineq_jac, e.eq_jac;
   upper_.resize(m);
-  upper_ << upper, -e.ineq, -e.eq;
   lower_.resize(m);
-  lower_ << lower, Eigen::VectorXd::Constant(m_in_, -kNoBound), -e.eq;
+  upper_.head(n_) = upper;
+  lower_.head(n_) = lower;
+  for (int k = 0; k < m_in_; ++k) {
+    const int i = kept_[k];
+    rows_.row(k) = e.ineq_jac.row(i);
+    upper_(n_ + k) = -e.ineq(i);
+    lower_(n_ + k) = partner_[i] < 0 ? -kNoBound : e.ineq(partner_[i]);
+  }
+  rows_.bottomRows(m_eq) = e.eq_jac;
+  upper_.tail(m_eq) = -e.eq;
+  lower_.tail(m_eq) = -e.eq;
   QpStep out;
   const bool skip = plain_infeasible_;
   plain_infeasible_ = false;
@@ -82,7 +104,21 @@ bool DaqpSteps::solve_rows(bool soft, const Evaluation& e, const Eigen::VectorXd
   out.found = true;
   out.step = x;
   out.has_multipliers = true;
-  out.multipliers = lambda.tail(m - n_);
+  // Per inequality row of the evaluation (a two-sided row's multiplier on the side it
+  // holds: positive on its upper bound), then the equalities.
+  const Eigen::Index m_eq = m - n_ - m_in_;
+  out.multipliers = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(partner_.size()) + m_eq);
+  for (int k = 0; k < m_in_; ++k) {
+    const int i = kept_[k];
+    const double value = lambda(n_ + k);
+    if (partner_[i] < 0) {
+      out.multipliers(i) = value;
+    } else {
+      out.multipliers(i) = std::max(value, 0.0);
+      out.multipliers(partner_[i]) = std::max(-value, 0.0);
+    }
+  }
+  out.multipliers.tail(m_eq) = lambda.tail(m_eq);
   return true;
 }
 

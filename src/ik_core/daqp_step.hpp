@@ -20,8 +20,8 @@ struct QpStep {
 };
 
 // min ½ dᵀHd + gᵀd  s.t.  lower <= d <= upper, ineq + G d <= 0, eq + A d = 0, as DAQP's
-// rows: the bounds on d, the inequality rows, the equalities (sense 5: active,
-// immutable). When those cannot hold together, the elastic step: the rows made soft
+// rows: the bounds on d, the inequality rows (a mirrored pair, |y| <= b, as one
+// two-sided row), the equalities (sense 5: active, immutable). When those cannot hold together, the elastic step: the rows made soft
 // (sense bit 8) with the reciprocal weight 1/w, the bounds hard. One object per solve:
 // it carries from one QP to the next the active set (dual start) and whether the last
 // plain QP was infeasible (the next step is then the elastic one at once).
@@ -44,7 +44,9 @@ class DaqpSteps {
   Eigen::VectorXd upper_, lower_;
   Eigen::VectorXd dual_;  // the last QP's multipliers, DAQP's dual start for the next
   bool plain_infeasible_ = false;
-  int n_ = 0, m_in_ = 0;
+  int n_ = 0, m_in_ = 0;  // m_in_: DAQP's inequality rows, a mirrored pair as one
+  std::vector<int> kept_;  // the evaluation's inequality row of each DAQP row
+  std::vector<int> partner_;  // per evaluation row: its mirrored lower row, or -1
 };
 
 }  // namespace mc_gym

@@ -259,8 +259,10 @@ NB_MODULE(_ik_core, m) {
           [](mc_gym::DaqpSteps& self, Eigen::VectorXd eq, mc_gym::RowMatrix eq_jac,
              Eigen::VectorXd ineq, mc_gym::RowMatrix ineq_jac, const Eigen::VectorXd& gradient,
              mc_gym::RowMatrix hessian, const Eigen::VectorXd& lower,
-             const Eigen::VectorXd& upper) {
+             const Eigen::VectorXd& upper,
+             Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> mirrored) {
             mc_gym::Evaluation e;
+            e.mirrored = std::move(mirrored);
             e.eq = std::move(eq);
             e.eq_jac = std::move(eq_jac);
             e.ineq = std::move(ineq);
@@ -269,7 +271,8 @@ NB_MODULE(_ik_core, m) {
             return to_python(self.solve(e, gradient, lower, upper));
           },
           nb::arg("eq"), nb::arg("eq_jac"), nb::arg("ineq"), nb::arg("ineq_jac"),
-          nb::arg("gradient"), nb::arg("hessian"), nb::arg("lower"), nb::arg("upper"))
+          nb::arg("gradient"), nb::arg("hessian"), nb::arg("lower"), nb::arg("upper"),
+          nb::arg("mirrored"))
       .def_prop_ro("dual", &mc_gym::DaqpSteps::dual);
 
   nb::class_<mc_gym::Sqp>(m, "Sqp")
