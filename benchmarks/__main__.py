@@ -15,7 +15,7 @@ from benchmarks.controller_benchmarks import realtime_rows, tick_rows
 from benchmarks.env_benchmarks import decision_rows
 from benchmarks.execution_benchmarks import execution_rows
 from benchmarks.ik_benchmarks import ik_rows, pure_ik_rows
-from benchmarks.ik_requests import replay_rows
+from benchmarks.ik_requests import replay_rows, side_by_side_rows
 from benchmarks.mpc_benchmarks import mpc_rows
 from benchmarks.mpc_execution_benchmarks import mpc_execution_rows
 from benchmarks.search_benchmarks import search_rows
@@ -42,6 +42,7 @@ def main(argv: list[str]) -> int:
         *ik_rows(),
         *pure_ik_rows(),
         *replay_rows(),
+        *side_by_side_rows(),
         *steps_per_second_rows(),
         *search_rows(),
         *tick_rows(),

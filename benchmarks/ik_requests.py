@@ -8,6 +8,12 @@ solver is judged on the same requests, not on a rollout that drifts with its res
 
     python -m benchmarks.ik_requests record benchmarks/data/ik_requests.npz
     python -m benchmarks.ik_requests replay benchmarks/data/ik_requests.npz  # the table
+    python -m benchmarks.ik_requests side-by-side  # against the Python implementation
+
+``side-by-side`` replays the requests with the code installed and with the Python
+implementation they were recorded with (:data:`PYTHON_IMPLEMENTATION`, checked out as a
+git worktree), one process after the other, ``--rounds`` times, so that both meet the
+same machine: the ratio of issue 20, measured in the same run.
 """
 
 from __future__ import annotations
@@ -15,6 +21,9 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import subprocess
+import sys
+import tempfile
 import time
 from functools import lru_cache
 from pathlib import Path
@@ -33,6 +42,8 @@ from mc_gym.scenes import Scene
 from mc_gym.stance import Contact
 
 DEFAULT_PATH = Path(__file__).parent / "data" / "ik_requests.npz"
+REPOSITORY = Path(__file__).resolve().parents[1]
+PYTHON_IMPLEMENTATION = "23cc269"  # the recording's code: the solver before the compiled core
 EPISODE_SEEDS = (0, 1)
 
 
@@ -229,13 +240,100 @@ def replay_rows(path: Path = DEFAULT_PATH) -> list[Row]:
     return rows
 
 
+def task_times(path: Path = DEFAULT_PATH) -> dict[str, tuple[float, int]]:
+    """Per task, the solve time [s] of its recorded requests (as :func:`replay` times
+    them) and how many are solved, by the code importable in this process."""
+    requests = load(path)
+    times = {}
+    for task in TASK_IDS:
+        solved, _, _, elapsed, _ = replay([r for r in requests if r.task == task])
+        times[task] = (elapsed, solved)
+    return times
+
+
+# Run in a fresh interpreter: task_times of this file with the mc_gym of `tree` (a
+# worktree's, imported in place of the installed package) or of this checkout.
+_TIMES_IN = """
+import importlib.util, json, sys
+tree, here, path = sys.argv[1:4]
+if tree != here:  # the installed (editable) mc_gym gives way to the worktree's
+    sys.meta_path = [f for f in sys.meta_path if "skbc" not in type(f).__module__.lower()]
+sys.path.insert(0, tree)
+spec = importlib.util.spec_from_file_location("_ik_requests", here + "/benchmarks/ik_requests.py")
+module = importlib.util.module_from_spec(spec)
+sys.modules["_ik_requests"] = module
+spec.loader.exec_module(module)
+assert tree == here or module.mc_gym.__file__.startswith(tree), module.mc_gym.__file__
+print(json.dumps(module.task_times(module.Path(path))))
+"""
+
+
+def _times_in(tree: Path, path: Path) -> dict[str, tuple[float, int]]:
+    done = subprocess.run(
+        [sys.executable, "-c", _TIMES_IN, str(tree), str(REPOSITORY), str(path)],
+        capture_output=True,
+        text=True,
+    )
+    if done.returncode != 0:
+        raise RuntimeError(f"replay with {tree} failed:\n{done.stderr[-2000:]}")
+    return {task: (t, n) for task, (t, n) in json.loads(done.stdout.splitlines()[-1]).items()}
+
+
+def side_by_side_rows(
+    path: Path = DEFAULT_PATH, commit: str = PYTHON_IMPLEMENTATION, rounds: int = 1
+) -> list[Row]:
+    """Per task, the recorded requests' solve time by the code installed against the
+    Python implementation ``commit`` (a git worktree of this checkout), alternating
+    processes ``rounds`` times, the times summed; one row without a git checkout."""
+    with tempfile.TemporaryDirectory() as scratch:
+        tree = Path(scratch) / "python"
+        added = subprocess.run(
+            ["git", "worktree", "add", "--detach", str(tree), commit],
+            cwd=REPOSITORY,
+            capture_output=True,
+            text=True,
+        )
+        if added.returncode != 0:
+            note = f"not measured: no worktree of {commit} ({added.stderr.strip()[-200:]})"
+            return [Row("recorded requests, side by side", float("nan"), None, "", "≤ 0.25×", note)]
+        try:
+            now: dict[str, list[float]] = {task: [0.0, 0] for task in TASK_IDS}
+            then: dict[str, list[float]] = {task: [0.0, 0] for task in TASK_IDS}
+            for _ in range(rounds):
+                for totals, source in ((now, REPOSITORY), (then, tree)):
+                    for task, (elapsed, solved) in _times_in(source, path).items():
+                        totals[task][0] += elapsed
+                        totals[task][1] = solved
+        finally:
+            subprocess.run(
+                ["git", "worktree", "remove", "--force", str(tree)],
+                cwd=REPOSITORY,
+                capture_output=True,
+            )
+    return [
+        Row(
+            f"{task} recorded requests, side by side",
+            now[task][0],
+            then[task][0],
+            f"Python, {commit}",
+            "≤ 0.25×",
+            f"solved {now[task][1]:.0f} and {then[task][1]:.0f} of 200; {rounds} round(s)",
+        )
+        for task in TASK_IDS
+    ]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("command", choices=["record", "replay"])
+    parser.add_argument("command", choices=["record", "replay", "side-by-side"])
     parser.add_argument("path", type=Path, nargs="?", default=DEFAULT_PATH)
+    parser.add_argument("--rounds", type=int, default=2, help="side-by-side's alternations")
     args = parser.parse_args()
     if args.command == "record":
         print(f"{record(args.path)} requests recorded in {args.path}")
+        return
+    if args.command == "side-by-side":
+        print_table(side_by_side_rows(args.path, rounds=args.rounds))
         return
     print_table(replay_rows(args.path))
 

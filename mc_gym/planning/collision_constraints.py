@@ -349,7 +349,7 @@ class CollisionConstraints:
             surface = column[contact.env_surface]
             joint = robot.surface_joints[contact.robot_surface]
             parent = robot.model.parents[joint]
-            near = np.isin(self.joint, [joint, parent])
+            near = self._on_joints([joint, parent])
             if contact.kind is ContactKind.FREE:
                 moving += [joint, parent]
             if contact_sink is None:
@@ -362,7 +362,7 @@ class CollisionConstraints:
                 and scene.surfaces[contact.env_surface].graspable
             ):
                 excluded[self.joint == parent, surface] = True
-        excluded[np.isin(self.joint, [robot.surface_joints[name] for name in held])] = True
+        excluded[self._on_joints([robot.surface_joints[name] for name in held])] = True
         env_first, env_second = np.nonzero(~excluded)
         self_pairs = _self_pair_table(robot) if self_collisions else np.zeros((0, 2), dtype=int)
         count = len(self.robot_bodies)
@@ -372,7 +372,7 @@ class CollisionConstraints:
         # d_min of each pair [m]
         # Pairs with a piece of a link being placed: not held, and a self pair keeps
         # ``margin`` (a sole set down by the stance ankle), not ``self_margin``.
-        placed = np.isin(self.joint, moving)  # per robot piece
+        placed = self._on_joints(moving)  # per robot piece
         self._moving = placed[self.first]
         self._moving[self.is_self] |= placed[self.second[self.is_self]]
         between_links = self.is_self & ~self._moving
@@ -391,6 +391,12 @@ class CollisionConstraints:
         """The compiled pairs (``src/ik_core/collision_pairs.cpp``): the bounds, the
         narrow phase and the Jacobians, with each pair's GJK guess and coherence state;
         the bodies are the robot's and scene's :func:`_world`."""
+
+    def _on_joints(self, joints: Sequence[int]) -> np.ndarray:
+        """Per robot piece, whether its joint is one of ``joints``."""
+        chosen = np.zeros(self.model.njoints, dtype=bool)
+        chosen[list(joints)] = True
+        return chosen[self.joint]
 
     @property
     def margins(self) -> np.ndarray:

@@ -87,7 +87,8 @@ class IKStaticsConfig:
             torques stay below ``(1 - torque_margin)`` times the limit.
         friction_edges: sides of the linearized friction pyramid.
         inner_friction: inner (True) or outer pyramid (eq. 2-5).
-        solver: qpsolvers backend for the QP subproblems.
+        solver: the QP subproblems' solver: "daqp" (the default) in the compiled SQP,
+            any other qpsolvers backend through Python (:mod:`~mc_gym.planning.qp_steps`).
         statics: False for pure inverse kinematics: no forces, no balance, no torques.
         collisions: avoid collisions with the scene and between robot links.
         collision_margin: smallest distance kept between bodies [m] (the controller's
