@@ -68,7 +68,9 @@ def test_start_makes_its_contacts_in_static_equilibrium(name: str, seed: int) ->
     assert np.all((scene.q_start[7:] >= lo - 1e-9) & (scene.q_start[7:] <= hi + 1e-9))
 
 
-TALOS_REFUSED = {"wall_standup"}  # its file's unsupported_robots: no floor sit for Talos
+# Their files' unsupported_robots: no floor sit for Talos, no grasp onto a rung from
+# above, a car of G1's size, no all_fours start on the rolling pads.
+TALOS_REFUSED = {"wall_standup", "ladder", "car_ingress", "crawl"}
 
 
 @pytest.mark.parametrize("name", SCENES)
@@ -275,12 +277,11 @@ def test_the_crawl_carries_a_guide_path_to_the_goal() -> None:
     assert all(np.allclose(q[7:], robot.postures["all_fours"][7:]) for q in scene.milestones)
 
 
-@pytest.mark.parametrize("robot_name", ["g1", "talos"])
-def test_the_crawl_starts_facing_the_table(robot_name: str) -> None:
+def test_the_crawl_starts_facing_the_table() -> None:
     """On all fours the base is pitched past vertical on G1: the start still faces +x,
     the table's way, its hands or forearms ahead of its knees."""
-    scene = load_scene("crawl", seed=1, robot=robot_name)
-    robot = load_robot(robot_name)
+    scene = load_scene("crawl", seed=1)
+    robot = load_robot(scene.robot)
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, scene.q_start)
     x = {
