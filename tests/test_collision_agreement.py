@@ -182,3 +182,46 @@ def test_only_the_pad_is_exempt_against_its_surface() -> None:
     legacy_pairs = set(legacy.env_pairs)
     assert all((i, floor) not in legacy_pairs for i in sunk)
     assert np.all(legacy.margins == 0.001)
+
+
+def test_a_placed_link_keeps_the_margin_from_other_limbs_only() -> None:
+    """A contact being placed keeps the collision margin between its links and another
+    limb (a sole from the other leg) but only the links' own margin (``self_margin``)
+    from the links of its chain: a seat, on the pelvis, from the hip links, which a
+    seated G1 has 2 mm from its pelvis (with the margin of 1 cm there, every seat add of
+    the car's search failed, the hips kept from flexing)."""
+    import pinocchio as pin
+
+    scene = load_scene("car_ingress", seed=0)
+    robot = load_robot(scene.robot)
+    cfg = IKStaticsConfig()
+    margin, own = cfg.collision_margin, cfg.self_collision_margin
+    assert own < margin
+
+    def self_margins(free: str) -> tuple[CollisionConstraints, dict[tuple[str, str], float]]:
+        contacts = [*scene.start, Contact(free, "seat", None, ContactKind.FREE)]
+        constraints = CollisionConstraints(
+            robot, scene, contacts, margin, contact_sink=cfg.contact_sink, self_margin=own
+        )
+        names = [b.name for b in constraints.robot_bodies]
+        margins = constraints.margins[constraints.is_self]
+        pairs = zip(constraints.self_pairs, margins, strict=True)
+        return constraints, {frozenset((names[a], names[b])): m for (a, b), m in pairs}
+
+    seat, seated = self_margins("seat")
+    hip = frozenset(("pelvis_contour_link_0", "left_hip_roll_link_0"))
+    assert seated[hip] == own
+    sitting = robot.postures["sit"].copy()
+    sitting[2] += 3.0  # clear of the car
+    data = robot.model.createData()
+    pin.forwardKinematics(robot.model, data, sitting)
+    near = seat.witnesses(data)
+    names = [b.name for b in seat.robot_bodies]
+    rows = {
+        frozenset((names[seat.first[r]], names[seat.second[r]])): d
+        for r, d in zip(near.pair, near.distance, strict=True)
+    }
+    assert 0.0 < rows[hip] < margin
+    _, foot = self_margins("right_foot")
+    assert foot[frozenset(("right_ankle_roll_link_0", "left_ankle_roll_link_0"))] == margin
+    assert foot[frozenset(("right_ankle_roll_link_0", "pelvis_contour_link_0"))] == own

@@ -125,6 +125,24 @@ def _self_pairs(robot: Robot) -> list[tuple[int, int]]:
 
 
 @lru_cache(maxsize=8)
+def _same_chain(robot: Robot) -> np.ndarray:
+    """Per self pair of :func:`_self_pair_table`, whether one piece's joint moves the
+    other's (an ancestor in the kinematic tree)."""
+    supports = robot.model.supports
+    joint = _pieces(robot).joint
+    chains = [set(supports[j]) for j in range(robot.model.njoints)]
+    same = np.array(
+        [
+            joint[a] in chains[joint[b]] or joint[b] in chains[joint[a]]
+            for a, b in _self_pair_table(robot)
+        ],
+        dtype=bool,
+    )
+    same.setflags(write=False)
+    return same
+
+
+@lru_cache(maxsize=8)
 def _pads(robot: Robot) -> dict[str, str]:
     """The collision piece of each robot surface (:func:`~mc_gym.robots.robot.pad_name`)."""
     return {name: pad_name(robot.surfaces, name) for name in robot.surfaces}
@@ -371,11 +389,16 @@ class CollisionConstraints:
         self.is_self = np.arange(len(self.first)) >= len(env_first)
         # d_min of each pair [m]
         # Pairs with a piece of a link being placed: not held, and a self pair keeps
-        # ``margin`` (a sole set down by the stance ankle), not ``self_margin``.
+        # ``margin`` (a sole set down by the stance ankle) from another limb, not
+        # ``self_margin`` — but from the links of its own chain (the pelvis and its
+        # legs for a seat, the torso for a hand), which it carries.
         placed = self._on_joints(moving)  # per robot piece
         self._moving = placed[self.first]
         self._moving[self.is_self] |= placed[self.second[self.is_self]]
-        between_links = self.is_self & ~self._moving
+        apart = np.zeros(len(self.first), dtype=bool)
+        if self_collisions:
+            apart[self.is_self] = ~_same_chain(robot)
+        between_links = self.is_self & ~(self._moving & apart)
         margins = np.where(between_links, margin if self_margin is None else self_margin, margin)
         if contact_sink is not None:
             margins[: len(env_first)][sunk[env_first, env_second]] = -contact_sink
