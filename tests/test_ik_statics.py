@@ -649,9 +649,10 @@ def _far_rung() -> tuple[Robot, Scene, IKStaticsProblem, Evaluation]:
     return robot, scene, problem, problem.evaluate(scene.q_start, problem.initial_forces())
 
 
-def _daqp_step(steps, evaluation, bounds):
+def _daqp_step(steps, evaluation, bounds, mirrored=None):
     """The compiled DAQP step (``DaqpSteps``, its warm start carried by ``steps``) of an
-    evaluation within ``bounds``: (step or None, multipliers or None)."""
+    evaluation within ``bounds``, its mirrored rows those of the evaluation unless given:
+    (step or None, multipliers or None)."""
     return steps.solve(
         evaluation.eq,
         evaluation.eq_jac,
@@ -660,7 +661,7 @@ def _daqp_step(steps, evaluation, bounds):
         evaluation.cost_grad,
         evaluation.cost_hess,
         *bounds,
-        evaluation.mirrored,
+        evaluation.mirrored if mirrored is None else mirrored,
     )
 
 
@@ -815,16 +816,7 @@ def test_a_mirrored_pair_as_one_two_sided_row_is_the_same_qp(radius: float) -> N
     for problem, evaluation, q in cases:
         bounds = problem.sqp().step_bounds(q, radius)
         merged, merged_multipliers = _daqp_step(DaqpSteps(), evaluation, bounds)
-        split, split_multipliers = DaqpSteps().solve(
-            evaluation.eq,
-            evaluation.eq_jac,
-            evaluation.ineq,
-            evaluation.ineq_jac,
-            evaluation.cost_grad,
-            evaluation.cost_hess,
-            *bounds,
-            apart,
-        )
+        split, split_multipliers = _daqp_step(DaqpSteps(), evaluation, bounds, apart)
         assert merged is not None and split is not None
         np.testing.assert_allclose(merged, split, atol=1e-7)
         assert (merged_multipliers is None) == (split_multipliers is None)

@@ -15,17 +15,18 @@
 
 namespace mc_gym {
 
-// The settings of IKStaticsConfig the iteration reads.
+// The settings of IKStaticsConfig the iteration reads (IKStaticsProblem.sqp passes
+// the config's; their meaning and defaults are documented there).
 struct SqpSettings {
-  int max_iterations = 60;
-  double trust_radius = 0.2;
-  double step_tol = 1e-6;
-  double cost_tol = 1e-6;
-  int stall_iterations = 4;
-  double stall_ratio = 0.9;
+  int max_iterations;
+  double trust_radius;
+  double step_tol;
+  double cost_tol;
+  int stall_iterations;
+  double stall_ratio;
   // The constraint families and their tolerances, in the order a failure names them.
   std::vector<std::pair<std::string, double>> tolerances;
-  bool compiled_qp = true;  // DAQP here; otherwise every step through `QpFunction`
+  bool compiled_qp;  // DAQP here; otherwise every step through `QpFunction`
 };
 
 // A QP step from elsewhere (another QP solver through qpsolvers, in Python): the
@@ -60,14 +61,12 @@ class Sqp {
   std::pair<Eigen::VectorXd, Eigen::VectorXd> step_bounds(const Eigen::VectorXd& q,
                                                           double radius) const;
 
+ private:
   // q ⊕ dq, projected on the joint box.
   Eigen::VectorXd integrate(const Eigen::VectorXd& q, const Eigen::VectorXd& dq) const;
-
   // The QP step (DAQP, else the fallback); the gradient is zero for a restoration.
   QpStep step(const Evaluation& e, const Eigen::VectorXd& gradient,
               const std::pair<Eigen::VectorXd, Eigen::VectorXd>& bounds);
-
- private:
   double merit(const Evaluation& e) const { return e.cost + penalty_ * e.merit_violation; }
   void raise_penalty(const Evaluation& e, const Eigen::VectorXd& multipliers);
   bool restore(const Evaluation& e, Eigen::VectorXd& q, Eigen::VectorXd& phi,
